@@ -76,7 +76,7 @@ class _Planner:
         if rule.lhs == grammar.palm.symbol:
             return self._plan_on_palm(rule)
         target = self._target_node(rule)
-        self.step = Step(rule=rule.id, at=target.name, **options)
+        self.step = replace(self.step, at=target.name)
         self.where = self.step.describe()
         return self._plan_on_node(rule, target, options)
 
@@ -148,7 +148,9 @@ class _Planner:
         self.step = replace(self.step, at=target.name)
         self.where = self.step.describe()
         if target not in design.palm_slots():
-            raise self.refuse(f"{target.name} has no {palm.counts} port: {rule.id} targets a knuckle")
+            raise self.refuse(
+                f"{target.name} has no {palm.counts} port: {rule.id} targets a knuckle"
+            )
         taken = design.children.get(target.id, {}).get(palm.counts)
         if taken is not None:
             raise self.refuse(f"{target.name} carries {design.nodes[taken].name} already")
@@ -196,9 +198,14 @@ class _Planner:
             return free[0]
         else:
             port = str(rule.port)
+        if port == head.child_port and head.parent is not None:
+            parent = design.nodes[head.parent].name
+            raise self.refuse(f"{head.name}'s {port} side is where it joins its parent {parent}")
         if port in taken:
             where = "side" if rule.port == PORT_SIDE else "port"
-            raise self.refuse(f"{head.name}'s {port} {where} carries {design.nodes[taken[port]].name}")
+            raise self.refuse(
+                f"{head.name}'s {port} {where} carries {design.nodes[taken[port]].name}"
+            )
         return port
 
     def _chain(
@@ -212,8 +219,14 @@ class _Planner:
             branches = None
             if component.branch_ports:
                 branches = int(options.get("branches") or grammar.option_default("branches") or 0)
-            node = Node(id=next_id + offset, symbol=symbol, parent=parent.id, parent_port=port,
-                        child_port=PROXIMAL, branches=branches)
+            node = Node(
+                id=next_id + offset,
+                symbol=symbol,
+                parent=parent.id,
+                parent_port=port,
+                child_port=PROXIMAL,
+                branches=branches,
+            )
             if component.layer == "palm":
                 node = self._place(node, parent, port)
             added.append(node)
@@ -228,7 +241,9 @@ class _Planner:
             raise self.refuse(f"{parent.name}'s {port} port is not on the palm grid")
         cell = step(parent.cell, side)
         if cell in design.cells:
-            raise self.refuse(f"cell {format_cell(cell)} is taken by {design.nodes[design.cells[cell]].name}")
+            raise self.refuse(
+                f"cell {format_cell(cell)} is taken by {design.nodes[design.cells[cell]].name}"
+            )
         if cell in design.reserved:
             keeper, keeper_port = design.reserved[cell]
             raise self.refuse(
@@ -323,7 +338,8 @@ def candidate_steps(design: Design) -> list[Step]:
         domains = [grammar.option_values(o) for o in rule.options]
         for at in _candidate_targets(design, rule):
             for combo in itertools.product(*domains):
-                steps.append(Step(rule=rule.id, at=at, **dict(zip(rule.options, combo, strict=True))))  # type: ignore[arg-type]
+                chosen = dict(zip(rule.options, combo, strict=True))
+                steps.append(Step(rule=rule.id, at=at, **chosen))  # type: ignore[arg-type]
     return steps
 
 

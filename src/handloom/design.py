@@ -58,7 +58,11 @@ class Step:
     def describe(self) -> str:
         options = [
             f"{name} {value}"
-            for name, value in (("side", self.side), ("turn", self.turn), ("branches", self.branches))
+            for name, value in (
+                ("side", self.side),
+                ("turn", self.turn),
+                ("branches", self.branches),
+            )
             if value is not None
         ]
         return " ".join([self.rule, "at", self.at, *options])
@@ -117,7 +121,7 @@ class Design:
     def free_ports(self, node: Node) -> tuple[str, ...]:
         taken = self.children.get(node.id, {})
         ports = self.grammar.ports_of(node.symbol, node.branches)
-        return tuple(p for p in ports if p not in taken)
+        return tuple(p for p in ports if p not in taken and p != node.child_port)
 
     def ordered_children(self, node: Node) -> Iterator[tuple[str, Node]]:
         """A node's children by the order of its ports."""
@@ -268,7 +272,9 @@ def empty_design(grammar: Grammar) -> Design:
     """The start of every derivation: the grammar's start symbol alone, on grid cell (0, 0)."""
     root = Node(id=ROOT, symbol=grammar.spec.start, cell=(0, 0))
     reserved = dict(kept_clear(grammar, root))
-    return Design(grammar=grammar, nodes={ROOT: root}, children={}, cells={(0, 0): ROOT}, reserved=reserved)
+    return Design(
+        grammar=grammar, nodes={ROOT: root}, children={}, cells={(0, 0): ROOT}, reserved=reserved
+    )
 
 
 def port_facing(grammar: Grammar, node: Node, port: str) -> Side | None:

@@ -203,7 +203,9 @@ def _check(spec: GrammarSpec) -> list[str]:
         if option not in ("side", "turn", "branches"):
             problems.append(f"options.{option}: unknown option (side, turn, branches)")
         if values.default is not None and values.default not in values.values:
-            problems.append(f"options.{option}.default: {values.default!r} is not one of its values")
+            problems.append(
+                f"options.{option}.default: {values.default!r} is not one of its values"
+            )
     if "side" in spec.options and not set(spec.options["side"].values) <= set(SIDES):
         problems.append(f"options.side.values: sides are {', '.join(SIDES)}")
     seen: set[str] = set()
@@ -223,7 +225,9 @@ def _check_rule(spec: GrammarSpec, rule: RuleSpec, where: str, seen: set[str]) -
         problems.append(f"{where}.lhs: unknown symbol '{rule.lhs}'")
         return problems
     if is_terminal(rule.lhs):
-        problems.append(f"{where}.lhs: '{rule.lhs}' is a terminal; only non-terminals are rewritten")
+        problems.append(
+            f"{where}.lhs: '{rule.lhs}' is a terminal; only non-terminals are rewritten"
+        )
     if rule.becomes is not None:
         allowed = {palm.closed} if on_palm else set(symbols)
         if rule.becomes not in allowed:

@@ -1,0 +1,359 @@
+"""The ``handloom`` command line: a thin shell over the library."""
+
+from __future__ import annotations
+
+import json
+import sys
+from dataclasses import replace
+from pathlib import Path
+from typing import Annotated, NoReturn
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from handloom.atomic import write_text_atomic
+from handloom.derivation import Application, applicable_steps, apply_step, derive
+from handloom.design import Design, Step, empty_design
+from handloom.design_file import format_record, load_design, record_from_design, save_design
+from handloom.design_space import count_design_space, finger_table
+from handloom.errors import HandloomError
+from handloom.grammar import REFERENCE_GRAMMAR, load_grammar
+from handloom.graph_svg import render_svg
+from handloom.grid import Side
+from handloom.paper_hands import PAPER_HANDS
+from handloom.random_derivation import random_design
+from handloom.summary import palm_map, summarize
+
+app = typer.Typer(
+    name="handloom",
+    help="Design cable-driven, tactile-sensing robot hands: grammar rules to manufacturing files.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+out = Console(highlight=False, soft_wrap=True)
+err = Console(stderr=True, highlight=False, soft_wrap=True)
+
+DesignArg = Annotated[Path, typer.Argument(help="The design file (JSON).", show_default=False)]
+JsonOpt = Annotated[bool, typer.Option("--json", help="Print JSON instead of text.")]
+MAX_COUNT_GRID = 3
+
+
+def _fail(message: str, code: int = 1) -> NoReturn:
+    err.print(f"[bold red]error:[/] {message}", soft_wrap=True)
+    raise typer.Exit(code)
+
+
+def _load(path: Path) -> tuple[Design, str]:
+    try:
+        design, record = load_design(path)
+    except HandloomError as error:
+        _fail(str(error))
+    return design, record.grammar
+
+
+def _save(path: Path, design: Design, grammar_ref: str) -> None:
+    try:
+        save_design(path, design, grammar_ref)
+    except OSError as error:
+        _fail(f"{path}: cannot write the design file: {error.strerror}")
+
+
+def _options_text(step: Step) -> str:
+    parts = []
+    for name in ("side", "turn", "branches"):
+        value = getattr(step, name)
+        if value is not None:
+            parts.append(f"--{name} {value}")
+    return " ".join(parts)
+
+
+def _grouped(applications: list[Application]) -> list[tuple[str, str, str, str]]:
+    """One row per rule and target: the option values that apply, merged."""
+    rows: dict[tuple[str, str], tuple[dict[str, list[str]], str]] = {}
+    for a in applications:
+        options, _ = rows.setdefault((a.step.rule, a.step.at), ({}, a.description))
+        for name in ("side", "turn", "branches"):
+            value = getattr(a.step, name)
+            if value is not None and str(value) not in options.setdefault(name, []):
+                options[name].append(str(value))
+    result = []
+    for (rule, at), (options, description) in rows.items():
+        if "side" in options:
+            description = description.split(":")[0]
+        text = " ".join(f"--{k} {'|'.join(v)}" for k, v in options.items())
+        result.append((rule, at, text, description))
+    return result
+
+
+@app.command()
+def example(
+    name: Annotated[
+        str | None, typer.Argument(help="egg, wing_screw, water_bottle or scissors.")
+    ] = None,
+    output: Annotated[
+        Path | None,
+        typer.Option("-o", "--output", help="Where to write it ('-': standard output)."),
+    ] = None,
+) -> None:
+    """Write one of the four hands of the paper as a design file."""
+    if name is None:
+        for hand in PAPER_HANDS.values():
+            out.print(f"{hand.name:14} {hand.title}")
+        return
+    found = PAPER_HANDS.get(name.replace("-", "_"))
+    if found is None:
+        _fail(f"no example '{name}'; the examples are {', '.join(PAPER_HANDS)}")
+    hand = found
+    design = hand.design()
+    if str(output) == "-":
+        sys.stdout.write(format_record(record_from_design(design)))
+        return
+    path = output or Path(f"{hand.name}.json")
+    _save(path, design, REFERENCE_GRAMMAR)
+    out.print(f"wrote {path}: {hand.title} ({len(design.steps)} rule applications)")
+
+
+@app.command()
+def new(
+    path: DesignArg,
+    grammar: Annotated[
+        str, typer.Option(help="'reference' or the path of a grammar file (TOML).")
+    ] = REFERENCE_GRAMMAR,
+    force: Annotated[bool, typer.Option("--force", help="Overwrite an existing file.")] = False,
+) -> None:
+    """Start an empty design: the wrist (W) alone."""
+    if path.exists() and not force:
+        _fail(f"{path} exists; pass --force to overwrite it")
+    try:
+        loaded = load_grammar(grammar)
+    except HandloomError as error:
+        _fail(str(error))
+    _save(path, empty_design(loaded), grammar)
+    out.print(f"wrote {path}: an empty design; next: handloom rules {path}")
+
+
+@app.command()
+def rules(path: DesignArg, as_json: JsonOpt = False) -> None:
+    """List the rules that can be applied to a design, with their targets and options."""
+    design, _ = _load(path)
+    applications = applicable_steps(design)
+    if as_json:
+        rows = [
+            {
+                "rule": a.step.rule,
+                "at": a.step.at,
+                **_step_options(a.step),
+                "description": a.description,
+            }
+            for a in applications
+        ]
+        out.print_json(json.dumps(rows))
+        return
+    if design.complete:
+        out.print(f"{path} is complete: no rule applies. Next: handloom show {path}")
+        return
+    if not applications:
+        out.print(
+            f"{path} is a dead end: no rule applies, yet {', '.join(design.open_symbols())} "
+            "are open. Undo a step (handloom undo) and try another."
+        )
+        return
+    table = Table(title=f"rules that apply to {path}", title_justify="left")
+    for column in ("rule", "at", "options", "what it does"):
+        table.add_column(column)
+    for row in _grouped(applications):
+        table.add_row(*row)
+    out.print(table)
+    out.print(f"apply one with: handloom apply {path} RULE --at NODE \\[options]")
+
+
+def _step_options(step: Step) -> dict[str, object]:
+    return {
+        k: getattr(step, k) for k in ("side", "turn", "branches") if getattr(step, k) is not None
+    }
+
+
+@app.command()
+def apply(
+    path: DesignArg,
+    rule: Annotated[str, typer.Argument(help="The rule id, e.g. Rp1.", show_default=False)],
+    at: Annotated[
+        str | None, typer.Option("--at", help="The target node (e.g. C1), or P for the palm.")
+    ] = None,
+    side: Annotated[Side | None, typer.Option(help="Palm rules: up, down, left or right.")] = None,
+    turn: Annotated[
+        int | None, typer.Option(help="Joint rules: 0, 90, 180 or 270 degrees.")
+    ] = None,
+    branches: Annotated[int | None, typer.Option(help="Fork rules: how many branches.")] = None,
+) -> None:
+    """Apply a rule to a design file, in place. A rule that does not apply changes nothing."""
+    design, grammar_ref = _load(path)
+    rule = rule.strip()
+    if at is None:
+        targets = sorted({a.step.at for a in applicable_steps(design) if a.step.rule == rule})
+        if len(targets) != 1:
+            hint = f": it applies at {', '.join(targets)}" if targets else ""
+            _fail(f"{rule}: say where with --at{hint}")
+        at = targets[0]
+    step = Step(rule=rule, at=at, side=side, turn=turn, branches=branches)
+    try:
+        updated, change = apply_step(design, step)
+    except HandloomError as error:
+        here = [a for a in applicable_steps(design) if a.step.at.lower() == at.lower()]
+        hint = ""
+        if here:
+            hint = (
+                "\n  what applies at "
+                + at
+                + ": "
+                + ", ".join(sorted({f"{r} {o}".strip() for r, _, o, _ in _grouped(here)}))
+            )
+        _fail(f"{error}{hint}")
+    _save(path, updated, grammar_ref)
+    names = [updated.nodes[i].name for i in change.added]
+    parts = [f"applied {change.step.describe()}"]
+    if names:
+        parts.append("added " + ", ".join(names))
+    relabelled = [f"{old}{i}→{new}{i}" for i, old, new in change.relabelled]
+    if relabelled:
+        parts.append("relabelled " + ", ".join(relabelled))
+    if change.palm_closed:
+        parts.append("closed the palm")
+    out.print("; ".join(parts))
+    if updated.complete:
+        out.print(f"the design is complete. Next: handloom show {path}")
+
+
+@app.command()
+def undo(
+    path: DesignArg,
+    steps: Annotated[int, typer.Option(min=1, help="How many rule applications to take back.")] = 1,
+) -> None:
+    """Take back the last rule applications of a design file."""
+    design, grammar_ref = _load(path)
+    if steps > len(design.steps):
+        _fail(f"{path} has {len(design.steps)} rule applications; cannot undo {steps}")
+    kept = design.steps[: len(design.steps) - steps]
+    previous = derive(design.grammar, kept)
+    locked = frozenset(i for i in design.locked if i in previous.nodes)
+    _save(path, replace(previous, locked=locked), grammar_ref)
+    taken = ", ".join(s.describe() for s in design.steps[len(kept) :])
+    out.print(f"undid {taken}")
+
+
+@app.command()
+def lock(
+    path: DesignArg,
+    node: Annotated[str, typer.Argument(help="The joint to lock, e.g. k1.", show_default=False)],
+    unlock: Annotated[bool, typer.Option("--unlock", help="Drive the joint again.")] = False,
+) -> None:
+    """Lock a joint (no motor drives it) or unlock it."""
+    design, grammar_ref = _load(path)
+    try:
+        target = design.node(node)
+    except HandloomError as error:
+        _fail(str(error))
+    if design.grammar.component_of(target.symbol).joint is None:
+        _fail(
+            f"{target.name} is not a joint; joints are {', '.join(j.node for j in design.joints())}"
+        )
+    locked = design.locked - {target.id} if unlock else design.locked | {target.id}
+    _save(path, replace(design, locked=locked), grammar_ref)
+    out.print(f"{target.name} is {'driven' if unlock else 'locked'}")
+
+
+@app.command()
+def show(path: DesignArg, as_json: JsonOpt = False) -> None:
+    """Summarize a design: completeness, canonical key, parts, fingertips, joints."""
+    design, _ = _load(path)
+    summary = summarize(design)
+    if as_json:
+        sys.stdout.write(json.dumps(summary, indent=2) + "\n")
+        return
+    state = "[green]complete[/]" if summary["complete"] else "open: " + ", ".join(summary["open"])
+    out.print(f"[bold]{path}[/]  {state}  ({summary['steps']} rule applications)")
+    out.print("parts    " + "  ".join(f"{s}×{n}" for s, n in summary["counts"].items()))
+    out.print(f"fingers  {summary['fingers']} fingertip(s)")
+    if summary["joints"]:
+        out.print("joints")
+        for joint in summary["joints"]:
+            driven = "driven" if joint["driven"] else "locked"
+            out.print(f"  {joint['node']:6} {joint['type']:18} {driven}")
+    out.print("palm (distal side up)")
+    for line in palm_map(design):
+        out.print("  " + line)
+    out.print(f"key      {summary['key']}", soft_wrap=True)
+
+
+@app.command()
+def graph(
+    path: DesignArg,
+    output: Annotated[Path, typer.Option("-o", "--output", help="The SVG file to write.")],
+) -> None:
+    """Draw the design graph as SVG: non-terminals green, terminals yellow, palm on its grid."""
+    design, _ = _load(path)
+    write_text_atomic(output, render_svg(design, title=path.stem))
+    out.print(f"wrote {output}")
+
+
+@app.command()
+def count(
+    grid: Annotated[
+        int, typer.Option(min=1, max=MAX_COUNT_GRID, help="Palm window: g × g cells.")
+    ] = 3,
+    fingers: Annotated[int, typer.Option(min=0, help="At most this many fingers.")] = 6,
+    segments: Annotated[
+        int, typer.Option(min=1, max=12, help="At most this many segments a finger.")
+    ] = 3,
+    as_json: JsonOpt = False,
+) -> None:
+    """Count the design space exactly: distinct fingers, palms and hands (docs/design-space.md)."""
+    grammar = load_grammar(REFERENCE_GRAMMAR)
+    result = count_design_space(grammar, grid=grid, max_fingers=fingers, max_segments=segments)
+    table = finger_table(grammar, segments)
+    if as_json:
+        payload = {
+            "grid": grid,
+            "max_fingers": fingers,
+            "max_segments": segments,
+            "fingers": str(result.fingers),
+            "fingers_by_segments": {str(n): str(c) for n, c in table},
+            "palms": result.palms,
+            "palms_by_knuckles": {str(k): v for k, v in result.palms_by_knuckles.items()},
+            "hands": str(result.hands),
+            "paper": {
+                "fingers": "about 10^8 (3 segments)",
+                "hands": "at least 10^49 (3 x 3, 6 fingers)",
+            },
+        }
+        sys.stdout.write(json.dumps(payload, indent=2) + "\n")
+        return
+    out.print("distinct fingers by segments (the paper: about 10^8 for three segments)")
+    for n, c in table:
+        out.print(f"  {n:2}  {c:.3e}  ({c})" if c >= 10**6 else f"  {n:2}  {c}")
+    out.print(f"distinct complete palms in a {grid} × {grid} window: {result.palms}")
+    out.print(
+        f"distinct hands, {grid} × {grid} palm, at most {fingers} fingers of at most "
+        f"{segments} segments: {result.hands:.3e}  (the paper: at least 10^49)"
+    )
+    out.print(f"  exactly {result.hands}", soft_wrap=True)
+
+
+@app.command("random")
+def random_(
+    output: Annotated[Path, typer.Option("-o", "--output", help="The design file to write.")],
+    seed: Annotated[int, typer.Option(help="The same seed gives the same design.")] = 0,
+    size: Annotated[
+        int, typer.Option(min=2, help="About how many parts before it closes up.")
+    ] = 24,
+) -> None:
+    """Write a random complete design."""
+    design = random_design(load_grammar(REFERENCE_GRAMMAR), seed, size=size)
+    _save(output, design, REFERENCE_GRAMMAR)
+    out.print(f"wrote {output}: {len(design.nodes)} parts, {len(design.fingertips())} fingertip(s)")
+
+
+def main() -> None:
+    app()

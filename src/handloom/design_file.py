@@ -1,0 +1,165 @@
+"""Design files: JSON that stores a derivation, validated on load and written atomically.
+
+The file holds the ordered rule applications (the truth a design replays from), the joints a
+designer locked, and room for the later shape and sensor sections. Formatting is fixed (one rule
+application a line) so files diff well; load then save gives back the same bytes.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+from pathlib import Path
+from typing import Any, Final, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from handloom.atomic import write_text_atomic
+from handloom.derivation import apply_step
+from handloom.design import Design, Step, empty_design
+from handloom.errors import DesignFileError, HandloomError
+from handloom.grammar import REFERENCE_GRAMMAR, Grammar, load_grammar
+from handloom.grid import Side
+
+SCHEMA_VERSION: Final = 1
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class StepRecord(_Strict):
+    rule: str = Field(min_length=1)
+    at: str = Field(min_length=1)
+    side: Side | None = None
+    turn: int | None = None
+    branches: int | None = None
+
+
+class ActuationRecord(_Strict):
+    locked: tuple[str, ...] = ()
+
+
+class DesignRecord(_Strict):
+    """The JSON document. ``shape`` and ``sensors`` are reserved for later schema versions."""
+
+    schema_version: Literal[1]
+    grammar: str = REFERENCE_GRAMMAR
+    derivation: tuple[StepRecord, ...] = ()
+    actuation: ActuationRecord = ActuationRecord()
+    shape: None = None
+    sensors: None = None
+
+
+def _json_path(loc: tuple[int | str, ...]) -> str:
+    path = "$"
+    for key in loc:
+        path += f"[{key}]" if isinstance(key, int) else f".{key}"
+    return path
+
+
+def parse_record(text: str, source: str) -> DesignRecord:
+    try:
+        raw = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise DesignFileError(
+            f"{source}: not JSON: {error.msg} at line {error.lineno} column {error.colno}"
+        ) from None
+    if isinstance(raw, dict) and raw.get("schema_version", SCHEMA_VERSION) != SCHEMA_VERSION:
+        raise DesignFileError(
+            f"{source}: $.schema_version: this handloom reads schema {SCHEMA_VERSION}, "
+            f"the file has {raw['schema_version']!r}"
+        )
+    try:
+        return DesignRecord.model_validate(raw)
+    except ValidationError as error:
+        problems = [f"{_json_path(tuple(e['loc']))}: {e['msg']}" for e in error.errors()]
+        raise DesignFileError(f"{source}: " + "; ".join(problems)) from None
+
+
+def _grammar_for(record: DesignRecord, base: Path | None, source: str) -> Grammar:
+    if record.grammar == REFERENCE_GRAMMAR:
+        return load_grammar(REFERENCE_GRAMMAR)
+    path = Path(record.grammar)
+    if not path.is_absolute() and base is not None:
+        path = base / path
+    try:
+        return load_grammar(path)
+    except HandloomError as error:
+        raise DesignFileError(f"{source}: $.grammar: {error}") from None
+
+
+def design_from_record(record: DesignRecord, source: str, base: Path | None = None) -> Design:
+    """Replay a record's derivation; an error names the JSON path of the step that fails."""
+    grammar = _grammar_for(record, base, source)
+    design = empty_design(grammar)
+    for index, entry in enumerate(record.derivation):
+        step = Step(**entry.model_dump())
+        try:
+            design, _ = apply_step(design, step)
+        except HandloomError as error:
+            raise DesignFileError(f"{source}: $.derivation[{index}]: {error}") from None
+    locked = set()
+    for index, name in enumerate(record.actuation.locked):
+        where = f"{source}: $.actuation.locked[{index}]"
+        try:
+            node = design.node(name)
+        except HandloomError as error:
+            raise DesignFileError(f"{where}: {error}") from None
+        if grammar.component_of(node.symbol).joint is None:
+            raise DesignFileError(f"{where}: {node.name} is not a joint")
+        locked.add(node.id)
+    return replace(design, locked=frozenset(locked))
+
+
+def record_from_design(design: Design, grammar_ref: str = REFERENCE_GRAMMAR) -> DesignRecord:
+    steps = tuple(
+        StepRecord(rule=s.rule, at=s.at, side=s.side, turn=s.turn, branches=s.branches)
+        for s in design.steps
+    )
+    locked = tuple(design.nodes[i].name for i in sorted(design.locked))
+    return DesignRecord(
+        schema_version=SCHEMA_VERSION,
+        grammar=grammar_ref,
+        derivation=steps,
+        actuation=ActuationRecord(locked=locked),
+    )
+
+
+def format_record(record: DesignRecord) -> str:
+    """The canonical text: fixed key order, two-space indent, one rule application a line."""
+    data: dict[str, Any] = record.model_dump(mode="json")
+    steps = [
+        json.dumps({k: v for k, v in step.items() if v is not None}, ensure_ascii=False)
+        for step in data.pop("derivation")
+    ]
+    lines = ["{"]
+    lines.append(f'  "schema_version": {json.dumps(data["schema_version"])},')
+    lines.append(f'  "grammar": {json.dumps(data["grammar"], ensure_ascii=False)},')
+    if steps:
+        lines.append('  "derivation": [')
+        lines += [f"    {s}," for s in steps[:-1]] + [f"    {steps[-1]}"]
+        lines.append("  ],")
+    else:
+        lines.append('  "derivation": [],')
+    lines.append(f'  "actuation": {json.dumps(data["actuation"], ensure_ascii=False)},')
+    lines.append(f'  "shape": {json.dumps(data["shape"])},')
+    lines.append(f'  "sensors": {json.dumps(data["sensors"])}')
+    lines.append("}")
+    return "\n".join(lines) + "\n"
+
+
+def load_design(path: str | Path) -> tuple[Design, DesignRecord]:
+    """Read, validate and replay a design file."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as error:
+        raise DesignFileError(f"{path}: cannot read the design file: {error.strerror}") from None
+    record = parse_record(text, str(path))
+    return design_from_record(record, str(path), base=path.parent), record
+
+
+def save_design(path: str | Path, design: Design, grammar_ref: str = REFERENCE_GRAMMAR) -> None:
+    """Write a design atomically: the old file stays whole until the new one is complete."""
+    write_text_atomic(Path(path), format_record(record_from_design(design, grammar_ref)))
