@@ -187,6 +187,8 @@ def _check(spec: GrammarSpec) -> list[str]:
                 )
         if component.branch_ports and component.ports:
             problems.append(f"components.{cid}: branch_ports and ports exclude each other")
+    if problems:  # the checks below look symbols and components up
+        return problems
     for field_name, value in (("symbol", palm.symbol), ("closed", palm.closed)):
         if value in symbols:
             problems.append(f"palm.{field_name}: '{value}' is already a component symbol")

@@ -1,0 +1,23 @@
+"""Shared fixtures and helpers for the handloom tests."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from handloom.design import Step
+from handloom.grammar import Grammar, reference_grammar
+
+ROOT = Path(__file__).resolve().parent.parent
+REFERENCE_TOML = ROOT / "src" / "handloom" / "data" / "reference_grammar.toml"
+
+
+@pytest.fixture(scope="session")
+def grammar() -> Grammar:
+    return reference_grammar()
+
+
+def s(rule: str, at: str, **options: str | int) -> Step:
+    """A step, briefly."""
+    return Step(rule=rule, at=at, **options)  # type: ignore[arg-type]
