@@ -27,7 +27,9 @@ def test_the_empty_design_is_the_wrist_alone(grammar):
     assert design.open_symbols() == ["W0", "P"]
     assert not design.complete
     assert {a.step.describe() for a in applicable_steps(design)} == {
-        f"{rule} at W0 side {side}" for rule in ("Rp1", "Rp2", "Rp3") for side in ("up", "left", "right")
+        f"{rule} at W0 side {side}"
+        for rule in ("Rp1", "Rp2", "Rp3")
+        for side in ("up", "left", "right")
     }
 
 
@@ -60,7 +62,11 @@ def test_change_reports_relabels_including_the_palm_forming(grammar):
             "Rp1 at W0 side left: cell (-1, 0) is taken by C3",
         ),
         (EGG_PALM[:2], s("Rp4", "C1", side="left"), "C1's left side carries C2"),
-        (EGG_PALM[:1], s("Rp4", "C1", side="down"), "C1's down side is where it joins its parent W0"),
+        (
+            EGG_PALM[:1],
+            s("Rp4", "C1", side="down"),
+            "C1's down side is where it joins its parent W0",
+        ),
         ([], s("Rp1", "W0", side="down"), "W0 has no side down to attach to (its mount)"),
         (EGG_PALM[:1], s("Rp5", "C1", side="left"), None),
         (EGG_PALM[:3], s("Rp4", "C1", side="left"), "C1's left side carries C2"),
@@ -109,10 +115,15 @@ def test_defaults_are_written_into_the_step(grammar):
 def test_a_knuckle_may_not_point_into_an_occupied_cell(grammar):
     # C1 left of W0, then C2, C3 up the left column and C4 right of C3 on (0, 2): a knuckle up of
     # W0 would sit on (0, 1) and point its finger into C4.
-    crowded = derive(grammar, [
-        s("Rp1", "W0", side="left"), s("Rp5", "C1", side="up"), s("Rp5", "C2", side="up"),
-        s("Rp5", "C3", side="right"),
-    ])
+    crowded = derive(
+        grammar,
+        [
+            s("Rp1", "W0", side="left"),
+            s("Rp5", "C1", side="up"),
+            s("Rp5", "C2", side="up"),
+            s("Rp5", "C3", side="right"),
+        ],
+    )
     reason = check_step(crowded, s("Rp2", "W0", side="up"))
     assert reason == "Rp2 at W0 side up: the new k's finger would face cell (0, 2), taken by C4"
     assert check_step(crowded, s("Rp1", "W0", side="up")) is None  # a connector may go there
@@ -120,11 +131,18 @@ def test_a_knuckle_may_not_point_into_an_occupied_cell(grammar):
 
 def test_two_knuckles_may_not_point_into_the_same_cell(grammar):
     # k2 on (1, 1) points up at (1, 2); a knuckle on (1, 3) pointing down would face it too.
-    design = derive(grammar, [
-        s("Rp1", "W0", side="right"), s("Rp4", "C1", side="up"), s("Rp1", "W0", side="up"),
-        s("Rp5", "C3", side="up"), s("Rp5", "C4", side="up"), s("Rp5", "C5", side="up"),
-        s("Rp5", "C6", side="right"),
-    ])
+    design = derive(
+        grammar,
+        [
+            s("Rp1", "W0", side="right"),
+            s("Rp4", "C1", side="up"),
+            s("Rp1", "W0", side="up"),
+            s("Rp5", "C3", side="up"),
+            s("Rp5", "C4", side="up"),
+            s("Rp5", "C5", side="up"),
+            s("Rp5", "C6", side="right"),
+        ],
+    )
     reason = check_step(design, s("Rp4", "C7", side="down"))
     assert reason == (
         "Rp4 at C7 side down: the new k's finger would face cell (1, 2), kept clear for k2's finger"
@@ -151,8 +169,12 @@ def test_palm_rules_end_once_the_finger_grammar_starts(grammar):
 
 
 def test_forks_fill_branches_in_order_and_close_when_full(grammar):
-    design = derive(grammar, [s("Rp2", "W0", side="up"), s("Rf3", "k1"), s("Rf9", "B2", branches=2)])
-    assert "F2 has k = 2: branch0, branch1 still free" in (check_step(design, s("Rf11", "F2")) or "")
+    design = derive(
+        grammar, [s("Rp2", "W0", side="up"), s("Rf3", "k1"), s("Rf9", "B2", branches=2)]
+    )
+    assert "F2 has k = 2: branch0, branch1 still free" in (
+        check_step(design, s("Rf11", "F2")) or ""
+    )
     design, first = apply_step(design, s("Rf10", "F2"))
     design, second = apply_step(design, s("Rf10", "F2"))
     assert [design.nodes[c.added[0]].parent_port for c in (first, second)] == ["branch0", "branch1"]

@@ -1,4 +1,4 @@
-"""Design files: validation with JSON paths, replay errors, byte-exact round trips, atomic writes."""
+"""Design files: JSON-path validation, replay errors, byte-exact round trips, atomic writes."""
 
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ EXAMPLES = ROOT / "examples"
 @pytest.mark.parametrize("name", list(PAPER_HANDS))
 def test_shipped_examples_are_the_recipes_and_round_trip_byte_for_byte(name, tmp_path):
     shipped = EXAMPLES / f"{name}.json"
-    design, record = load_design(shipped)
+    design, _ = load_design(shipped)
     assert design.key() == PAPER_HANDS[name].design().key()
     assert design.locked == PAPER_HANDS[name].design().locked
     copy = tmp_path / shipped.name
@@ -40,16 +40,32 @@ def _egg_document() -> dict:
 @pytest.mark.parametrize(
     ("edit", "expected"),
     [
-        (lambda d: d["derivation"][2].update(side="north"), r"\$\.derivation\[2\]\.side: Input should be 'up'"),
-        (lambda d: d["derivation"][0].update(colour="red"), r"\$\.derivation\[0\]\.colour: Extra inputs"),
+        (
+            lambda d: d["derivation"][2].update(side="north"),
+            r"\$\.derivation\[2\]\.side: Input should be 'up'",
+        ),
+        (
+            lambda d: d["derivation"][0].update(colour="red"),
+            r"\$\.derivation\[0\]\.colour: Extra inputs",
+        ),
         (lambda d: d.pop("schema_version"), r"\$\.schema_version: Field required"),
         (lambda d: d.update(schema_version=7), r"\$\.schema_version: this handloom reads schema 1"),
-        (lambda d: d["derivation"][3].update(rule="Rp4", side="up"),
-         r"\$\.derivation\[3\]: Rp4 at C2 side up: C2's up side carries k3"),
-        (lambda d: d["derivation"].insert(0, {"rule": "Rf2", "at": "P"}),
-         r"\$\.derivation\[0\]: Rf2 at P: finger rules wait for the palm: it has no knuckle yet"),
-        (lambda d: d["actuation"].update(locked=["c1"]), r"\$\.actuation\.locked\[0\]: c1 is not a joint"),
-        (lambda d: d["actuation"].update(locked=["k99"]), r"\$\.actuation\.locked\[0\]: there is no node k99"),
+        (
+            lambda d: d["derivation"][3].update(rule="Rp4", side="up"),
+            r"\$\.derivation\[3\]: Rp4 at C2 side up: C2's up side carries k3",
+        ),
+        (
+            lambda d: d["derivation"].insert(0, {"rule": "Rf2", "at": "P"}),
+            r"\$\.derivation\[0\]: Rf2 at P: finger rules wait for the palm: it has no knuckle yet",
+        ),
+        (
+            lambda d: d["actuation"].update(locked=["c1"]),
+            r"\$\.actuation\.locked\[0\]: c1 is not a joint",
+        ),
+        (
+            lambda d: d["actuation"].update(locked=["k99"]),
+            r"\$\.actuation\.locked\[0\]: there is no node k99",
+        ),
         (lambda d: d.update(grammar="missing.toml"), r"\$\.grammar: .*missing\.toml: cannot read"),
         (lambda d: d.update(shape={"cages": []}), r"\$\.shape: Input should be None"),
     ],

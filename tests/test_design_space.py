@@ -24,6 +24,7 @@ SMALL = parse_grammar(
 
 def finger_depth(design: Design) -> int:
     """The most finger parts on a path from a palm part to a leaf."""
+
     @cache
     def depth(node_id: int) -> int:
         node = design.nodes[node_id]

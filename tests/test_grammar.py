@@ -34,24 +34,52 @@ def _edited(old: str, new: str, count: int = 1) -> str:
 @pytest.mark.parametrize(
     ("old", "new", "expected"),
     [
-        ('attach = ["l", "B"]', 'attach = ["l", "Z"]', r"rules\[13\] \(Rf7\)\.attach\[1\]: unknown symbol 'Z'"),
-        ('id = "Rp4"\ngrammar = "palm"', 'id = "Rp4"\ngrammar = "palm"\ncolour = "red"',
-         r"rules\[3\] \(Rp4\)\.colour: Extra inputs are not permitted"),
+        (
+            'attach = ["l", "B"]',
+            'attach = ["l", "Z"]',
+            r"rules\[13\] \(Rf7\)\.attach\[1\]: unknown symbol 'Z'",
+        ),
+        (
+            'id = "Rp4"\ngrammar = "palm"',
+            'id = "Rp4"\ngrammar = "palm"\ncolour = "red"',
+            r"rules\[3\] \(Rp4\)\.colour: Extra inputs are not permitted",
+        ),
         ('id = "Rf12"', 'id = "Rf11"', r"rules\[18\] \(Rf11\)\.id: duplicate rule id"),
-        ('lhs = "Q"\nbecomes = "a"\nattach = ["t"]\nport = "distal"',
-         'lhs = "Q"\nbecomes = "a"\nattach = ["t"]\nport = "proximal"',
-         r"\(Rf12\)\.port: 'a' has no port 'proximal'"),
-        ('options = ["turn", "branches"]', 'options = ["turn", "speed"]',
-         r"rules\[12\] \(Rf6\)\.options\[1\]: Input should be 'side', 'turn' or 'branches'"),
-        ('lhs = "S"\nbecomes = "s"\nattach = ["S"]', 'lhs = "s"\nbecomes = "s"\nattach = ["S"]',
-         r"\(Rf14\)\.lhs: 's' is a terminal"),
-        ('description = "end the solid section"\n', "", r"rules\[21\] \(Rf15\)\.description: Field required"),
-        ('id = "Rp7"\ngrammar = "palm"\nlhs = "C"\nbecomes = "c"',
-         'id = "Rp7"\ngrammar = "palm"\nlhs = "C"\nbecomes = "c"\nport = "up"',
-         r"\(Rp7\)\.port: a rule that attaches nothing has no port"),
-        ('values = [2, 3]', 'values = [2, 3]\nminimum = 1', r"options\.branches\.minimum: Extra inputs"),
-        ('C = { component = "palm_connector" }', 'C = { component = "palm_conector" }',
-         r"symbols\.C\.component: unknown component 'palm_conector'"),
+        (
+            'lhs = "Q"\nbecomes = "a"\nattach = ["t"]\nport = "distal"',
+            'lhs = "Q"\nbecomes = "a"\nattach = ["t"]\nport = "proximal"',
+            r"\(Rf12\)\.port: 'a' has no port 'proximal'",
+        ),
+        (
+            'options = ["turn", "branches"]',
+            'options = ["turn", "speed"]',
+            r"rules\[12\] \(Rf6\)\.options\[1\]: Input should be 'side', 'turn' or 'branches'",
+        ),
+        (
+            'lhs = "S"\nbecomes = "s"\nattach = ["S"]',
+            'lhs = "s"\nbecomes = "s"\nattach = ["S"]',
+            r"\(Rf14\)\.lhs: 's' is a terminal",
+        ),
+        (
+            'description = "end the solid section"\n',
+            "",
+            r"rules\[21\] \(Rf15\)\.description: Field required",
+        ),
+        (
+            'id = "Rp7"\ngrammar = "palm"\nlhs = "C"\nbecomes = "c"',
+            'id = "Rp7"\ngrammar = "palm"\nlhs = "C"\nbecomes = "c"\nport = "up"',
+            r"\(Rp7\)\.port: a rule that attaches nothing has no port",
+        ),
+        (
+            "values = [2, 3]",
+            "values = [2, 3]\nminimum = 1",
+            r"options\.branches\.minimum: Extra inputs",
+        ),
+        (
+            'C = { component = "palm_connector" }',
+            'C = { component = "palm_conector" }',
+            r"symbols\.C\.component: unknown component 'palm_conector'",
+        ),
     ],
 )
 def test_malformed_grammar_names_the_rule_and_the_field(old, new, expected):
@@ -74,7 +102,7 @@ def test_missing_grammar_file_is_reported(tmp_path):
 
 def test_a_user_adds_a_rule_and_a_symbol_by_editing_data(tmp_path: Path):
     # A shortcut rule and a new terminal (a hooked fingertip on the rounded-tip model), as data.
-    extra = '''
+    extra = """
 [[rules]]
 id = "Rf16"
 grammar = "finger"
@@ -84,9 +112,11 @@ attach = ["l", "h"]
 port = "distal"
 options = ["turn"]
 description = "a joint, a phalanx and a hooked tip in one go"
-'''
-    text = _edited('t = { component = "rounded_fingertip" }',
-                   't = { component = "rounded_fingertip" }\nh = { component = "rounded_fingertip" }')
+"""
+    text = _edited(
+        't = { component = "rounded_fingertip" }',
+        't = { component = "rounded_fingertip" }\nh = { component = "rounded_fingertip" }',
+    )
     path = tmp_path / "mine.toml"
     path.write_text(text + extra)
     mine = load_grammar(path)

@@ -13,7 +13,9 @@ SCISSORS_FINGER = ["Rf3", "Rf7", "Rf8", "Rf12"]
 # The appendix of the paper, rule by rule (grammar.md: the bottle's per-finger Rf2 is applied
 # once, at the end).
 APPENDIX = {
-    "egg": ["Rp1", "Rp5", "Rp4", "Rp7", "Rp5", "Rp4", "Rp7", "Rp7", *EGG_FINGER, *EGG_FINGER, "Rf2"],
+    "egg": [
+        "Rp1", "Rp5", "Rp4", "Rp7", "Rp5", "Rp4", "Rp7", "Rp7", *EGG_FINGER, *EGG_FINGER, "Rf2",
+    ],
     "wing_screw": ["Rp2", "Rf3", "Rf5", "Rf14", "Rf14", "Rf15", "Rf2"],
     "water_bottle": [
         "Rp1", "Rp6", "Rp6", "Rp5", "Rp7", "Rp4", "Rp5", "Rp5", "Rp7", "Rp7", "Rp7",
@@ -112,7 +114,14 @@ def test_water_bottle_graph():
 
 def test_scissors_graph_and_joints():
     design = PAPER_HANDS["scissors"].design()
-    assert _cells(design) == {(0, 0): "w", (0, 1): "c", (-1, 1): "n", (0, 2): "c", (0, 3): "n", (1, 1): "n"}
+    assert _cells(design) == {
+        (0, 0): "w",
+        (0, 1): "c",
+        (-1, 1): "n",
+        (0, 2): "c",
+        (0, 3): "n",
+        (1, 1): "n",
+    }
     for knuckle in design.palm_slots():
         assert _chain(design, _finger(design, knuckle)) == ["j", "l", "j", "a", "t"]
     by_node = {j.node: j.type for j in design.joints()}

@@ -35,6 +35,15 @@ app = typer.Typer(
 out = Console(highlight=False, soft_wrap=True)
 err = Console(stderr=True, highlight=False, soft_wrap=True)
 
+
+@app.callback()
+def _consoles() -> None:
+    # Made per invocation so that the terminal width (COLUMNS) of this run is the one used.
+    global out, err
+    out = Console(highlight=False, soft_wrap=True)
+    err = Console(stderr=True, highlight=False, soft_wrap=True)
+
+
 DesignArg = Annotated[Path, typer.Argument(help="The design file (JSON).", show_default=False)]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print JSON instead of text.")]
 MAX_COUNT_GRID = 3

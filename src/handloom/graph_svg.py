@@ -126,11 +126,13 @@ def render_svg(design: Design, title: str = "") -> str:
             f'<line class="edge" x1="{sx(a.x)}" y1="{sy(a.y)}" x2="{sx(b.x)}" y2="{sy(b.y)}" '
             f'stroke="{STROKE}" stroke-width="2"/>'
         )
-        if node.turn:
+        if node.turn:  # beside the edge's middle, clear of the line and the nodes
             mx, my = (sx(a.x) + sx(b.x)) / 2, (sy(a.y) + sy(b.y)) / 2
+            level = abs(b.x - a.x) > abs(b.y - a.y)
+            tx, ty, anchor = (mx, my - 7, "middle") if level else (mx + 7, my + 4, "start")
             out.append(
-                f'<text x="{mx + 6:.1f}" y="{my - 4:.1f}" font-size="10" fill="#aa3333">'
-                f"{node.turn}°</text>"
+                f'<text class="turn" x="{tx:.1f}" y="{ty:.1f}" font-size="10" fill="#aa3333" '
+                f'text-anchor="{anchor}">{node.turn}°</text>'
             )
     for p in placed.values():
         fill = TERMINAL if is_terminal(p.node.symbol) else NON_TERMINAL

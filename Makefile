@@ -1,0 +1,52 @@
+# Every target sets up what it needs: a fresh clone needs only Python 3.11 and make.
+PYTHON ?= python3.11
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+DEMO := build/demo
+HANDS := egg wing_screw water_bottle scissors
+
+.PHONY: setup demo test lint typecheck unit bench examples docs clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[dev]'
+	touch $(STAMP)
+
+setup: $(STAMP)
+
+# The main job on the shipped examples: each paper hand written, summarized and drawn.
+demo: $(STAMP)
+	mkdir -p $(DEMO)
+	for hand in $(HANDS); do \
+	  $(BIN)/handloom example $$hand -o $(DEMO)/$$hand.json && \
+	  $(BIN)/handloom show $(DEMO)/$$hand.json && \
+	  $(BIN)/handloom graph $(DEMO)/$$hand.json -o $(DEMO)/$$hand.svg || exit 1; \
+	done
+	$(BIN)/handloom count
+	@echo "demo files are in $(DEMO)/"
+
+test: lint typecheck unit
+
+lint: $(STAMP)
+	$(BIN)/ruff check src tests benchmarks
+	$(BIN)/ruff format --check src tests benchmarks
+
+typecheck: $(STAMP)
+	$(BIN)/mypy
+
+unit: $(STAMP)
+	$(BIN)/pytest -n 2
+
+bench: $(STAMP)
+	$(BIN)/python benchmarks/bench_grammar.py
+
+# Rewrite the shipped examples and the pictures in docs/ from the code that makes them.
+examples: $(STAMP)
+	for hand in $(HANDS); do $(BIN)/handloom example $$hand -o examples/$$hand.json || exit 1; done
+
+docs: $(STAMP)
+	HANDLOOM_UPDATE_DOCS=1 $(BIN)/pytest -q tests/test_docs.py
+
+clean:
+	rm -rf $(VENV) build .pytest_cache .mypy_cache .ruff_cache .hypothesis

@@ -1,0 +1,140 @@
+"""The handloom command line, driven as a user would, checking files on disk."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from conftest import ROOT
+from handloom.cli import app
+from handloom.design_file import load_design
+
+runner = CliRunner()
+
+
+def run(*args: str | Path, code: int = 0) -> str:
+    result = runner.invoke(app, [str(a) for a in args], catch_exceptions=False)
+    assert result.exit_code == code, result.output
+    return result.output
+
+
+@pytest.mark.parametrize("name", ["egg", "wing_screw", "water_bottle", "scissors"])
+def test_example_writes_the_shipped_file(tmp_path, name):
+    path = tmp_path / f"{name}.json"
+    run("example", name, "-o", path)
+    assert path.read_bytes() == (ROOT / "examples" / f"{name}.json").read_bytes()
+
+
+def test_example_without_a_name_lists_them_and_a_wrong_name_fails():
+    listing = run("example")
+    assert all(name in listing for name in ("egg", "wing_screw", "water_bottle", "scissors"))
+    assert "no example 'hand'" in run("example", "hand", code=1)
+
+
+def test_example_to_standard_output():
+    output = run("example", "wing_screw", "-o", "-")
+    assert output == (ROOT / "examples" / "wing_screw.json").read_text()
+
+
+def test_new_refuses_to_overwrite(tmp_path):
+    path = tmp_path / "d.json"
+    run("new", path)
+    assert "exists; pass --force" in run("new", path, code=1)
+    run("new", path, "--force")
+
+
+def test_build_a_hand_with_apply_and_undo(tmp_path):
+    path = tmp_path / "hand.json"
+    run("new", path)
+    assert "Rp1" in run("rules", path)
+    assert "added C1" in run("apply", path, "Rp1", "--at", "W0", "--side", "up")
+    assert "added k2" in run("apply", path, "Rp4", "--at", "C1", "--side", "up")
+    assert "relabelled C1→c1" in run("apply", path, "Rp7", "--at", "C1")
+    assert "relabelled W0→w0" in run("apply", path, "Rf3", "--at", "k2")
+    run("apply", path, "Rf4", "--at", "B3")
+    assert "undid Rf4 at B3" in run("undo", path)
+    run("apply", path, "Rf7", "--at", "B3", "--turn", "90")
+    run("apply", path, "Rf4", "--at", "B5")
+    out = run("apply", path, "Rf2")  # the only target, so --at may be left out
+    assert "the design is complete" in out
+    design, _ = load_design(path)
+    assert design.complete
+    assert design.key() == "w(up:c(up:k(finger@90:j(distal:l(distal:t)))));p"
+    assert "complete: no rule applies" in run("rules", path)
+
+
+def test_a_rule_that_does_not_apply_fails_and_leaves_the_file_alone(tmp_path):
+    path = tmp_path / "egg.json"
+    run("example", "egg", "-o", path)
+    run("undo", path, "--steps", "20")
+    before = path.read_bytes()
+    out = run("apply", path, "Rp4", "--at", "C1", "--side", "down", code=1)
+    assert "Rp4 at C1 side down: C1's down side is where it joins its parent W0" in out
+    assert "what applies at C1" in out
+    assert path.read_bytes() == before
+    out = run("apply", path, "Rp4", "--at", "C1", "--side", "north", code=2)
+    assert path.read_bytes() == before
+
+
+def test_apply_without_at_lists_the_targets(tmp_path):
+    path = tmp_path / "egg.json"
+    run("example", "egg", "-o", path)
+    run("undo", path, "--steps", "19")
+    out = run("apply", path, "Rf3", code=1)
+    assert "Rf3: say where with --at: it applies at k3, k5" in out
+
+
+def test_a_broken_design_file_is_reported_not_crashed_on(tmp_path):
+    path = tmp_path / "bad.json"
+    path.write_text('{"schema_version": 1, "derivation": [{"rule": "Rp1", "at": "W0"}]}')
+    out = run("show", path, code=1)
+    assert "$.derivation[0]: Rp1 at W0: choose a side: up, down, left, right" in out
+
+
+def test_show_json_has_the_documented_fields(tmp_path):
+    path = tmp_path / "egg.json"
+    run("example", "egg", "-o", path)
+    summary = json.loads(run("show", path, "--json"))
+    assert summary["complete"] is True
+    assert summary["counts"] == {"w": 1, "c": 3, "k": 2, "f": 2, "j": 4, "a": 4, "t": 4}
+    assert summary["fingers"] == 4
+    assert summary["key"].startswith("w(up:c(left:c(up:k(finger:f2(")
+    types = [j["type"] for j in summary["joints"]]
+    assert types == ["knuckle adduction"] * 2 + ["pin flexion"] * 4
+
+
+def test_show_text_and_lock(tmp_path):
+    path = tmp_path / "bottle.json"
+    run("example", "water_bottle", "-o", path)
+    run("lock", path, "k5")
+    text = run("show", path)
+    assert "k5     knuckle adduction  locked" in text and "palm (distal side up)" in text
+    run("lock", path, "k5", "--unlock")
+    assert json.loads(run("show", path, "--json"))["joints"][0]["driven"] is True
+    assert "c1 is not a joint" in run("lock", path, "c1", code=1)
+
+
+def test_graph_writes_an_svg(tmp_path):
+    path = tmp_path / "scissors.json"
+    run("example", "scissors", "-o", path)
+    run("graph", path, "-o", tmp_path / "scissors.svg")
+    assert (tmp_path / "scissors.svg").read_text().startswith("<svg")
+
+
+def test_count_json():
+    result = json.loads(run("count", "--grid", "2", "--fingers", "2", "--segments", "2", "--json"))
+    assert result["fingers"] == "15"
+    assert result["palms"] == 74
+    assert int(result["hands"]) > 0
+
+
+def test_random_writes_a_complete_design(tmp_path):
+    path = tmp_path / "r.json"
+    run("random", "-o", path, "--seed", "7")
+    first = path.read_bytes()
+    assert load_design(path)[0].complete
+    run("random", "-o", path, "--seed", "7")
+    assert path.read_bytes() == first

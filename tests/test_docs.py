@@ -1,0 +1,91 @@
+"""The docs tell the truth: the tutorial's commands give the outputs and pictures it shows.
+
+Run with HANDLOOM_UPDATE_DOCS=1 (``make docs``) to rewrite the pictures under docs/images.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shlex
+import shutil
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from conftest import ROOT
+from handloom.cli import app
+from handloom.graph_svg import render_svg
+from handloom.paper_hands import PAPER_HANDS
+
+DOCS = ROOT / "docs"
+IMAGES = DOCS / "images"
+UPDATE = os.environ.get("HANDLOOM_UPDATE_DOCS") == "1"
+
+
+def console_sessions(markdown: str) -> list[tuple[str, str]]:
+    """(command, expected output) for every ``$ handloom`` line of the console blocks."""
+    sessions: list[tuple[str, str]] = []
+    for block in re.findall(r"```console\n(.*?)```", markdown, flags=re.S):
+        for chunk in re.split(r"^\$ ", block, flags=re.M)[1:]:
+            command, _, output = chunk.partition("\n")
+            sessions.append((command, output))
+    return sessions
+
+
+def _check_pictures(produced: Path, names: list[str]) -> None:
+    for name in names:
+        made = produced / name
+        if UPDATE:
+            IMAGES.mkdir(exist_ok=True)
+            shutil.copyfile(made, IMAGES / name)
+        assert made.read_bytes() == (IMAGES / name).read_bytes(), f"docs/images/{name} is stale"
+
+
+def test_the_tutorial_runs_as_written(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "images").mkdir()
+    sessions = console_sessions((DOCS / "tutorial.md").read_text())
+    assert len(sessions) > 10
+    runner = CliRunner()
+    for command, expected in sessions:
+        words = shlex.split(command)
+        assert words[0] == "handloom"
+        result = runner.invoke(app, words[1:], env={"COLUMNS": "100"}, catch_exceptions=False)
+        wanted_code = 1 if expected.startswith("error:") else 0
+        assert result.exit_code == wanted_code, f"$ {command}\n{result.output}"
+        assert result.output.rstrip() == expected.rstrip(), f"$ {command}"
+    pictures = sorted(re.findall(r"\]\(images/([\w-]+\.svg)\)", (DOCS / "tutorial.md").read_text()))
+    assert pictures == ["first-hand.svg", "first-palm.svg"]
+    _check_pictures(tmp_path / "images", pictures)
+
+
+@pytest.mark.parametrize("name", list(PAPER_HANDS))
+def test_paper_hand_pictures_are_what_handloom_graph_draws(tmp_path, name):
+    runner = CliRunner()
+    picture = tmp_path / f"{name}.svg"
+    result = runner.invoke(
+        app, ["graph", str(ROOT / "examples" / f"{name}.json"), "-o", str(picture)]
+    )
+    assert result.exit_code == 0, result.output
+    assert picture.read_text() == render_svg(PAPER_HANDS[name].design(), title=name)
+    _check_pictures(tmp_path, [picture.name])
+
+
+def test_the_readme_python_example_runs(capsys):
+    readme = (ROOT / "README.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", readme, flags=re.S)
+    assert blocks
+    for block in blocks:
+        exec(compile(block, "README.md", "exec"), {})
+    assert "W(up:C)" in capsys.readouterr().out
+
+
+def test_readme_opens_with_the_two_commands():
+    readme = (ROOT / "README.md").read_text()
+    first_block = re.search(r"```(?:sh|console)?\n(.*?)```", readme, flags=re.S)
+    assert first_block is not None
+    commands = [line.split("#")[0].strip() for line in first_block.group(1).splitlines()]
+    assert [c for c in commands if c] == ["make demo", "make test"]
+    assert readme.index("make demo") < 600
