@@ -1,9 +1,9 @@
 """The size of the design space, counted exactly (docs/design-space.md has the conventions).
 
 Fingers are counted by dynamic programming over the finger rules: the number of finished
-subtrees a part can grow into within a depth budget. Palms are enumerated as trees on the grid
-(there are few), grouped by their number of knuckles, and hands are counted from those groups
-and the finger count without listing a single hand.
+subtrees a part can grow into within a depth budget. Palms are counted by a memoized search over
+the grid's open sides, grouped by their number of knuckles, and hands are counted from those
+groups and the finger count. No design is listed one by one.
 
 Conventions:
 - a *finger* is what grows from one knuckle; its *segments* are the finger parts along a path
@@ -17,7 +17,6 @@ Conventions:
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Iterator
 from dataclasses import dataclass, field
 from functools import cache
 from math import comb
@@ -159,13 +158,26 @@ def _palm_tables(grammar: Grammar) -> tuple[dict[str, set[str]], dict[str, int],
     return attaches, dict(finishes), knuckles
 
 
-class PalmEnumerator:
-    """Enumerates the distinct complete palms whose cells fit a g × g window of the grid."""
+Edge = tuple[Cell, Side, str]  # a free side of a palm part: its cell, the side, its symbol
+
+
+class PalmCounter:
+    """Counts the distinct complete palms whose cells fit a g × g window, by their knuckles.
+
+    A palm is a tree of grid cells grown from the wrist. The count decides the open sides (the
+    frontier) one at a time, smallest first: leave it empty for good, or put a part there. Each
+    tree is reached by exactly one sequence of decisions, and the palms that can still grow from
+    a state depend only on the occupied cells, the cells kept clear and the frontier, so states
+    are memoized and no palm is visited one by one.
+    """
 
     def __init__(self, grammar: Grammar, grid: int) -> None:
         self.grammar = grammar
         self.grid = grid
         self.attaches, self.finishes, self.knuckles = _palm_tables(grammar)
+        self._memo: dict[
+            tuple[frozenset[Cell], frozenset[Cell], tuple[Edge, ...]], Counter[int]
+        ] = {}
 
     def _sides(self, symbol: str) -> list[Side]:
         ports = self.grammar.ports_of(symbol, None)
@@ -175,60 +187,59 @@ class PalmEnumerator:
         probe = Node(id=-1, symbol=symbol, cell=cell, facing=facing)
         return [ahead for ahead, _ in kept_clear(self.grammar, probe)]
 
-    def _fits(self, cells: list[Cell]) -> bool:
+    def _fits(self, cells: frozenset[Cell]) -> bool:
         xs = [c[0] for c in cells]
         ys = [c[1] for c in cells]
         return max(xs) - min(xs) < self.grid and max(ys) - min(ys) < self.grid
 
+    def _edges(self, cell: Cell, symbol: str, entry: Side | None) -> list[Edge]:
+        if symbol not in self.attaches:
+            return []
+        return [(cell, s, symbol) for s in self._sides(symbol) if s != entry]
+
     def by_knuckles(self) -> Counter[int]:
-        """Complete palms counted by their number of knuckles."""
+        """Complete palms (at least one knuckle) counted by their number of knuckles."""
         start = self.grammar.spec.start
         origin: Cell = (0, 0)
-        occupied = {origin: start}
-        reserved = set(self._keep_clear(start, origin, None))
-        frontier = [(origin, side) for side in self._sides(start)] if start in self.attaches else []
-        result: Counter[int] = Counter()
-        for knuckles, weight in self._extend(
-            occupied, reserved, frontier, 0, self.finishes.get(start, 0)
-        ):
-            result[knuckles] += weight
-        return result
+        reserved = frozenset(self._keep_clear(start, origin, None))
+        grown = self._grow(
+            frozenset([origin]), reserved, tuple(sorted(self._edges(origin, start, None)))
+        )
+        weight = self.finishes.get(start, 0)
+        return Counter({k: n * weight for k, n in grown.items() if k > 0 and n})
 
-    def _extend(
-        self,
-        occupied: dict[Cell, str],
-        reserved: set[Cell],
-        frontier: list[tuple[Cell, Side]],
-        knuckles: int,
-        weight: int,
-    ) -> Iterator[tuple[int, int]]:
-        if weight == 0:
-            return
+    def _grow(
+        self, occupied: frozenset[Cell], reserved: frozenset[Cell], frontier: tuple[Edge, ...]
+    ) -> Counter[int]:
+        """Ways to finish the palm from this state, by the knuckles they add."""
+        blocked = occupied | reserved
+        frontier = tuple(e for e in frontier if step(e[0], e[1]) not in blocked)
         if not frontier:
-            if knuckles:
-                yield knuckles, weight
-            return
-        (parent, side), rest = frontier[0], frontier[1:]
-        yield from self._extend(occupied, reserved, rest, knuckles, weight)
+            return Counter({0: 1})
+        key = (occupied, reserved, frontier)
+        if key in self._memo:
+            return self._memo[key]
+        (parent, side, parent_symbol), rest = frontier[0], frontier[1:]
+        result = Counter(self._grow(occupied, reserved, rest))  # this side stays empty
         cell = step(parent, side)
-        if cell in occupied or cell in reserved or not self._fits([*occupied, cell]):
-            return
-        for symbol in sorted(self.attaches.get(occupied[parent], ())):
-            ahead = self._keep_clear(symbol, cell, side)
-            if any(c in occupied or c in reserved or c == cell for c in ahead):
-                continue
-            grows = (
-                [(cell, s) for s in self._sides(symbol) if s != OPPOSITE[side]]
-                if symbol in self.attaches
-                else []
-            )
-            yield from self._extend(
-                {**occupied, cell: symbol},
-                reserved | set(ahead),
-                rest + grows,
-                knuckles + (symbol in self.knuckles),
-                weight * self.finishes.get(symbol, 0),
-            )
+        if self._fits(occupied | {cell}):
+            for symbol in sorted(self.attaches.get(parent_symbol, ())):
+                ahead = self._keep_clear(symbol, cell, side)
+                if any(c in blocked or c == cell for c in ahead):
+                    continue
+                weight = self.finishes.get(symbol, 0)
+                if weight == 0:
+                    continue
+                grown = self._grow(
+                    occupied | {cell},
+                    reserved | frozenset(ahead),
+                    tuple(sorted(rest + tuple(self._edges(cell, symbol, OPPOSITE[side])))),
+                )
+                added = int(symbol in self.knuckles)
+                for knuckles, ways in grown.items():
+                    result[knuckles + added] += ways * weight
+        self._memo[key] = result
+        return result
 
 
 def finger_choices(grammar: Grammar, segments: int) -> tuple[int, int]:
@@ -255,7 +266,7 @@ def count_design_space(
     if grid < 1 or max_fingers < 0 or max_segments < 1:
         raise ValueError("grid and max_segments are at least 1, max_fingers at least 0")
     fingers, caps = finger_choices(grammar, max_segments)
-    palms = PalmEnumerator(grammar, grid).by_knuckles()
+    palms = PalmCounter(grammar, grid).by_knuckles()
     hands = 0
     for knuckles, count in palms.items():
         ways = sum(
@@ -282,7 +293,7 @@ def finger_table(grammar: Grammar, up_to: int) -> list[tuple[int, int]]:
 __all__ = [
     "DesignSpaceCount",
     "FingerCounter",
-    "PalmEnumerator",
+    "PalmCounter",
     "UnsupportedGrammar",
     "count_design_space",
     "finger_choices",
