@@ -79,6 +79,17 @@ def test_a_rule_that_does_not_apply_fails_and_leaves_the_file_alone(tmp_path):
     assert path.read_bytes() == before
 
 
+def test_apply_json_reports_the_change(tmp_path):
+    path = tmp_path / "hand.json"
+    run("new", path)
+    run("apply", path, "Rp2", "--at", "W0", "--side", "up")
+    change = json.loads(run("apply", path, "Rf3", "--at", "1", "--json"))
+    assert change["step"] == {"rule": "Rf3", "at": "k1"}
+    assert change["added"] == ["B2"]
+    assert change["relabelled"] == [{"node": "w0", "from": "W", "to": "w"}]
+    assert change["complete"] is False and change["key"] == "w(up:k(finger:B))"
+
+
 def test_apply_without_at_lists_the_targets(tmp_path):
     path = tmp_path / "egg.json"
     run("example", "egg", "-o", path)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import sys
 from dataclasses import replace
@@ -23,7 +24,7 @@ from handloom.graph_svg import render_svg
 from handloom.grid import Side
 from handloom.paper_hands import PAPER_HANDS
 from handloom.random_derivation import random_design
-from handloom.summary import palm_map, summarize
+from handloom.summary import change_summary, palm_map, summarize
 
 app = typer.Typer(
     name="handloom",
@@ -196,6 +197,7 @@ def apply(
         int | None, typer.Option(help="Joint rules: 0, 90, 180 or 270 degrees.")
     ] = None,
     branches: Annotated[int | None, typer.Option(help="Fork rules: how many branches.")] = None,
+    as_json: JsonOpt = False,
 ) -> None:
     """Apply a rule to a design file, in place. A rule that does not apply changes nothing."""
     design, grammar_ref = _load(path)
@@ -210,6 +212,8 @@ def apply(
     try:
         updated, change = apply_step(design, step)
     except HandloomError as error:
+        with contextlib.suppress(HandloomError):
+            at = design.node(at).name  # "1" or "c1" as the design names it
         here = [a for a in applicable_steps(design) if a.step.at.lower() == at.lower()]
         hint = ""
         if here:
@@ -221,6 +225,9 @@ def apply(
             )
         _fail(f"{error}{hint}")
     _save(path, updated, grammar_ref)
+    if as_json:
+        sys.stdout.write(json.dumps(change_summary(updated, change), indent=2) + "\n")
+        return
     names = [updated.nodes[i].name for i in change.added]
     parts = [f"applied {change.step.describe()}"]
     if names:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from handloom.derivation import Change
 from handloom.design import Design
 from handloom.grammar import is_terminal
 from handloom.grid import Cell
@@ -60,3 +61,28 @@ def palm_map(design: Design) -> list[str]:
             row += cells.get((x, y), "·").center(width)
         lines.append(row.rstrip())
     return lines
+
+
+def change_summary(design: Design, change: Change) -> dict[str, Any]:
+    """What one rule application did, JSON-ready; ``design`` is the design after it."""
+    step = change.step
+    return {
+        "step": {
+            "rule": step.rule,
+            "at": step.at,
+            **{
+                k: getattr(step, k)
+                for k in ("side", "turn", "branches")
+                if getattr(step, k) is not None
+            },
+        },
+        "added": [design.nodes[i].name for i in change.added],
+        "relabelled": [
+            {"node": design.nodes[i].name, "from": old, "to": new}
+            for i, old, new in change.relabelled
+        ],
+        "removed": list(map(str, change.removed)),
+        "palm_closed": change.palm_closed,
+        "complete": design.complete,
+        "key": design.key(),
+    }
