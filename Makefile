@@ -29,11 +29,12 @@ demo: $(STAMP)
 test: lint typecheck unit
 
 lint: $(STAMP)
-	$(BIN)/ruff check src tests benchmarks
-	$(BIN)/ruff format --check src tests benchmarks
+	$(BIN)/ruff check src tests benchmarks examples/scripts
+	$(BIN)/ruff format --check src tests benchmarks examples/scripts
 
 typecheck: $(STAMP)
 	$(BIN)/mypy
+	$(BIN)/mypy --strict examples/scripts benchmarks
 
 unit: $(STAMP)
 	$(BIN)/pytest -n 2

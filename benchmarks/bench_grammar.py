@@ -14,6 +14,7 @@ import json
 import statistics
 import time
 from collections.abc import Callable
+from functools import partial
 
 from handloom.derivation import applicable_steps, apply_step, derive
 from handloom.design_space import count_design_space
@@ -36,10 +37,9 @@ def bench_hand(name: str, repeats: int = 21) -> dict[str, float | int]:
     list_times, apply_times, copy_times = [], [], []
     design = derive(grammar, ())
     for step in steps:
-        current = design
-        list_times.append(median_seconds(lambda d=current: applicable_steps(d), repeats))
-        apply_times.append(median_seconds(lambda d=current, s=step: apply_step(d, s), repeats))
-        copy_times.append(median_seconds(lambda d=current: dict(d.nodes), repeats))
+        list_times.append(median_seconds(partial(applicable_steps, design), repeats))
+        apply_times.append(median_seconds(partial(apply_step, design, step), repeats))
+        copy_times.append(median_seconds(partial(dict, design.nodes), repeats))
         design, _ = apply_step(design, step)
     list_ms = statistics.mean(list_times) * 1e3
     apply_ms = statistics.mean(apply_times) * 1e3
