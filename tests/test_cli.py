@@ -142,6 +142,25 @@ def test_count_json():
     assert int(result["hands"]) > 0
 
 
+def test_messages_with_brackets_are_printed_as_they_are(tmp_path):
+    grammar = (ROOT / "src" / "handloom" / "data" / "reference_grammar.toml").read_text()
+    broken = grammar.replace(
+        "[options.branches]\nvalues = [2, 3]", "[options.spare]\nvalues = [2, 3]"
+    )
+    (tmp_path / "g.toml").write_text(broken)
+    out = run("new", tmp_path / "d.json", "--grammar", tmp_path / "g.toml", code=1)
+    assert "rules[12] (Rf6).options: 'branches' has no domain under [options]" in out
+
+
+def test_writing_where_no_folder_is_an_error_not_a_crash(tmp_path):
+    path = tmp_path / "egg.json"
+    run("example", "egg", "-o", path)
+    out = run("graph", path, "-o", tmp_path / "missing" / "egg.svg", code=1)
+    assert "cannot write the file: No such file or directory" in out
+    out = run("example", "egg", "-o", tmp_path / "missing" / "egg.json", code=1)
+    assert "cannot write the design file" in out
+
+
 def test_random_writes_a_complete_design(tmp_path):
     path = tmp_path / "r.json"
     run("random", "-o", path, "--seed", "7")

@@ -76,6 +76,16 @@ def _edited(old: str, new: str, count: int = 1) -> str:
             r"options\.branches\.minimum: Extra inputs",
         ),
         (
+            'lhs = "F"\nwhen = "k+"\nattach = ["B"]',
+            'lhs = "F"\nwhen = "k+"\nattach = ["C"]',
+            r"\(Rf10\)\.attach\[0\]: 'C' is a palm part: it goes first, on a side",
+        ),
+        (
+            'lhs = "W"\nattach = ["C"]',
+            'lhs = "W"\nattach = ["B"]',
+            r"\(Rp1\)\.attach\[0\]: 'B' is not a palm part to put on a side",
+        ),
+        (
             'C = { component = "palm_connector" }',
             'C = { component = "palm_conector" }',
             r"symbols\.C\.component: unknown component 'palm_conector'",

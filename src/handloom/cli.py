@@ -12,6 +12,7 @@ from typing import Annotated, NoReturn
 import typer
 from rich.console import Console
 from rich.table import Table
+from rich.text import Text
 
 from handloom.atomic import write_text_atomic
 from handloom.derivation import Application, applicable_steps, apply_step, derive
@@ -33,16 +34,17 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
-out = Console(highlight=False, soft_wrap=True)
-err = Console(stderr=True, highlight=False, soft_wrap=True)
+# markup=False: paths and messages (``$.derivation[3]``, ``[options]``) are printed as they are.
+out = Console(highlight=False, soft_wrap=True, markup=False)
+err = Console(stderr=True, highlight=False, soft_wrap=True, markup=False)
 
 
 @app.callback()
 def _consoles() -> None:
     # Made per invocation so that the terminal width (COLUMNS) of this run is the one used.
     global out, err
-    out = Console(highlight=False, soft_wrap=True)
-    err = Console(stderr=True, highlight=False, soft_wrap=True)
+    out = Console(highlight=False, soft_wrap=True, markup=False)
+    err = Console(stderr=True, highlight=False, soft_wrap=True, markup=False)
 
 
 DesignArg = Annotated[Path, typer.Argument(help="The design file (JSON).", show_default=False)]
@@ -51,7 +53,7 @@ MAX_COUNT_GRID = 3
 
 
 def _fail(message: str, code: int = 1) -> NoReturn:
-    err.print(f"[bold red]error:[/] {message}", soft_wrap=True)
+    err.print(Text.assemble(("error:", "bold red"), " ", message))
     raise typer.Exit(code)
 
 
@@ -68,6 +70,13 @@ def _save(path: Path, design: Design, grammar_ref: str) -> None:
         save_design(path, design, grammar_ref)
     except OSError as error:
         _fail(f"{path}: cannot write the design file: {error.strerror}")
+
+
+def _write(path: Path, text: str) -> None:
+    try:
+        write_text_atomic(path, text)
+    except OSError as error:
+        _fail(f"{path}: cannot write the file: {error.strerror}")
 
 
 def _options_text(step: Step) -> str:
@@ -176,7 +185,7 @@ def rules(path: DesignArg, as_json: JsonOpt = False) -> None:
     for row in _grouped(applications):
         table.add_row(*row)
     out.print(table)
-    out.print(f"apply one with: handloom apply {path} RULE --at NODE \\[options]")
+    out.print(f"apply one with: handloom apply {path} RULE --at NODE [options]")
 
 
 def _step_options(step: Step) -> dict[str, object]:
@@ -288,8 +297,10 @@ def show(path: DesignArg, as_json: JsonOpt = False) -> None:
     if as_json:
         sys.stdout.write(json.dumps(summary, indent=2) + "\n")
         return
-    state = "[green]complete[/]" if summary["complete"] else "open: " + ", ".join(summary["open"])
-    out.print(f"[bold]{path}[/]  {state}  ({summary['steps']} rule applications)")
+    state = ("complete", "green") if summary["complete"] else "open: " + ", ".join(summary["open"])
+    out.print(
+        Text.assemble((str(path), "bold"), "  ", state, f"  ({summary['steps']} rule applications)")
+    )
     out.print("parts    " + "  ".join(f"{s}×{n}" for s, n in summary["counts"].items()))
     out.print(f"fingers  {summary['fingers']} fingertip(s)")
     if summary["joints"]:
@@ -310,7 +321,7 @@ def graph(
 ) -> None:
     """Draw the design graph as SVG: non-terminals green, terminals yellow, palm on its grid."""
     design, _ = _load(path)
-    write_text_atomic(output, render_svg(design, title=path.stem))
+    _write(output, render_svg(design, title=path.stem))
     out.print(f"wrote {output}")
 
 

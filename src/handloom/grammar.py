@@ -255,14 +255,21 @@ def _check_rule(spec: GrammarSpec, rule: RuleSpec, where: str, seen: set[str]) -
         return problems
     head = rule.becomes or rule.lhs
     head_component = spec.components[symbols[head].component]
+    for i, name in enumerate(rule.attach):
+        on_a_side = i == 0 and rule.port == PORT_SIDE
+        is_palm_part = spec.components[symbols[name].component].layer == "palm"
+        if is_palm_part and not on_a_side:
+            problems.append(
+                f"{where}.attach[{i}]: '{name}' is a palm part: it goes first, on a side "
+                "(port = 'side')"
+            )
+        if on_a_side and not is_palm_part:
+            problems.append(f"{where}.attach[0]: '{name}' is not a palm part to put on a side")
     if rule.port == PORT_SIDE:
         if "side" not in rule.options:
             problems.append(f"{where}.options: port 'side' needs the 'side' option")
         if not any(p.kind == "side" for p in head_component.ports):
             problems.append(f"{where}.port: '{head}' has no side ports")
-        for name in rule.attach[:1]:
-            if spec.components[symbols[name].component].layer != "palm":
-                problems.append(f"{where}.attach[0]: '{name}' is not a palm part")
     elif rule.port == PORT_NEXT_FREE:
         if not head_component.branch_ports:
             problems.append(f"{where}.port: 'next_free' needs a part with branch ports")
