@@ -98,6 +98,35 @@ def test_apply_without_at_lists_the_targets(tmp_path):
     assert "Rf3: say where with --at: it applies at k3, k5" in out
 
 
+def test_undo_drops_a_lock_whose_joint_it_takes_back(tmp_path):
+    path = tmp_path / "hand.json"
+    run("new", path)
+    run("apply", path, "Rp2", "--at", "W0", "--side", "up")
+    run("apply", path, "Rf3", "--at", "k1")
+    run("apply", path, "Rf7", "--at", "B2")
+    run("lock", path, "j2")
+    run("lock", path, "k1")
+    run("undo", path)
+    design, _ = load_design(path)
+    assert [design.nodes[i].name for i in design.locked] == ["k1"]
+
+
+def test_a_user_grammar_is_found_from_the_design_files_folder(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    grammar = (ROOT / "src" / "handloom" / "data" / "reference_grammar.toml").read_text()
+    Path("mine.toml").write_text(grammar)
+    Path("designs").mkdir()
+    run("new", "designs/hand.json", "--grammar", "mine.toml")
+    assert json.loads(Path("designs/hand.json").read_text())["grammar"] == "../mine.toml"
+    assert "Rp1" in run("rules", "designs/hand.json")
+
+
+def test_apply_an_unknown_rule(tmp_path):
+    path = tmp_path / "hand.json"
+    run("new", path)
+    assert "Rp9: no such rule; the grammar has Rp1" in run("apply", path, "Rp9", code=1)
+
+
 def test_a_broken_design_file_is_reported_not_crashed_on(tmp_path):
     path = tmp_path / "bad.json"
     path.write_text('{"schema_version": 1, "derivation": [{"rule": "Rp1", "at": "W0"}]}')
@@ -133,6 +162,13 @@ def test_graph_writes_an_svg(tmp_path):
     run("example", "scissors", "-o", path)
     run("graph", path, "-o", tmp_path / "scissors.svg")
     assert (tmp_path / "scissors.svg").read_text().startswith("<svg")
+
+
+def test_count_prints_huge_counts_in_full():
+    result = json.loads(run("count", "--grid", "2", "--segments", "8", "--json"))
+    assert len(result["hands"]) == 1734 and len(result["fingers_by_segments"]["8"]) == 867
+    text = run("count", "--grid", "2", "--segments", "8")
+    assert "   8  1.47e+866" in text
 
 
 def test_count_json():

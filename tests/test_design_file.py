@@ -50,6 +50,7 @@ def _egg_document() -> dict:
         ),
         (lambda d: d.pop("schema_version"), r"\$\.schema_version: Field required"),
         (lambda d: d.update(schema_version=7), r"\$\.schema_version: this handloom reads schema 1"),
+        (lambda d: d.update(schema_version=True), r"\$\.schema_version: .* the file has True"),
         (
             lambda d: d["derivation"][3].update(rule="Rp4", side="up"),
             r"\$\.derivation\[3\]: Rp4 at C2 side up: C2's up side carries k3",
@@ -85,6 +86,13 @@ def test_a_bad_design_file_names_the_json_path_and_the_problem(tmp_path, edit, e
 def test_not_json_is_reported_with_line_and_column(tmp_path):
     path = _write(tmp_path, '{\n  "schema_version": 1,\n  "derivation": [,]\n}\n')
     with pytest.raises(DesignFileError, match=r"not JSON: Expecting value at line 3 column 18"):
+        load_design(path)
+
+
+def test_a_file_that_is_not_utf8_is_reported(tmp_path):
+    path = tmp_path / "bad.json"
+    path.write_bytes(b"\xff{}")
+    with pytest.raises(DesignFileError, match=r"bad\.json: not UTF-8 text \(byte 0\)"):
         load_design(path)
 
 

@@ -86,6 +86,32 @@ def _edited(old: str, new: str, count: int = 1) -> str:
             r"\(Rp1\)\.attach\[0\]: 'B' is not a palm part to put on a side",
         ),
         (
+            'lhs = "C"\nbecomes = "c"',
+            'lhs = "C"\nbecomes = "k"',
+            r"\(Rp7\)\.becomes: 'k' lacks ports 'C' may already use \(up, down, left, right\)",
+        ),
+        (
+            'lhs = "F"\nwhen = "k0"\nbecomes = "f"',
+            'lhs = "F"\nwhen = "k0"\nbecomes = "B"',
+            r"\(Rf11\)\.becomes: 'B' lacks ports 'F' may already use \(its branches\)",
+        ),
+        (
+            'lhs = "B"\nbecomes = "t"',
+            'lhs = "B"\nbecomes = "c"',
+            r"\(Rf4\)\.becomes: 'c' is not a finger part like 'B'",
+        ),
+        (
+            "values = [0, 90, 180, 270]",
+            'values = ["flex", "abduct"]',
+            r"options\.turn\.values: turns",
+        ),
+        ("values = [2, 3]", "values = [-1, 2]", r"options\.branches\.values: branch counts"),
+        (
+            't = { component = "rounded_fingertip" }',
+            't = { component = "rounded_fingertip" }\n"Ω" = { component = "rounded_fingertip" }',
+            r"symbols\.Ω: a symbol is made of the letters A-Z, a-z",
+        ),
+        (
             'C = { component = "palm_connector" }',
             'C = { component = "palm_conector" }',
             r"symbols\.C\.component: unknown component 'palm_conector'",
@@ -103,6 +129,13 @@ def test_malformed_grammar_names_the_rule_and_the_field(old, new, expected):
 def test_invalid_toml_is_reported_with_the_file():
     with pytest.raises(GrammarError, match=r"^broken\.toml: not valid TOML"):
         parse_grammar("schema = 1\n[[rules]\n", "broken.toml")
+
+
+def test_a_grammar_file_that_is_not_utf8_is_reported(tmp_path):
+    path = tmp_path / "latin1.toml"
+    path.write_bytes(b"name = '\xff'\n")
+    with pytest.raises(GrammarError, match=r"latin1\.toml: not UTF-8 text \(byte 8\)"):
+        load_grammar(path)
 
 
 def test_missing_grammar_file_is_reported(tmp_path):

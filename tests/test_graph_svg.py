@@ -38,6 +38,13 @@ def test_every_node_is_drawn_once_in_its_colour(name):
     assert len(set(positions)) == len(positions)  # no two nodes on top of each other
 
 
+def test_a_very_long_finger_is_drawn(grammar):
+    steps = [s("Rp2", "W0", side="up"), s("Rf3", "k1"), s("Rf5", "B2")]
+    steps += [s("Rf14", f"S{i}") for i in range(2, 1202)] + [s("Rf15", "S1202")]
+    nodes = _nodes(render_svg(derive(grammar, steps)))
+    assert len(nodes) == 1203
+
+
 def test_non_terminals_are_green_and_the_palm_sits_on_its_grid(grammar):
     design = derive(grammar, [s("Rp1", "W0", side="up"), s("Rp5", "C1", side="left")])
     nodes = _nodes(render_svg(design))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import os
 import sys
 from dataclasses import replace
 from pathlib import Path
@@ -16,7 +17,7 @@ from rich.text import Text
 
 from handloom.atomic import write_text_atomic
 from handloom.derivation import Application, applicable_steps, apply_step, derive
-from handloom.design import Design, Step, empty_design
+from handloom.design import Design, Step, empty_design, with_locks
 from handloom.design_file import format_record, load_design, record_from_design, save_design
 from handloom.design_space import count_design_space, finger_table
 from handloom.errors import HandloomError
@@ -50,6 +51,7 @@ def _consoles() -> None:
 DesignArg = Annotated[Path, typer.Argument(help="The design file (JSON).", show_default=False)]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print JSON instead of text.")]
 MAX_COUNT_GRID = 3
+MAX_COUNT_SEGMENTS = 8  # eight segments already give hands of over 5,000 digits
 
 
 def _fail(message: str, code: int = 1) -> NoReturn:
@@ -149,7 +151,10 @@ def new(
         loaded = load_grammar(grammar)
     except HandloomError as error:
         _fail(str(error))
-    _save(path, empty_design(loaded), grammar)
+    reference = grammar
+    if grammar != REFERENCE_GRAMMAR:  # the design file finds its grammar from its own folder
+        reference = os.path.relpath(Path(grammar).resolve(), path.resolve().parent)
+    _save(path, empty_design(loaded), reference)
     out.print(f"wrote {path}: an empty design; next: handloom rules {path}")
 
 
@@ -211,6 +216,8 @@ def apply(
     """Apply a rule to a design file, in place. A rule that does not apply changes nothing."""
     design, grammar_ref = _load(path)
     rule = rule.strip()
+    if rule not in design.grammar.rules:
+        _fail(f"{rule}: no such rule; the grammar has {', '.join(design.grammar.rules)}")
     if at is None:
         targets = sorted({a.step.at for a in applicable_steps(design) if a.step.rule == rule})
         if len(targets) != 1:
@@ -261,9 +268,8 @@ def undo(
     if steps > len(design.steps):
         _fail(f"{path} has {len(design.steps)} rule applications; cannot undo {steps}")
     kept = design.steps[: len(design.steps) - steps]
-    previous = derive(design.grammar, kept)
-    locked = frozenset(i for i in design.locked if i in previous.nodes)
-    _save(path, replace(previous, locked=locked), grammar_ref)
+    previous = with_locks(derive(design.grammar, kept), design.locked)
+    _save(path, previous, grammar_ref)
     taken = ", ".join(s.describe() for s in design.steps[len(kept) :])
     out.print(f"undid {taken}")
 
@@ -325,6 +331,18 @@ def graph(
     out.print(f"wrote {output}")
 
 
+def _scientific(number: int) -> str:
+    """A count briefly: in full below a million, else as 1.57e+23 (exact for any size)."""
+    if number < 10**6:
+        return str(number)
+    digits = str(number)
+    exponent = len(digits) - 1
+    leading = (int(digits[:4]) + 5) // 10  # three significant digits, rounded
+    if leading == 1000:
+        leading, exponent = 100, exponent + 1
+    return f"{leading // 100}.{leading % 100:02d}e+{exponent:02d}"
+
+
 @app.command()
 def count(
     grid: Annotated[
@@ -332,11 +350,13 @@ def count(
     ] = 3,
     fingers: Annotated[int, typer.Option(min=0, help="At most this many fingers.")] = 6,
     segments: Annotated[
-        int, typer.Option(min=1, max=12, help="At most this many segments a finger.")
+        int,
+        typer.Option(min=1, max=MAX_COUNT_SEGMENTS, help="At most this many segments a finger."),
     ] = 3,
     as_json: JsonOpt = False,
 ) -> None:
     """Count the design space exactly: distinct fingers, palms and hands (docs/design-space.md)."""
+    sys.set_int_max_str_digits(0)  # the exact counts are printed in full, however long
     grammar = load_grammar(REFERENCE_GRAMMAR)
     result = count_design_space(grammar, grid=grid, max_fingers=fingers, max_segments=segments)
     table = finger_table(grammar, segments)
@@ -359,11 +379,11 @@ def count(
         return
     out.print("distinct fingers by segments (the paper: about 10^8 for three segments)")
     for n, c in table:
-        out.print(f"  {n:2}  {c:.3e}  ({c})" if c >= 10**6 else f"  {n:2}  {c}")
+        out.print(f"  {n:2}  {_scientific(c)}" + (f"  ({c})" if 10**6 <= c < 10**40 else ""))
     out.print(f"distinct complete palms in a {grid} × {grid} window: {result.palms}")
     out.print(
         f"distinct hands, {grid} × {grid} palm, at most {fingers} fingers of at most "
-        f"{segments} segments: {result.hands:.3e}  (the paper: at least 10^49)"
+        f"{segments} segments: {_scientific(result.hands)}  (the paper: at least 10^49)"
     )
     out.print(f"  exactly {result.hands}", soft_wrap=True)
 

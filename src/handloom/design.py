@@ -10,7 +10,7 @@ from __future__ import annotations
 import re
 from collections import Counter
 from collections.abc import Iterator, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Literal
 
 from handloom.errors import UnknownNode
@@ -266,6 +266,16 @@ class Design:
                     turn=n.turn,
                 )
         return graph
+
+
+def with_locks(design: Design, locked: frozenset[int]) -> Design:
+    """``design`` with these joints locked; ids that are not (or no longer) joints are dropped."""
+    joints = frozenset(
+        i
+        for i in locked
+        if i in design.nodes and design.grammar.component_of(design.nodes[i].symbol).joint
+    )
+    return replace(design, locked=joints)
 
 
 def empty_design(grammar: Grammar) -> Design:

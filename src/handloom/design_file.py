@@ -65,10 +65,11 @@ def parse_record(text: str, source: str) -> DesignRecord:
         raise DesignFileError(
             f"{source}: not JSON: {error.msg} at line {error.lineno} column {error.colno}"
         ) from None
-    if isinstance(raw, dict) and raw.get("schema_version", SCHEMA_VERSION) != SCHEMA_VERSION:
+    version = raw.get("schema_version", SCHEMA_VERSION) if isinstance(raw, dict) else SCHEMA_VERSION
+    if version != SCHEMA_VERSION or isinstance(version, bool):
         raise DesignFileError(
             f"{source}: $.schema_version: this handloom reads schema {SCHEMA_VERSION}, "
-            f"the file has {raw['schema_version']!r}"
+            f"the file has {version!r}"
         )
     try:
         return DesignRecord.model_validate(raw)
@@ -156,6 +157,8 @@ def load_design(path: str | Path) -> tuple[Design, DesignRecord]:
         text = path.read_text(encoding="utf-8")
     except OSError as error:
         raise DesignFileError(f"{path}: cannot read the design file: {error.strerror}") from None
+    except UnicodeDecodeError as error:
+        raise DesignFileError(f"{path}: not UTF-8 text (byte {error.start})") from None
     record = parse_record(text, str(path))
     return design_from_record(record, str(path), base=path.parent), record
 

@@ -174,8 +174,8 @@ def _check(spec: GrammarSpec) -> list[str]:
                     f"not starting with '{BRANCH_PREFIX}'"
                 )
     for name, symbol in symbols.items():
-        if not name.isalpha():
-            problems.append(f"symbols.{name}: a symbol is made of letters")
+        if not (name.isascii() and name.isalpha()):
+            problems.append(f"symbols.{name}: a symbol is made of the letters A-Z, a-z")
         if symbol.component not in spec.components:
             problems.append(f"symbols.{name}.component: unknown component '{symbol.component}'")
     for cid, component in spec.components.items():
@@ -210,6 +210,14 @@ def _check(spec: GrammarSpec) -> list[str]:
             )
     if "side" in spec.options and not set(spec.options["side"].values) <= set(SIDES):
         problems.append(f"options.side.values: sides are {', '.join(SIDES)}")
+    if "turn" in spec.options and not all(
+        isinstance(v, int) and 0 <= v < 360 for v in spec.options["turn"].values
+    ):
+        problems.append("options.turn.values: turns are whole degrees from 0 to 359")
+    if "branches" in spec.options and not all(
+        isinstance(v, int) and v >= 1 for v in spec.options["branches"].values
+    ):
+        problems.append("options.branches.values: branch counts are whole numbers of at least 1")
     seen: set[str] = set()
     for index, rule in enumerate(spec.rules):
         problems.extend(_check_rule(spec, rule, f"rules[{index}] ({rule.id})", seen))
@@ -255,6 +263,18 @@ def _check_rule(spec: GrammarSpec, rule: RuleSpec, where: str, seen: set[str]) -
         return problems
     head = rule.becomes or rule.lhs
     head_component = spec.components[symbols[head].component]
+    lhs_component = spec.components[symbols[rule.lhs].component]
+    if head_component.layer != lhs_component.layer:
+        problems.append(
+            f"{where}.becomes: '{head}' is not a {lhs_component.layer} part like '{rule.lhs}'"
+        )
+    kept = {p.name for p in head_component.ports}
+    lost = [p.name for p in lhs_component.ports if p.name not in kept]
+    if lost or (lhs_component.branch_ports and not head_component.branch_ports):
+        problems.append(
+            f"{where}.becomes: '{head}' lacks ports '{rule.lhs}' may already use "
+            f"({', '.join(lost) or 'its branches'})"
+        )
     for i, name in enumerate(rule.attach):
         on_a_side = i == 0 and rule.port == PORT_SIDE
         is_palm_part = spec.components[symbols[name].component].layer == "palm"
@@ -314,6 +334,8 @@ def load_grammar(name_or_path: str | Path = REFERENCE_GRAMMAR) -> Grammar:
         text = path.read_text(encoding="utf-8")
     except OSError as error:
         raise GrammarError(f"{path}: cannot read the grammar file: {error.strerror}") from error
+    except UnicodeDecodeError as error:
+        raise GrammarError(f"{path}: not UTF-8 text (byte {error.start})") from None
     return parse_grammar(text, str(path))
 
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from xml.sax.saxutils import escape
 
-from handloom.design import ROOT, Design, Node
+from handloom.design import ROOT, Design, Node, port_facing
 from handloom.grammar import is_terminal
 from handloom.grid import DIRECTION
 
@@ -30,22 +30,28 @@ class _Placed:
     y: float  # world coordinates: y up, like the grid
 
 
-def _leaves(design: Design, node: Node) -> int:
-    kids = [child for _, child in design.ordered_children(node)]
-    return max(1, sum(_leaves(design, child) for child in kids))
+def _leaf_counts(design: Design) -> dict[int, int]:
+    """Fingertips under each node (at least 1), children before parents: no recursion limit."""
+    counts: dict[int, int] = {}
+    for node in sorted(design.nodes.values(), key=lambda n: n.id, reverse=True):
+        kids = [child.id for _, child in design.ordered_children(node)]
+        counts[node.id] = max(1, sum(counts[k] for k in kids))
+    return counts
 
 
 def _layout(design: Design) -> dict[int, _Placed]:
     placed: dict[int, _Placed] = {}
+    leaves = _leaf_counts(design)
     for node in design.nodes.values():
         if node.cell is not None:
             placed[node.id] = _Placed(node, node.cell[0] * CELL, node.cell[1] * CELL)
     for node in design.nodes.values():
-        if node.cell is None or node.facing is None:
+        if node.cell is None:
             continue
-        for _, child in design.ordered_children(node):
+        for port, child in design.ordered_children(node):
             if child.cell is None:
-                _place_finger(design, child, placed, placed[node.id], DIRECTION[node.facing])
+                side = port_facing(design.grammar, node, port) or node.facing or "up"
+                _place_finger(design, child, placed, placed[node.id], DIRECTION[side], leaves)
     return placed
 
 
@@ -55,6 +61,7 @@ def _place_finger(
     placed: dict[int, _Placed],
     parent: _Placed,
     direction: tuple[int, int],
+    leaves: dict[int, int],
 ) -> None:
     dx, dy = direction
     px, py = -dy, dx  # across the finger
@@ -63,7 +70,7 @@ def _place_finger(
         current, x, y = stack.pop()
         placed[current.id] = _Placed(current, x, y)
         kids = [child for _, child in design.ordered_children(current)]
-        widths = [_leaves(design, k) for k in kids]
+        widths = [leaves[k.id] for k in kids]
         offset = -(sum(widths) - 1) / 2
         for child, width in zip(kids, widths, strict=True):
             across = (offset + (width - 1) / 2) * SPREAD if len(kids) > 1 else 0.0
