@@ -2,8 +2,9 @@
 
 For each paper hand, over every intermediate design of its derivation: the time to list the
 applicable rules and the time to apply the next rule (median of repeats, then mean over the
-derivation). Also the time of ``handloom count`` for a 3 x 3 palm and six fingers. Next to each,
-the time of copying the design's node table, measured in the same run, as a yardstick.
+derivation), next to the time of copying the design's node table, measured in the same run, as a
+yardstick. Also the count for a 3 x 3 palm and six fingers, as a library call and as the
+``handloom count`` command (start-up included).
 
     .venv/bin/python benchmarks/bench_grammar.py
 """
@@ -12,9 +13,12 @@ from __future__ import annotations
 
 import json
 import statistics
+import subprocess
+import sys
 import time
 from collections.abc import Callable
 from functools import partial
+from pathlib import Path
 
 from handloom.derivation import applicable_steps, apply_step, derive
 from handloom.design_space import count_design_space
@@ -60,6 +64,16 @@ def main() -> None:
     result: dict[str, object] = {name: bench_hand(name) for name in PAPER_HANDS}
     count_s = median_seconds(lambda: count_design_space(grammar, grid=3, max_fingers=6), 3)
     result["count_3x3_6_fingers_s"] = round(count_s, 3)
+    command = [
+        str(Path(sys.executable).parent / "handloom"),
+        "count",
+        "--grid",
+        "3",
+        "--fingers",
+        "6",
+    ]
+    cli_s = median_seconds(lambda: subprocess.run(command, check=True, capture_output=True), 3)
+    result["handloom_count_command_s"] = round(cli_s, 3)
     print(json.dumps(result, indent=2))
 
 

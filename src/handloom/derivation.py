@@ -28,7 +28,7 @@ class Change:
     step: Step
     added: tuple[int, ...]
     relabelled: tuple[tuple[int, str, str], ...]  # (node id, old symbol, new symbol)
-    removed: tuple[int, ...] = ()
+    removed: tuple[int, ...] = ()  # no rule of the reference grammar removes a part
     palm_closed: bool = False
 
 
