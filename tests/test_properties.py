@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import itertools
 import random
+from dataclasses import replace
 
 import networkx as nx
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from derivation_orders import reordered
@@ -117,3 +118,40 @@ def test_equal_keys_exactly_when_the_labelled_trees_are_isomorphic(designs):
         )
         same_state = a.palm_closed == b.palm_closed
         assert (a.key() == b.key()) == (same_tree and same_state)
+
+
+def _isomorphic(a: Design, b: Design) -> bool:
+    return bool(
+        nx.is_isomorphic(
+            _labelled(a),
+            _labelled(b),
+            node_match=lambda x, y: x["label"] == y["label"],
+            edge_match=lambda x, y: x["label"] == y["label"],
+        )
+    )
+
+
+@SETTINGS
+@given(complete_designs(), st.randoms(use_true_random=False))
+def test_near_misses_get_other_keys_and_reorders_the_same(design, rng):
+    """Pairs that differ in one option of one step, and pairs that differ only in order."""
+    other = reordered(design, rng)
+    assert other.key() == design.key() and _isomorphic(other, design)
+    choices = [
+        (i, name)
+        for i, step in enumerate(design.steps)
+        for name in GRAMMAR.rules[step.rule].options
+        if len(GRAMMAR.option_values(name)) > 1
+    ]
+    assume(choices)
+    index, name = rng.choice(choices)
+    step = design.steps[index]
+    value = rng.choice([v for v in GRAMMAR.option_values(name) if v != getattr(step, name)])
+    steps = list(design.steps)
+    steps[index] = replace(step, **{name: value})
+    try:
+        variant = derive(GRAMMAR, steps)
+    except RuleNotApplicable:
+        assume(False)
+    assert variant.key() != design.key()
+    assert not _isomorphic(variant, design)
