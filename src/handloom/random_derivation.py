@@ -1,9 +1,10 @@
 """Random complete derivations from a seed, for tests and for exploring the design space.
 
-At each step a rule is drawn uniformly among the rules that apply, then one of its applications.
-As the design grows past ``size`` parts the draw leans more and more toward the applications
-that close non-terminals, so every run ends; a palm that can no longer get a knuckle is a dead
-end and the draw starts again with the next seed.
+At each step the draw either finishes (takes one of the applications that close the most
+non-terminals and add the fewest parts) or grows (takes one of the others), then picks a rule
+uniformly and one of its applications. The chance to finish is the design's part count over
+``size``, so small designs grow, large ones close, and every run ends. A palm that can no longer
+get a knuckle is a dead end: the draw starts again.
 """
 
 from __future__ import annotations
@@ -21,15 +22,18 @@ def _opened(rule: RuleSpec) -> int:
     return int(not is_terminal(head)) + sum(not is_terminal(s) for s in rule.attach) - 1
 
 
-def _finishing(grammar: Grammar, options: list[Application]) -> list[Application]:
-    """The applications that close the most and add the fewest parts."""
+def _split(
+    grammar: Grammar, options: list[Application]
+) -> tuple[list[Application], list[Application]]:
+    """(finishing, growing): those that close the most and add the fewest parts, and the rest."""
 
     def cost(app: Application) -> tuple[int, int]:
         rule = grammar.rules[app.step.rule]
         return _opened(rule), len(rule.attach)
 
     best = min(cost(a) for a in options)
-    return [a for a in options if cost(a) == best]
+    finishing = [a for a in options if cost(a) == best]
+    return finishing, [a for a in options if cost(a) != best]
 
 
 def random_design(
@@ -45,8 +49,9 @@ def random_design(
             options = applicable_steps(design)
             if not options:
                 break
-            if rng.random() < len(design.nodes) / size:
-                options = _finishing(grammar, options)
+            finishing, growing = _split(grammar, options)
+            finish = rng.random() < len(design.nodes) / size
+            options = finishing if finish or not growing else growing
             rules = sorted({a.step.rule for a in options}, key=list(grammar.rules).index)
             rule = rng.choice(rules)
             choice = rng.choice([a for a in options if a.step.rule == rule])
