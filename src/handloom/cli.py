@@ -15,12 +15,12 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from handloom.atomic import write_text_atomic
 from handloom.derivation import Application, applicable_steps, apply_step, derive
 from handloom.design import Design, Step, empty_design, with_locks
 from handloom.design_file import format_record, load_design, record_from_design, save_design
 from handloom.design_space import count_design_space, finger_table
 from handloom.errors import HandloomError
+from handloom.files import write_text_atomic
 from handloom.grammar import REFERENCE_GRAMMAR, load_grammar
 from handloom.graph_svg import render_svg
 from handloom.grid import Side

@@ -14,10 +14,10 @@ from typing import Any, Final, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from handloom.atomic import write_text_atomic
 from handloom.derivation import apply_step
 from handloom.design import Design, Step, empty_design
 from handloom.errors import DesignFileError, HandloomError
+from handloom.files import read_text, write_text_atomic
 from handloom.grammar import REFERENCE_GRAMMAR, Grammar, load_grammar
 from handloom.grid import Side
 
@@ -153,12 +153,7 @@ def format_record(record: DesignRecord) -> str:
 def load_design(path: str | Path) -> tuple[Design, DesignRecord]:
     """Read, validate and replay a design file."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as error:
-        raise DesignFileError(f"{path}: cannot read the design file: {error.strerror}") from None
-    except UnicodeDecodeError as error:
-        raise DesignFileError(f"{path}: not UTF-8 text (byte {error.start})") from None
+    text = read_text(path, "design file", DesignFileError)
     record = parse_record(text, str(path))
     return design_from_record(record, str(path), base=path.parent), record
 

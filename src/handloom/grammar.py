@@ -17,6 +17,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from handloom.errors import GrammarError
+from handloom.files import read_text
 from handloom.grid import SIDES, Side, is_side
 
 REFERENCE_GRAMMAR = "reference"
@@ -330,12 +331,7 @@ def load_grammar(name_or_path: str | Path = REFERENCE_GRAMMAR) -> Grammar:
     if str(name_or_path) == REFERENCE_GRAMMAR:
         return reference_grammar()
     path = Path(name_or_path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as error:
-        raise GrammarError(f"{path}: cannot read the grammar file: {error.strerror}") from error
-    except UnicodeDecodeError as error:
-        raise GrammarError(f"{path}: not UTF-8 text (byte {error.start})") from None
+    text = read_text(path, "grammar file", GrammarError)
     return parse_grammar(text, str(path))
 
 

@@ -1,10 +1,23 @@
-"""Atomic file writes: a reader sees the old file or the new one, never half of either."""
+"""Reading text files with clear errors, and atomic writes: a reader sees the old file or the new
+one, never half of either."""
 
 from __future__ import annotations
 
 import os
 import tempfile
 from pathlib import Path
+
+from handloom.errors import HandloomError
+
+
+def read_text(path: Path, what: str, error: type[HandloomError]) -> str:
+    """A UTF-8 file's text; ``error`` names the file and the problem (``what``: "design file")."""
+    try:
+        return path.read_text(encoding="utf-8")
+    except OSError as problem:
+        raise error(f"{path}: cannot read the {what}: {problem.strerror}") from None
+    except UnicodeDecodeError as problem:
+        raise error(f"{path}: not UTF-8 text (byte {problem.start})") from None
 
 
 def write_bytes_atomic(path: Path, data: bytes) -> None:
