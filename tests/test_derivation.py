@@ -7,7 +7,7 @@ import pytest
 from conftest import s
 from handloom.derivation import applicable_steps, apply_step, check_step, derive
 from handloom.design import empty_design
-from handloom.errors import RuleNotApplicable
+from handloom.errors import RuleNotApplicable, UnknownNode
 
 EGG_PALM = [
     s("Rp1", "W0", side="up"),
@@ -186,3 +186,6 @@ def test_forks_fill_branches_in_order_and_close_when_full(grammar):
 def test_names_resolve_by_number_with_the_letter_checked(grammar):
     design = derive(grammar, EGG_PALM)
     assert design.node("c1").id == 1 and design.node("C1").id == 1 and design.node("1").id == 1
+    for odd in ("k" + "9" * 5000, "k٣", "", "P"):
+        with pytest.raises(UnknownNode, match="is not a node name"):
+            design.node(odd)

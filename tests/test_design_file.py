@@ -52,6 +52,14 @@ def _egg_document() -> dict:
         (lambda d: d.update(schema_version=7), r"\$\.schema_version: this handloom reads schema 1"),
         (lambda d: d.update(schema_version=True), r"\$\.schema_version: .* the file has True"),
         (
+            lambda d: d["derivation"][9].update(branches=True),
+            r"\$\.derivation\[9\]\.branches: Input should be a valid integer",
+        ),
+        (
+            lambda d: d.update(grammar="a\u0000b"),
+            r"\$\.grammar: .*cannot read the grammar file: embedded null",
+        ),
+        (
             lambda d: d["derivation"][3].update(rule="Rp4", side="up"),
             r"\$\.derivation\[3\]: Rp4 at C2 side up: C2's up side carries k3",
         ),

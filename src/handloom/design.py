@@ -103,7 +103,7 @@ class Design:
 
     def node(self, name: str) -> Node:
         """A node by its name (``C1``, ``c1``) or bare id (``1``); the letter is checked."""
-        match = re.fullmatch(r"([A-Za-z]*)(\d+)", name.strip())
+        match = re.fullmatch(r"([A-Za-z]*)([0-9]{1,9})", name.strip())
         if match is None:
             raise UnknownNode(f"'{name}' is not a node name (a symbol and a number, like C1)")
         letters, number = match.group(1), int(match.group(2))

@@ -12,7 +12,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any, Final, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, StrictInt, ValidationError
 
 from handloom.derivation import apply_step
 from handloom.design import Design, Step, empty_design
@@ -32,8 +32,8 @@ class StepRecord(_Strict):
     rule: str = Field(min_length=1)
     at: str = Field(min_length=1)
     side: Side | None = None
-    turn: int | None = None
-    branches: int | None = None
+    turn: StrictInt | None = None
+    branches: StrictInt | None = None
 
 
 class ActuationRecord(_Strict):

@@ -18,6 +18,8 @@ def read_text(path: Path, what: str, error: type[HandloomError]) -> str:
         raise error(f"{path}: cannot read the {what}: {problem.strerror}") from None
     except UnicodeDecodeError as problem:
         raise error(f"{path}: not UTF-8 text (byte {problem.start})") from None
+    except ValueError as problem:  # e.g. a NUL character in the path
+        raise error(f"{path!r}: cannot read the {what}: {problem}") from None
 
 
 def write_bytes_atomic(path: Path, data: bytes) -> None:
