@@ -81,23 +81,13 @@ def _write(path: Path, text: str) -> None:
         _fail(f"{path}: cannot write the file: {error.strerror}")
 
 
-def _options_text(step: Step) -> str:
-    parts = []
-    for name in ("side", "turn", "branches"):
-        value = getattr(step, name)
-        if value is not None:
-            parts.append(f"--{name} {value}")
-    return " ".join(parts)
-
-
 def _grouped(applications: list[Application]) -> list[tuple[str, str, str, str]]:
     """One row per rule and target: the option values that apply, merged."""
     rows: dict[tuple[str, str], tuple[dict[str, list[str]], str]] = {}
     for a in applications:
         options, _ = rows.setdefault((a.step.rule, a.step.at), ({}, a.description))
-        for name in ("side", "turn", "branches"):
-            value = getattr(a.step, name)
-            if value is not None and str(value) not in options.setdefault(name, []):
+        for name, value in a.step.options().items():
+            if str(value) not in options.setdefault(name, []):
                 options[name].append(str(value))
     result = []
     for (rule, at), (options, description) in rows.items():
@@ -168,7 +158,7 @@ def rules(path: DesignArg, as_json: JsonOpt = False) -> None:
             {
                 "rule": a.step.rule,
                 "at": a.step.at,
-                **_step_options(a.step),
+                **a.step.options(),
                 "description": a.description,
             }
             for a in applications
@@ -191,12 +181,6 @@ def rules(path: DesignArg, as_json: JsonOpt = False) -> None:
         table.add_row(*row)
     out.print(table)
     out.print(f"apply one with: handloom apply {path} RULE --at NODE [options]")
-
-
-def _step_options(step: Step) -> dict[str, object]:
-    return {
-        k: getattr(step, k) for k in ("side", "turn", "branches") if getattr(step, k) is not None
-    }
 
 
 @app.command()

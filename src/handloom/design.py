@@ -55,16 +55,13 @@ class Step:
     turn: int | None = None
     branches: int | None = None
 
+    def options(self) -> dict[str, str | int]:
+        """The options this step sets, in their fixed order."""
+        values = {"side": self.side, "turn": self.turn, "branches": self.branches}
+        return {name: value for name, value in values.items() if value is not None}
+
     def describe(self) -> str:
-        options = [
-            f"{name} {value}"
-            for name, value in (
-                ("side", self.side),
-                ("turn", self.turn),
-                ("branches", self.branches),
-            )
-            if value is not None
-        ]
+        options = [f"{name} {value}" for name, value in self.options().items()]
         return " ".join([self.rule, "at", self.at, *options])
 
 

@@ -115,8 +115,7 @@ def design_from_record(record: DesignRecord, source: str, base: Path | None = No
 
 def record_from_design(design: Design, grammar_ref: str = REFERENCE_GRAMMAR) -> DesignRecord:
     steps = tuple(
-        StepRecord(rule=s.rule, at=s.at, side=s.side, turn=s.turn, branches=s.branches)
-        for s in design.steps
+        StepRecord.model_validate({"rule": s.rule, "at": s.at, **s.options()}) for s in design.steps
     )
     locked = tuple(design.nodes[i].name for i in sorted(design.locked))
     return DesignRecord(

@@ -7,10 +7,10 @@ reproduce the graphs of the authors' drawings (docs/paper-hands.md). The shipped
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 from handloom.derivation import derive
-from handloom.design import Design, Step
+from handloom.design import Design, Step, with_locks
 from handloom.grammar import Grammar, reference_grammar
 
 
@@ -23,8 +23,7 @@ class PaperHand:
 
     def design(self, grammar: Grammar | None = None) -> Design:
         design = derive(grammar or reference_grammar(), self.steps)
-        locked = frozenset(design.node(name).id for name in self.locked)
-        return replace(design, locked=locked)
+        return with_locks(design, frozenset(design.node(name).id for name in self.locked))
 
 
 def _s(rule: str, at: str, **options: str | int) -> Step:

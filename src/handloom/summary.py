@@ -67,15 +67,7 @@ def change_summary(design: Design, change: Change) -> dict[str, Any]:
     """What one rule application did, JSON-ready; ``design`` is the design after it."""
     step = change.step
     return {
-        "step": {
-            "rule": step.rule,
-            "at": step.at,
-            **{
-                k: getattr(step, k)
-                for k in ("side", "turn", "branches")
-                if getattr(step, k) is not None
-            },
-        },
+        "step": {"rule": step.rule, "at": step.at, **step.options()},
         "added": [design.nodes[i].name for i in change.added],
         "relabelled": [
             {"node": design.nodes[i].name, "from": old, "to": new}
