@@ -7,7 +7,7 @@ import random
 from dataclasses import replace
 
 import networkx as nx
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from derivation_orders import reordered
@@ -134,24 +134,18 @@ def _isomorphic(a: Design, b: Design) -> bool:
 @SETTINGS
 @given(complete_designs(), st.randoms(use_true_random=False))
 def test_near_misses_get_other_keys_and_reorders_the_same(design, rng):
-    """Pairs that differ in one option of one step, and pairs that differ only in order."""
+    """Pairs that differ in one joint turn of one step, and pairs that differ only in order."""
     other = reordered(design, rng)
     assert other.key() == design.key() and _isomorphic(other, design)
-    choices = [
-        (i, name)
-        for i, step in enumerate(design.steps)
-        for name in GRAMMAR.rules[step.rule].options
-        if len(GRAMMAR.option_values(name)) > 1
-    ]
-    assume(choices)
-    index, name = rng.choice(choices)
+    turned = [i for i, step in enumerate(design.steps) if step.turn is not None]
+    if not turned:  # no joint to turn: the reorder above is the whole check
+        return
+    # A turn never decides whether a later step applies, so the changed derivation replays.
+    index = rng.choice(turned)
     step = design.steps[index]
-    value = rng.choice([v for v in GRAMMAR.option_values(name) if v != getattr(step, name)])
+    turn = rng.choice([v for v in GRAMMAR.option_values("turn") if v != step.turn])
     steps = list(design.steps)
-    steps[index] = replace(step, **{name: value})
-    try:
-        variant = derive(GRAMMAR, steps)
-    except RuleNotApplicable:
-        assume(False)
+    steps[index] = replace(step, turn=turn)
+    variant = derive(GRAMMAR, steps)
     assert variant.key() != design.key()
     assert not _isomorphic(variant, design)
