@@ -1,0 +1,173 @@
+"""Cable routing: two cables per driven joint, from the wrist's mounting face to the joint.
+
+In the hollow palm a cable runs from bushing hole to bushing hole. From the knuckle on, each
+cable has a lane of its own across the finger's section, kept through every part up to its joint,
+where it is anchored on the side it pulls: the palmar side flexes, the dorsal side extends. Lanes
+are matched to cables (a bipartite matching) so that no two cables share one, each pulls on its
+own side, and at a fork each branch keeps to its side of the section, so channels never cross.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import product
+
+import networkx as nx
+import numpy as np
+from numpy.typing import NDArray
+
+from handloom.assembly import Assembly, Placed
+from handloom.component_model import Channel, Lane
+from handloom.design import ROOT
+from handloom.dimensions import DIMENSIONS
+from handloom.errors import HandloomError
+from handloom.frames import apply
+
+LANES: tuple[Lane, ...] = tuple(
+    (x, z) for x, z in product(sorted({s * o for o in DIMENSIONS.lane_offsets for s in (-1, 1)}), repeat=2)
+)
+KNUCKLE_LANES: dict[str, Lane] = {"positive": (DIMENSIONS.lane_offsets[1], 0.0),
+                                  "negative": (-DIMENSIONS.lane_offsets[1], 0.0)}
+LANE_TOLERANCE = 1e-6
+
+
+class CableRoutingError(HandloomError):
+    """The cables of a finger do not fit its section."""
+
+
+@dataclass(frozen=True)
+class Cable:
+    """One cable of a driven joint: ``side`` is ``flexor``/``extensor`` for a pin joint and
+    ``positive``/``negative`` (the sense it turns the knuckle) for an adduction knuckle."""
+
+    joint: str
+    side: str
+    path: NDArray[np.float64]  # (n, 3) waypoints from the wrist's mounting face to the anchor
+    nodes: tuple[str, ...]
+
+    @property
+    def length(self) -> float:
+        return float(np.linalg.norm(np.diff(self.path, axis=0), axis=1).sum())
+
+
+@dataclass(frozen=True)
+class Routing:
+    cables: tuple[Cable, ...]
+    channels: dict[int, tuple[Channel, ...]]  # node id → channels to cut, in its own frame
+    bushings: int  # palm wall holes that cables pass (each holds one bushing)
+
+
+def _path_to(assembly: Assembly, node_id: int) -> list[Placed]:
+    chain = []
+    current: int | None = node_id
+    while current is not None:
+        chain.append(assembly.placed[current])
+        current = assembly.placed[current].node.parent
+    return chain[::-1]
+
+
+def _exits(chain: list[Placed]) -> list[str | None]:
+    return [nxt.node.parent_port for nxt in chain[1:]] + [None]
+
+
+def _entries(chain: list[Placed]) -> list[str]:
+    return ["down" if p.node.id == ROOT else (p.entry or "") for p in chain]
+
+
+def _propagate(chain: list[Placed], start: int, lane: Lane) -> list[Lane] | None:
+    """The lane in each part's own frame from ``chain[start]`` on, or None if it leaves a part."""
+    lanes = [lane]
+    exits = _exits(chain)
+    entries = _entries(chain)
+    for i in range(start, len(chain) - 1):
+        p, nxt = chain[i], chain[i + 1]
+        group = p.model.lane_groups.get(exits[i] or "")
+        if group is not None and not any(abs(lanes[-1][0] - g) < LANE_TOLERANCE for g in group):
+            return None
+        end = p.model.route(entries[i], exits[i], lanes[-1]).points[-1]
+        local = apply(np.linalg.inv(nxt.placement), apply(p.placement, np.array([end])))[0]
+        lanes.append((float(local[0]), float(local[2])))
+    return lanes
+
+
+def _first_lane_part(chain: list[Placed]) -> int:
+    """Index of the knuckle (the first part whose route uses a lane)."""
+    for i, p in enumerate(chain):
+        if not p.model.hollow:
+            return i
+    raise CableRoutingError(f"{chain[-1].name} has no part with cable lanes on its way to the wrist")
+
+
+def route_cables(assembly: Assembly) -> Routing:
+    """Route the two cables of every driven joint and the channels each part needs."""
+    driven = [j for j in assembly.joints if j.driven]
+    by_name = {p.name: p for p in assembly.placed.values()}
+    requests: dict[int, list[tuple[str, str, list[Placed]]]] = {}  # knuckle node → cables
+    fixed: list[tuple[str, str, list[Placed], Lane]] = []
+    for joint in driven:
+        chain = _path_to(assembly, by_name[joint.node].node.id)
+        first = _first_lane_part(chain)
+        if first == len(chain) - 1:  # the knuckle's own cables
+            for side, lane in KNUCKLE_LANES.items():
+                fixed.append((joint.node, side, chain, lane))
+            continue
+        for side in ("flexor", "extensor"):
+            requests.setdefault(chain[first].node.id, []).append((joint.node, side, chain))
+
+    assigned: list[tuple[str, str, list[Placed], Lane]] = list(fixed)
+    for knuckle_id, cables in requests.items():
+        graph = nx.Graph()
+        for c, (joint, side, chain) in enumerate(cables):
+            first = _first_lane_part(chain)
+            graph.add_node(("cable", c))
+            for lane in LANES:
+                lanes = _propagate(chain, first, lane)
+                if lanes is None:
+                    continue
+                sign = 1 if side == "flexor" else -1
+                if lanes[-1][1] * sign > 0:
+                    graph.add_edge(("cable", c), ("lane", lane))
+        matching = nx.bipartite.hopcroft_karp_matching(graph, top_nodes=[("cable", c) for c in range(len(cables))])
+        missing = [cables[c][0] + " " + cables[c][1] for c in range(len(cables)) if ("cable", c) not in matching]
+        if missing:
+            raise CableRoutingError(
+                f"the finger on {assembly.placed[knuckle_id].name} has {len(cables)} cables but its "
+                f"section has {len(LANES)} lanes, split between fork branches; no lane is left for: "
+                f"{', '.join(missing)}. Lock some joints or use fewer joints per finger."
+            )
+        for c, (joint, side, chain) in enumerate(cables):
+            lane = matching[("cable", c)][1]
+            assigned.append((joint, side, chain, lane))
+
+    channels: dict[int, list[Channel]] = {}
+    cables_out: list[Cable] = []
+    holes: set[tuple[float, float, float]] = set()
+    for joint, side, chain, lane in assigned:
+        first = _first_lane_part(chain)
+        lanes = _propagate(chain, first, lane) if first < len(chain) - 1 else [lane]
+        assert lanes is not None
+        entries, exits = _entries(chain), _exits(chain)
+        points: list[NDArray[np.float64]] = []
+        for i, p in enumerate(chain):
+            lane_here = lanes[i - first] if i >= first else None
+            route = p.model.route(entries[i], exits[i], lane_here)
+            world = apply(p.placement, np.array(route.points))
+            points.extend(world)
+            channels.setdefault(p.node.id, []).extend(route.channels)
+            if p.model.hollow:
+                for point in world[[0, -1]]:
+                    holes.add(tuple(np.round(point, 3)))
+        path = _dedupe(np.array(points))
+        cables_out.append(Cable(joint, side, path, tuple(p.name for p in chain)))
+    cables_out.sort(key=lambda c: (c.joint, c.side))
+    return Routing(
+        cables=tuple(cables_out),
+        channels={k: tuple(dict.fromkeys(v)) for k, v in channels.items()},
+        bushings=len(holes) - len({tuple(np.round(c.path[0], 3)) for c in cables_out}),
+    )
+
+
+def _dedupe(points: NDArray[np.float64]) -> NDArray[np.float64]:
+    keep = np.ones(len(points), dtype=bool)
+    keep[1:] = np.linalg.norm(np.diff(points, axis=0), axis=1) > 1e-9
+    return points[keep]

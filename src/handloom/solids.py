@@ -1,0 +1,67 @@
+"""Small constructive-solid helpers over manifold3d, in millimetres."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+import manifold3d
+import numpy as np
+from numpy.typing import NDArray
+
+from handloom.dimensions import DIMENSIONS
+
+Solid = manifold3d.Manifold
+
+
+def box(lo: Sequence[float], hi: Sequence[float]) -> Solid:
+    size = [h - low for low, h in zip(lo, hi, strict=True)]
+    return Solid.cube(size, False).translate(list(lo))
+
+
+def hull(points: NDArray[np.float64] | Sequence[Sequence[float]]) -> Solid:
+    return Solid.hull_points(np.asarray(points, dtype=float))
+
+
+def cylinder(
+    a: Sequence[float], b: Sequence[float], radius: float, segments: int | None = None
+) -> Solid:
+    """A cylinder of ``radius`` from point ``a`` to point ``b``."""
+    start, end = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    axis = end - start
+    length = float(np.linalg.norm(axis))
+    # A frame whose z is the axis: pick any perpendicular y.
+    helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 * length else np.array([0.0, 1.0, 0.0])
+    z = axis / length
+    y = np.cross(z, helper)
+    y /= np.linalg.norm(y)
+    placement = np.eye(4)
+    placement[:3, 0], placement[:3, 1], placement[:3, 2] = np.cross(y, z), y, z
+    placement[:3, 3] = start
+    solid = Solid.cylinder(length, radius, radius, segments or DIMENSIONS.circle_segments, False)
+    return solid.transform(placement[:3, :].tolist())
+
+
+def sphere(centre: Sequence[float], radius: float, segments: int | None = None) -> Solid:
+    return Solid.sphere(radius, segments or DIMENSIONS.circle_segments).translate(list(centre))
+
+
+def union(solids: Iterable[Solid]) -> Solid:
+    return Solid.batch_boolean(list(solids), manifold3d.OpType.Add)
+
+
+def subtract(solid: Solid, cutters: Iterable[Solid]) -> Solid:
+    cutters = list(cutters)
+    if not cutters:
+        return solid
+    return Solid.batch_boolean([solid, *cutters], manifold3d.OpType.Subtract)
+
+
+def rounded_bar(y0: float, y1: float, half: float, radius: float = 2.0) -> Solid:
+    """A square bar along y, ``2 half`` wide, its four long edges rounded."""
+    inner = half - radius
+    corners = [
+        cylinder((sx * inner, y0, sz * inner), (sx * inner, y1, sz * inner), radius, 16)
+        for sx in (-1, 1)
+        for sz in (-1, 1)
+    ]
+    return Solid.batch_hull(corners)
