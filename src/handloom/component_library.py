@@ -111,13 +111,21 @@ def shaft(component: str, length: float, tip: str | None = None) -> ComponentMod
 # -- the pin joint -------------------------------------------------------------------------------
 
 
-def _clevis(length: float, pivot: float, axis: str, y0: float, locked: bool) -> Callable[[tuple[Channel, ...]], list[Piece]]:
+def joint_reach() -> float:
+    """How far from the pin a square end's corner reaches, plus the print clearance: the
+    moving part's nearest full section starts this far from the pin, so it can turn freely."""
+    return float(np.hypot(D.joint_end, HALF)) + D.print_clearance
+
+
+def _clevis(length: float, pivot: float, axis: str, locked: bool) -> Callable[[tuple[Channel, ...]], list[Piece]]:
     """Pieces of a pin joint whose pin runs along ``axis`` ("x" flexes, "z" ab/adducts) at
     y = ``pivot``. The part before it holds two outer plates; the part after it a tongue
-    between them; the pin goes through both with clearance."""
-    r, plate, gap = D.joint_round, D.clevis_plate, D.print_clearance
+    between them; the pin goes through both with clearance. Plate and tongue ends are square,
+    and the full sections on either side stay out of the corners' reach."""
+    plate, gap, end = D.clevis_plate, D.print_clearance, D.joint_end
     inner = HALF - plate  # the plates' inner faces
     tongue = inner - gap
+    reach = joint_reach()
 
     def across(lo: float, hi: float, y_lo: float, y_hi: float) -> solids.Solid:
         """A slab between lo and hi across the pin axis direction, full section otherwise."""
@@ -125,34 +133,22 @@ def _clevis(length: float, pivot: float, axis: str, y0: float, locked: bool) -> 
             return solids.box((lo, max(y_lo, START), -HALF), (hi, y_hi, HALF))
         return solids.box((-HALF, max(y_lo, START), lo), (HALF, y_hi, hi))
 
-    def round_end(lo: float, hi: float) -> solids.Solid:
+    def pin_solid(radius: float, extra: float) -> solids.Solid:
         if axis == "x":
-            return solids.cylinder((lo, pivot, 0.0), (hi, pivot, 0.0), r)
-        return solids.cylinder((0.0, pivot, lo), (0.0, pivot, hi), r)
-
-    def pin_solid(radius: float) -> solids.Solid:
-        if axis == "x":
-            return solids.cylinder((-HALF - 1, pivot, 0.0), (HALF + 1, pivot, 0.0), radius)
-        return solids.cylinder((0.0, pivot, -HALF - 1), (0.0, pivot, HALF + 1), radius)
+            return solids.cylinder((-HALF - extra, pivot, 0.0), (HALF + extra, pivot, 0.0), radius)
+        return solids.cylinder((0.0, pivot, -HALF - extra), (0.0, pivot, HALF + extra), radius)
 
     def pieces(channels: tuple[Channel, ...]) -> list[Piece]:
         if locked:
             return [Piece("body", _cut(solids.rounded_bar(START, length, HALF), channels))]
-        base_end = pivot - r - 2.0
-        plates = [
-            solids.union([across(lo, hi, 0.0, pivot), round_end(lo, hi)])
-            for lo, hi in ((-HALF, -inner), (inner, HALF))
-        ]
-        proximal = solids.union([solids.rounded_bar(START, base_end, HALF), *plates])
-        block_start = pivot + r + gap
-        tongue_solid = solids.union([across(-tongue, tongue, pivot, length), round_end(-tongue, tongue)])
-        distal = solids.union([tongue_solid, solids.rounded_bar(block_start, length, HALF)])
-        hole = pin_solid(PIN_HOLE_R)
-        pin = pin_solid(PIN_R).trim_by_plane([1.0, 0.0, 0.0] if axis == "x" else [0.0, 0.0, 1.0], -HALF) \
-            .trim_by_plane([-1.0, 0.0, 0.0] if axis == "x" else [0.0, 0.0, -1.0], -HALF)
+        plates = [across(lo, hi, START, pivot + end) for lo, hi in ((-HALF, -inner), (inner, HALF))]
+        proximal = solids.union([solids.rounded_bar(START, pivot - reach, HALF), *plates])
+        distal = solids.union([across(-tongue, tongue, pivot - end, length),
+                               solids.rounded_bar(pivot + reach, length, HALF)])
+        hole = pin_solid(PIN_HOLE_R, 1.0)
         return [
             Piece("proximal", _cut(solids.subtract(proximal, [hole]), channels)),
-            Piece("pin", pin),
+            Piece("pin", pin_solid(PIN_R, 0.0)),
             Piece("distal", _cut(solids.subtract(distal, [hole]), channels)),
         ]
 
@@ -160,12 +156,12 @@ def _clevis(length: float, pivot: float, axis: str, y0: float, locked: bool) -> 
 
 
 def finger_joint(locked: bool) -> ComponentModel:
-    length, pivot = D.joint_length, D.joint_length / 2
+    length, pivot = D.joint_length, D.joint_pivot
     cage, cells, knit = _shaft_cells(length)
     return ComponentModel(
         component="finger_joint", cage_vertices=cage, cage_cells=cells, knit_vertices=knit,
         knit_cells=cells, ports=_finger_ports(length, cells, distal=True),
-        build_pieces=_clevis(length, pivot, "x", 0.0, locked),
+        build_pieces=_clevis(length, pivot, "x", locked),
         route=_lane_route(length, anchor_at=length - D.anchor_depth),
         kinematics=None if locked else Kinematics(
             "pin flexion", np.array([0.0, pivot, 0.0]), np.array([1.0, 0.0, 0.0]), D.joint_range),
@@ -383,22 +379,27 @@ def knuckle(component: str, adduction: bool, locked: bool) -> ComponentModel:
     }
     skin = D.palm_skin
     moving = adduction and not locked
-    pivot = 28.0
-    far_wall = (13.0, 16.0) if moving else (length - D.knuckle_wall, length)
-    anchor_y = length - 4.0
+    pivot = D.knuckle_pivot
+    if moving:  # the socket's far wall stays out of reach of the turning tongue
+        far_wall = (pivot - joint_reach() - 3.0, pivot - joint_reach())
+    else:
+        far_wall = (length - D.knuckle_wall, length)
+    anchor_y = length - D.anchor_depth
 
     def pieces(channels: tuple[Channel, ...]) -> list[Piece]:
         shell_end = far_wall[1]
         outer = solids.hull(_section(0.0) + _section(shell_end))
-        cavity = solids.hull(_section(skin, skin, skin) + _section(far_wall[0], skin, skin))
+        # The hollow rises toward its far end, where the cables reach their lanes.
+        far_skin = D.knuckle_skin
+        cavity = solids.hull(_section(skin, skin, skin) + _section(far_wall[0], far_skin + 1.0, far_skin))
         hole = solids.cylinder((0.0, -1.0, 0.0), (0.0, skin + 1.0, 0.0), D.bushing_hole / 2)
         socket = solids.subtract(outer, [cavity, hole])
         if not moving:
             return [Piece("body", _cut(socket, channels))]
-        model = _clevis(length, pivot, "z", 0.0, False)
-        # The joint's plates and tongue, above a shell instead of a bar.
-        parts = {p.label: p.solid for p in model(())}
-        proximal = solids.union([socket, solids.subtract(parts["proximal"], [solids.box((-HALF - 1, -1.0, -HALF - 1), (HALF + 1, shell_end - 0.5, HALF + 1))])])
+        parts = {p.label: p.solid for p in _clevis(length, pivot, "z", False)(())}
+        # The joint's plates above the socket instead of its bar.
+        plates = solids.subtract(parts["proximal"], [solids.box((-HALF - 1, -1.0, -HALF - 1), (HALF + 1, shell_end - 0.5, HALF + 1))])
+        proximal = solids.union([socket, plates])
         return [
             Piece("proximal", _cut(proximal, channels)),
             Piece("pin", parts["pin"]),

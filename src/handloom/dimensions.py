@@ -16,7 +16,7 @@ class Dimensions:
     # Finger: a square section, so a turned joint's faces still coincide with its neighbours'.
     finger_width: float = 20.0  # printed section, both ways
     cage_margin: float = 2.0  # cage section = printed section + 2 × margin (24 mm)
-    joint_length: float = 28.0
+    joint_length: float = 30.0
     phalanx_length: float = 30.0
     solid_length: float = 30.0
     adapter_length: float = 8.0
@@ -37,12 +37,17 @@ class Dimensions:
     mount_hole_spacing: tuple[float, float] = (28.0, 10.0)  # across, through the thickness
     mount_cable_hole: float = 10.0
     knuckle_wall: float = 6.0  # the knuckle's finger-side wall, where cable lanes start
+    knuckle_skin: float = 1.0  # top and bottom, at the far end of the knuckle's hollow: the
+    # cables rise from the bushing hole to their lanes inside it
     # Pin joints.
     pin_diameter: float = 3.0  # ISO 2338 steel dowel pin
     pin_hole_clearance: float = 0.15  # radial: the pin turns freely in the printed hole
     print_clearance: float = 0.5  # between printed parts that move against each other
     clevis_plate: float = 4.0  # each outer plate of a joint
-    joint_round: float = 10.0  # radius of the rounded ends around the pin
+    joint_end: float = 5.0  # the plates and the tongue end this far past the pin, square, so
+    # every cable lane crosses their end faces at right angles (no knife edges at channel mouths)
+    joint_pivot: float = 14.0  # where the pin is, from the joint's proximal face
+    knuckle_pivot: float = 24.0  # the adduction knuckle's pin, from its palm face
     joint_range: tuple[float, float] = (0.0, 90.0)  # flexion, degrees
     knuckle_range: tuple[float, float] = (-30.0, 30.0)  # ab/adduction, degrees
     # Cables: two per driven joint, each in its own lane along the finger.

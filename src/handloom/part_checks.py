@@ -1,0 +1,153 @@
+"""Is a printed part printable? Watertight, manifold, consistently wound, positive volume, one
+body, walls no thinner than the minimum, and it fits the printer laid flat."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import combinations
+
+import manifold3d
+import numpy as np
+import trimesh
+from numpy.typing import NDArray
+
+from handloom.dimensions import DIMENSIONS, Printer
+from handloom.frames import Matrix
+
+INTERSECTION_TOLERANCE = 1e-3  # mm³: booleans of touching faces leave round-off
+
+
+@dataclass(frozen=True)
+class Orientation:
+    """How a part lies on the bed: ``transform`` maps the hand's frame to the printer's, with
+    the part on z = 0 and within the build volume; ``size`` is its extent there."""
+
+    transform: Matrix
+    size: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class PartReport:
+    name: str
+    watertight: bool
+    winding_consistent: bool
+    is_volume: bool
+    volume: float  # mm³
+    bodies: int
+    min_wall: float  # mm, the thinnest wall the samples found
+    orientation: Orientation | None
+
+    @property
+    def problems(self) -> list[str]:
+        found = []
+        if not self.watertight:
+            found.append("not watertight")
+        if not self.winding_consistent:
+            found.append("inconsistent winding")
+        if not self.is_volume:
+            found.append("not a closed volume")
+        if self.volume <= 0:
+            found.append(f"volume {self.volume:.3g} mm³ is not positive")
+        if self.bodies != 1:
+            found.append(f"{self.bodies} separate bodies, not one")
+        if self.min_wall < DIMENSIONS.min_wall:
+            found.append(f"a wall {self.min_wall:.2f} mm thin (minimum {DIMENSIONS.min_wall} mm)")
+        if self.orientation is None:
+            found.append("does not fit the printer in any flat orientation")
+        return found
+
+
+def check_part(
+    name: str, solid: manifold3d.Manifold, mesh: trimesh.Trimesh, printer: Printer
+) -> PartReport:
+    return PartReport(
+        name=name,
+        watertight=bool(mesh.is_watertight),
+        winding_consistent=bool(mesh.is_winding_consistent),
+        is_volume=bool(mesh.is_volume),
+        volume=float(solid.volume()),
+        bodies=sum(1 for b in solid.decompose() if abs(b.volume()) > INTERSECTION_TOLERANCE),
+        min_wall=wall_thickness(mesh),
+        orientation=lay_flat(mesh, printer),
+    )
+
+
+THIN_AREA = 3.0  # mm²: a wall counts once it is thin over at least this much surface
+
+
+def wall_thickness(mesh: trimesh.Trimesh, density: float = 0.5, seed: int = 0) -> float:
+    """The thinnest wall of the part, in mm, that covers at least ``THIN_AREA`` of its surface.
+
+    Points are sampled evenly over the surface (``density`` per mm², at least 2,000); from each,
+    a ray goes inward along the normal to where it leaves the material. The wedge-shaped rim
+    where a hole meets a surface at a slant is thin only along a narrow band; a wall is thin
+    over an area, so the reported value is the thickness below which ``THIN_AREA`` of surface
+    lies.
+    """
+    count = int(min(20000, max(2000, mesh.area * density)))
+    points, faces = trimesh.sample.sample_surface(mesh, count, seed=seed)
+    normals = mesh.face_normals[faces]
+    origins = points - normals * 1e-4
+    intersector = trimesh.ray.ray_triangle.RayMeshIntersector(mesh)
+    locations, ray_index, _ = intersector.intersects_location(origins, -normals, multiple_hits=False)
+    if len(ray_index) == 0:
+        return float("inf")
+    distances = np.sort(np.linalg.norm(locations - origins[ray_index], axis=1))
+    per_sample = mesh.area / count
+    k = min(len(distances) - 1, int(np.ceil(THIN_AREA / per_sample)) - 1)
+    return float(distances[k])
+
+
+def lay_flat(mesh: trimesh.Trimesh, printer: Printer, candidates: int = 12) -> Orientation | None:
+    """The orientation with the part's largest flat hull face on the bed that fits the printer
+    (trying the larger faces first, each turned to its smallest footprint)."""
+    hull = mesh.convex_hull
+    order = np.argsort(-hull.facets_area)[:candidates] if len(hull.facets) else np.array([], dtype=int)
+    normals = [hull.facets_normal[i] for i in order] + [np.array(v) for v in np.eye(3)] + [-np.eye(3)[i] for i in range(3)]
+    volume = np.array(printer.build_volume)
+    for normal in normals:
+        down = trimesh.geometry.align_vectors(normal, [0.0, 0.0, -1.0])
+        points = trimesh.transform_points(hull.vertices, down)
+        to_2d, extents = trimesh.bounds.oriented_bounds_2D(points[:, :2])
+        turn = np.eye(4)
+        turn[:2, :2], turn[:2, 3] = to_2d[:2, :2], to_2d[:2, 2]
+        placed = trimesh.transform_points(points, turn)
+        lo = placed.min(axis=0)
+        size = placed.max(axis=0) - lo
+        if size[0] < size[1]:  # the long side along the printer's long axis
+            swap = trimesh.transformations.rotation_matrix(np.pi / 2, [0, 0, 1])
+            turn = swap @ turn
+            placed = trimesh.transform_points(points, turn)
+            lo = placed.min(axis=0)
+            size = placed.max(axis=0) - lo
+        if np.all(size <= volume + 1e-9):
+            transform = trimesh.transformations.translation_matrix(-lo) @ turn @ down
+            return Orientation(transform, (float(size[0]), float(size[1]), float(size[2])))
+    return None
+
+
+def intersections(
+    solids: dict[str, manifold3d.Manifold],
+) -> list[tuple[str, str, float]]:
+    """Pairs of solids that overlap, with the overlap volume (mm³)."""
+    boxes = {name: np.array(s.bounding_box()) for name, s in solids.items()}
+    found = []
+    for a, b in combinations(solids, 2):
+        lo = np.maximum(boxes[a][:3], boxes[b][:3])
+        hi = np.minimum(boxes[a][3:], boxes[b][3:])
+        if np.any(lo >= hi):
+            continue
+        volume = float((solids[a] ^ solids[b]).volume())
+        if volume > INTERSECTION_TOLERANCE:
+            found.append((a, b, volume))
+    return found
+
+
+def points_outside_cells(points: NDArray[np.float64], cells: list[NDArray[np.float64]], tolerance: float) -> int:
+    """How many points lie in none of the cells (each an (8, 3) hexahedron with planar faces)."""
+    from handloom.cage import inside_cell
+
+    inside = np.zeros(len(points), dtype=bool)
+    for corners in cells:
+        inside |= inside_cell(corners, points, tolerance)
+    return int((~inside).sum())
