@@ -388,3 +388,12 @@ def random_(
 
 def main() -> None:
     app()
+
+
+def _register_make_commands() -> None:
+    from handloom.cli_make import register
+
+    register(app)
+
+
+_register_make_commands()

@@ -54,6 +54,9 @@ class Dimensions:
     channel_diameter: float = 1.8  # for a 0.8 mm Spectra cable
     lane_offsets: tuple[float, float] = (3.5, 8.0)  # lane positions across the section, ±
     anchor_depth: float = 3.0  # a cable's channel stops this far before the joint's distal face
+    motor_spool_offset: float = 40.0  # from the wrist's mounting face to a motor's spool
+    spool_diameter: float = 20.0
+    cable_tie_allowance: float = 30.0  # per cable end, for the knot
     # Pieces start this far inside the part before them, so fused faces are never coplanar
     # (coplanar faces at an angle leave zero-volume slivers in a boolean union).
     mating_overlap: float = 0.01

@@ -1,0 +1,95 @@
+"""The assembly sheet: a Markdown page with pictures of the hand and of every part, the bill of
+materials, and the steps to put it together."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
+from handloom.files import write_text_atomic
+from handloom.hand_model import hand_meshes
+from handloom.render import GREY, YELLOW, render_png
+
+if TYPE_CHECKING:
+    from handloom.build import BuildResult
+
+
+def write_assembly_sheet(
+    result: BuildResult, *, title: str, pictures: bool, progress: Callable[[str, int, int], None]
+) -> None:
+    directory = result.directory
+    images = directory / "images"
+    parts = result.parts.parts
+    if pictures:
+        images.mkdir(exist_ok=True)
+        total = len(parts) + 1
+        progress("rendering pictures", 0, total)
+        meshes = [(m, c) for _, m, c in hand_meshes(result.assembly, result.parts)]
+        render_png(meshes, images / "hand.png")
+        for i, part in enumerate(parts):
+            progress("rendering pictures", i + 1, total)
+            render_png([(part.mesh(), YELLOW)], images / f"{part.name}.png", size=(480, 360))
+        progress("rendering pictures", total, total)
+    write_text_atomic(directory / "assembly.md", _sheet(result, title, pictures))
+
+
+def _sheet(result: BuildResult, title: str, pictures: bool) -> str:
+    design = result.design_counts()
+    lines = [f"# Assembly sheet: {title}", ""]
+    if pictures:
+        lines += ["![the whole hand](images/hand.png)", ""]
+    lines += [
+        f"{len(result.parts.parts)} printed parts, {len(result.parts.pins)} pins, "
+        f"{sum(1 for j in result.assembly.joints if j.driven)} motors. Components: {design}.",
+        "",
+    ]
+    problems = result.problems
+    lines += ["## Checks", ""]
+    if problems:
+        lines += [f"- **{p}**" for p in problems]
+    else:
+        lines += [
+            "Every part is watertight, consistently wound, one body with positive volume, has no wall "
+            "thinner than the minimum and fits the printer laid flat; no two parts overlap; every "
+            "cable's way from the wrist to its joint is clear."
+        ]
+    lines += ["", "## Parts to print", ""]
+    lines += ["| part | file | made of | volume (cm³) | mass (g) | laid flat (mm) |", "|---|---|---|---|---|---|"]
+    for part, report in zip(result.parts.parts, result.reports, strict=True):
+        size = " × ".join(f"{v:.0f}" for v in report.orientation.size) if report.orientation else "does not fit"
+        lines.append(
+            f"| {part.name} | `parts/{part.name}.stl` | {' '.join(part.nodes)} | {report.volume / 1000:.1f} "
+            f"| {report.volume / 1000 * 1.2:.1f} | {size} |"
+        )
+    if pictures:
+        lines += [""]
+        lines += [f"![{p.name}](images/{p.name}.png)" for p in result.parts.parts]
+    lines += ["", "## Bill of materials", "", "| item | kind | quantity | length (mm) | notes |", "|---|---|---|---|---|"]
+    for row in result.bom:
+        if row.kind == "printed":
+            continue
+        length = "" if row.length_mm is None else f"{row.length_mm:g}"
+        lines.append(f"| {row.item} | {row.kind} | {row.quantity} | {length} | {row.notes} |")
+    lines += ["", "The full list, with printed parts, is `bom.csv`.", "", "## Steps", ""]
+    steps = ["Print every file in `parts/` in Onyx, as laid out in the file (the largest flat face "
+             "is on the bed). Ream pin holes to size if the pin is tight."]
+    if result.parts.routing.bushings:
+        steps.append(f"Press the {result.parts.routing.bushings} PTFE bushings into the palm's wall holes.")
+    for joint in result.assembly.joints:
+        steps.append(f"Join {joint.parent} and {joint.child} at {joint.node}: slide the tongue between "
+                     "the plates and press a dowel pin through.")
+    steps.append("Screw the palm's mounting face to the motor box (4 × M3 × 12).")
+    for joint in result.assembly.joints:
+        if not joint.driven:
+            continue
+        cables = [c for c in result.parts.routing.cables if c.joint == joint.node]
+        route = " → ".join(cables[0].nodes) if cables else ""
+        steps.append(f"Thread the cable loop of {joint.node} from its motor's spool through {route}, "
+                     "both ends in their own channels, and knot each end in its anchor hole.")
+    steps.append("Slide each motor down its track until its cable is tight (about 20-30 N), then "
+                 "tighten the motor.")
+    lines += [f"{i}. {s}" for i, s in enumerate(steps, 1)]
+    return "\n".join(lines) + "\n"
+
+
+__all__ = ["GREY", "write_assembly_sheet"]

@@ -1,0 +1,59 @@
+"""The bill of materials: printed parts, stock parts, motors and cables, as rows and CSV."""
+
+from __future__ import annotations
+
+import csv
+import io
+from dataclasses import dataclass
+
+import numpy as np
+
+from handloom.cables import Cable
+from handloom.dimensions import DIMENSIONS as D
+
+
+@dataclass(frozen=True)
+class BomRow:
+    item: str
+    kind: str  # printed, pin, bushing, screw, motor, cable
+    quantity: int
+    volume_mm3: float | None = None
+    mass_g: float | None = None
+    length_mm: float | None = None
+    print_time_min: float | None = None
+    file: str = ""
+    notes: str = ""
+
+
+COLUMNS = ("item", "kind", "quantity", "volume_mm3", "mass_g", "length_mm", "print_time_min", "file", "notes")
+
+
+def cable_loop_length(flexor: Cable, extensor: Cable) -> float:
+    """One closed loop per driven joint: both routed paths, the run from the mounting face to the
+    motor's spool and back, half a turn around the spool, and a knot allowance at each end."""
+    spool = 2 * D.motor_spool_offset + np.pi * D.spool_diameter / 2
+    return flexor.length + extensor.length + spool + 2 * D.cable_tie_allowance
+
+
+def cable_rows(cables: tuple[Cable, ...]) -> list[BomRow]:
+    by_joint: dict[str, dict[str, Cable]] = {}
+    for cable in cables:
+        by_joint.setdefault(cable.joint, {})[cable.side] = cable
+    rows = []
+    for joint, sides in by_joint.items():
+        a, b = sorted(sides.values(), key=lambda c: c.side)
+        length = cable_loop_length(a, b)
+        rows.append(BomRow(
+            item=f"cable loop for {joint}", kind="cable", quantity=1, length_mm=round(length, 1),
+            notes=f"{D.channel_diameter - 1.0:.1f} mm Spectra; {a.side} {a.length:.1f} mm, {b.side} {b.length:.1f} mm routed",
+        ))
+    return rows
+
+
+def to_csv(rows: list[BomRow]) -> str:
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(COLUMNS)
+    for row in rows:
+        writer.writerow(["" if getattr(row, c) is None else getattr(row, c) for c in COLUMNS])
+    return buffer.getvalue()

@@ -1,0 +1,61 @@
+"""Print time and material from a real slicer (PrusaSlicer), when one is installed."""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+from dataclasses import dataclass
+from pathlib import Path
+
+from handloom.errors import HandloomError
+
+
+class SlicerError(HandloomError):
+    """The slicer is missing, failed, or wrote G-code without its estimates."""
+
+
+@dataclass(frozen=True)
+class SliceEstimate:
+    minutes: float
+    filament_g: float | None
+    filament_mm: float | None
+
+
+def find_slicer() -> str | None:
+    return shutil.which("prusa-slicer") or shutil.which("prusa-slicer-console")
+
+
+_TIME = re.compile(r";\s*estimated printing time \(normal mode\)\s*=\s*(.+)")
+_GRAMS = re.compile(r";\s*(?:total )?filament used \[g\]\s*=\s*([0-9.]+)")
+_MM = re.compile(r";\s*filament used \[mm\]\s*=\s*([0-9.]+)")
+
+
+def parse_gcode_estimates(gcode: str, source: str = "G-code") -> SliceEstimate:
+    """The slicer's estimates from the comments in its G-code footer."""
+    time_match = _TIME.search(gcode)
+    if time_match is None:
+        raise SlicerError(f"{source}: no '; estimated printing time (normal mode) = ...' line")
+    minutes = 0.0
+    for amount, unit in re.findall(r"(\d+)\s*([dhms])", time_match.group(1)):
+        minutes += int(amount) * {"d": 1440.0, "h": 60.0, "m": 1.0, "s": 1 / 60}[unit]
+    grams = _GRAMS.search(gcode)
+    mm = _MM.search(gcode)
+    return SliceEstimate(
+        minutes=round(minutes, 2),
+        filament_g=float(grams.group(1)) if grams else None,
+        filament_mm=float(mm.group(1)) if mm else None,
+    )
+
+
+def slice_part(stl: Path, gcode: Path, slicer: str | None = None) -> SliceEstimate:
+    executable = slicer or find_slicer()
+    if executable is None:
+        raise SlicerError("--slice needs PrusaSlicer: install it (Debian: apt install prusa-slicer)")
+    result = subprocess.run(
+        [executable, "--export-gcode", str(stl), "--output", str(gcode)],
+        capture_output=True, text=True, timeout=600, check=False,
+    )
+    if result.returncode != 0 or not gcode.exists():
+        raise SlicerError(f"PrusaSlicer failed on {stl.name}: {(result.stderr or result.stdout).strip()[-400:]}")
+    return parse_gcode_estimates(gcode.read_text(errors="replace"), gcode.name)
