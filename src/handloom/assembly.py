@@ -104,14 +104,18 @@ def _placements(design: Design) -> dict[int, Placed]:
         locked = node.id in design.locked
         model = model_for(design.grammar, node.symbol, node.branches, locked)
         entry = entry_port(model, node)
-        if node.parent is None or (node.cell is not None and entry in ("up", "down", "left", "right")):
+        if node.parent is None or (
+            node.cell is not None and entry in ("up", "down", "left", "right")
+        ):
             assert node.cell is not None
             placement = translation((node.cell[0] * pitch, node.cell[1] * pitch, 0.0))
         else:
             parent = placed[node.parent]
             assert node.parent_port is not None and entry is not None
             port = parent.placement @ parent.model.ports[node.parent_port].frame
-            placement = attach(port, model.ports[entry].frame, node.turn if node.cell is None else 0)
+            placement = attach(
+                port, model.ports[entry].frame, node.turn if node.cell is None else 0
+            )
         placed[node.id] = Placed(node, node.name, model, placement, entry)
         order.extend(child for _, child in design.ordered_children(node))
     return placed
@@ -167,7 +171,9 @@ def _share(placed: dict[int, Placed], which: str) -> SharedVertices:
     number = {r: k for k, r in enumerate(roots)}
     merged = np.array([points[r] for r in roots])
     index = {
-        node_id: np.array([number[uf.find(offsets[node_id] + i)] for i in range(len(w))], dtype=np.int64)
+        node_id: np.array(
+            [number[uf.find(offsets[node_id] + i)] for i in range(len(w))], dtype=np.int64
+        )
         for (node_id, w) in zip(placed, world, strict=True)
     }
     cells = tuple(
@@ -183,7 +189,9 @@ def _face(model: ComponentModel, port: str, which: str) -> tuple[int, int, int, 
     return spec.cage_face if which == "cage" else spec.knit_face
 
 
-def _bodies(design: Design, placed: dict[int, Placed]) -> tuple[list[Body], list[KinematicJoint], dict[tuple[int, str], str]]:
+def _bodies(
+    design: Design, placed: dict[int, Placed]
+) -> tuple[list[Body], list[KinematicJoint], dict[tuple[int, str], str]]:
     members: dict[str, list[tuple[int, str]]] = {"palm": []}
     body_of: dict[tuple[int, str], str] = {}
     joints: list[KinematicJoint] = []
@@ -198,12 +206,18 @@ def _bodies(design: Design, placed: dict[int, Placed]) -> tuple[list[Body], list
             members[outgoing] = []
             kin: Kinematics | None = p.model.kinematics
             assert kin is not None
-            joints.append(KinematicJoint(
-                node=p.name, type=kin.type, parent=body, child=outgoing,
-                origin=apply(p.placement, kin.origin[None, :])[0],
-                axis=apply_direction(p.placement, kin.axis[None, :])[0],
-                range=kin.range, driven=node.id not in design.locked,
-            ))
+            joints.append(
+                KinematicJoint(
+                    node=p.name,
+                    type=kin.type,
+                    parent=body,
+                    child=outgoing,
+                    origin=apply(p.placement, kin.origin[None, :])[0],
+                    axis=apply_direction(p.placement, kin.axis[None, :])[0],
+                    range=kin.range,
+                    driven=node.id not in design.locked,
+                )
+            )
         for label in labels:
             target = {"body": body, "proximal": body, "distal": outgoing, "pin": "pins"}[label]
             if target != "pins":
@@ -223,10 +237,15 @@ def _labels(model: ComponentModel) -> list[str]:
 
 
 def assemble(design: Design) -> Assembly:
-    """Place every component of ``design`` and find its bodies and joints (any design, partial too)."""
+    """Place every component of ``design``, find its bodies and joints (partial designs too)."""
     placed = _placements(design)
     bodies, joints, body_of = _bodies(design, placed)
     return Assembly(
-        design=design, placed=placed, cage=_share(placed, "cage"), knit=_share(placed, "knit"),
-        bodies=tuple(bodies), joints=tuple(joints), body_of=body_of,
+        design=design,
+        placed=placed,
+        cage=_share(placed, "cage"),
+        knit=_share(placed, "knit"),
+        bodies=tuple(bodies),
+        joints=tuple(joints),
+        body_of=body_of,
     )

@@ -49,45 +49,68 @@ def _sheet(result: BuildResult, title: str, pictures: bool) -> str:
         lines += [f"- **{p}**" for p in problems]
     else:
         lines += [
-            "Every part is watertight, consistently wound, one body with positive volume, has no wall "
-            "thinner than the minimum and fits the printer laid flat; no two parts overlap; every "
-            "cable's way from the wrist to its joint is clear."
+            "Every part is watertight, consistently wound, one body with positive volume, has "
+            "no wall thinner than the minimum and fits the printer laid flat; no two parts "
+            "overlap; every cable's way from the wrist to its joint is clear."
         ]
     lines += ["", "## Parts to print", ""]
-    lines += ["| part | file | made of | volume (cm³) | mass (g) | laid flat (mm) |", "|---|---|---|---|---|---|"]
+    lines += [
+        "| part | file | made of | volume (cm³) | mass (g) | laid flat (mm) |",
+        "|---|---|---|---|---|---|",
+    ]
     for part, report in zip(result.parts.parts, result.reports, strict=True):
-        size = " × ".join(f"{v:.0f}" for v in report.orientation.size) if report.orientation else "does not fit"
+        size = (
+            " × ".join(f"{v:.0f}" for v in report.orientation.size)
+            if report.orientation
+            else "does not fit"
+        )
         lines.append(
-            f"| {part.name} | `parts/{part.name}.stl` | {' '.join(part.nodes)} | {report.volume / 1000:.1f} "
-            f"| {report.volume / 1000 * 1.2:.1f} | {size} |"
+            f"| {part.name} | `parts/{part.name}.stl` | {' '.join(part.nodes)} "
+            f"| {report.volume / 1000:.1f} | {report.volume / 1000 * 1.2:.1f} | {size} |"
         )
     if pictures:
         lines += [""]
         lines += [f"![{p.name}](images/{p.name}.png)" for p in result.parts.parts]
-    lines += ["", "## Bill of materials", "", "| item | kind | quantity | length (mm) | notes |", "|---|---|---|---|---|"]
+    lines += [
+        "",
+        "## Bill of materials",
+        "",
+        "| item | kind | quantity | length (mm) | notes |",
+        "|---|---|---|---|---|",
+    ]
     for row in result.bom:
         if row.kind == "printed":
             continue
         length = "" if row.length_mm is None else f"{row.length_mm:g}"
         lines.append(f"| {row.item} | {row.kind} | {row.quantity} | {length} | {row.notes} |")
     lines += ["", "The full list, with printed parts, is `bom.csv`.", "", "## Steps", ""]
-    steps = ["Print every file in `parts/` in Onyx, as laid out in the file (the largest flat face "
-             "is on the bed). Ream pin holes to size if the pin is tight."]
+    steps = [
+        "Print every file in `parts/` in Onyx, as laid out in the file (the largest flat face "
+        "is on the bed). Ream pin holes to size if the pin is tight."
+    ]
     if result.parts.routing.bushings:
-        steps.append(f"Press the {result.parts.routing.bushings} PTFE bushings into the palm's wall holes.")
+        steps.append(
+            f"Press the {result.parts.routing.bushings} PTFE bushings into the palm's wall holes."
+        )
     for joint in result.assembly.joints:
-        steps.append(f"Join {joint.parent} and {joint.child} at {joint.node}: slide the tongue between "
-                     "the plates and press a dowel pin through.")
+        steps.append(
+            f"Join {joint.parent} and {joint.child} at {joint.node}: slide the tongue between "
+            "the plates and press a dowel pin through."
+        )
     steps.append("Screw the palm's mounting face to the motor box (4 × M3 × 12).")
     for joint in result.assembly.joints:
         if not joint.driven:
             continue
         cables = [c for c in result.parts.routing.cables if c.joint == joint.node]
         route = " → ".join(cables[0].nodes) if cables else ""
-        steps.append(f"Thread the cable loop of {joint.node} from its motor's spool through {route}, "
-                     "both ends in their own channels, and knot each end in its anchor hole.")
-    steps.append("Slide each motor down its track until its cable is tight (about 20-30 N), then "
-                 "tighten the motor.")
+        steps.append(
+            f"Thread the cable loop of {joint.node} from its motor's spool through {route}, "
+            "both ends in their own channels, and knot each end in its anchor hole."
+        )
+    steps.append(
+        "Slide each motor down its track until its cable is tight (about 20-30 N), then "
+        "tighten the motor."
+    )
     lines += [f"{i}. {s}" for i, s in enumerate(steps, 1)]
     return "\n".join(lines) + "\n"
 

@@ -25,7 +25,17 @@ class BomRow:
     notes: str = ""
 
 
-COLUMNS = ("item", "kind", "quantity", "volume_mm3", "mass_g", "length_mm", "print_time_min", "file", "notes")
+COLUMNS = (
+    "item",
+    "kind",
+    "quantity",
+    "volume_mm3",
+    "mass_g",
+    "length_mm",
+    "print_time_min",
+    "file",
+    "notes",
+)
 
 
 def cable_loop_length(flexor: Cable, extensor: Cable) -> float:
@@ -43,10 +53,16 @@ def cable_rows(cables: tuple[Cable, ...]) -> list[BomRow]:
     for joint, sides in by_joint.items():
         a, b = sorted(sides.values(), key=lambda c: c.side)
         length = cable_loop_length(a, b)
-        rows.append(BomRow(
-            item=f"cable loop for {joint}", kind="cable", quantity=1, length_mm=round(length, 1),
-            notes=f"{D.channel_diameter - 1.0:.1f} mm Spectra; {a.side} {a.length:.1f} mm, {b.side} {b.length:.1f} mm routed",
-        ))
+        rows.append(
+            BomRow(
+                item=f"cable loop for {joint}",
+                kind="cable",
+                quantity=1,
+                length_mm=round(length, 1),
+                notes=f"{D.cable_diameter:.1f} mm Spectra; routed {a.side} {a.length:.1f} mm, "
+                f"{b.side} {b.length:.1f} mm",
+            )
+        )
     return rows
 
 

@@ -50,7 +50,10 @@ class BuildResult:
     def problems(self) -> list[str]:
         found = [f"part {r.name}: {p}" for r in self.reports for p in r.problems]
         found += [f"parts {a} and {b} overlap by {v:.3g} mm³" for a, b, v in self.overlaps]
-        found += [f"the {side} cable of {joint} runs through {part} ({v:.3g} mm³)" for joint, side, part, v in self.blocked]
+        found += [
+            f"the {side} cable of {joint} runs through {part} ({v:.3g} mm³)"
+            for joint, side, part, v in self.blocked
+        ]
         return found
 
 
@@ -89,7 +92,9 @@ def build(
         tell("checking parts", i, len(parts.parts))
         reports.append(check_part(part.name, part.solid, part.mesh(), printer))
     tell("checking parts", len(parts.parts), len(parts.parts))
-    solids = {p.name: p.solid for p in parts.parts} | {f"pin {q.joint}": q.solid for q in parts.pins}
+    solids = {p.name: p.solid for p in parts.parts} | {
+        f"pin {q.joint}": q.solid for q in parts.pins
+    }
     tell("checking fit", 0, 1)
     overlaps = tuple(intersections(solids))
     blocked = tuple(blocked_cables(parts.routing.cables, solids))
@@ -105,9 +110,13 @@ def build(
         mesh = part.mesh()
         if report.orientation is not None:
             mesh.apply_transform(report.orientation.transform)
-        write_bytes_atomic(parts_dir / f"{part.name}.stl", mesh.export(file_type="stl"))
+        stl = mesh.export(file_type="stl")
+        assert isinstance(stl, bytes)
+        write_bytes_atomic(parts_dir / f"{part.name}.stl", stl)
     tell("writing parts", len(parts.parts), len(parts.parts))
-    write_bytes_atomic(directory / "hand.glb", hand_scene(assembly, parts).export(file_type="glb"))
+    glb = hand_scene(assembly, parts).export(file_type="glb")
+    assert isinstance(glb, bytes)
+    write_bytes_atomic(directory / "hand.glb", glb)
 
     slices: dict[str, SliceEstimate] = {}
     if slice_parts:
@@ -115,51 +124,90 @@ def build(
         gcode_dir.mkdir(exist_ok=True)
         for i, part in enumerate(parts.parts):
             tell("slicing", i, len(parts.parts))
-            slices[part.name] = slice_part(parts_dir / f"{part.name}.stl", gcode_dir / f"{part.name}.gcode")
+            slices[part.name] = slice_part(
+                parts_dir / f"{part.name}.stl", gcode_dir / f"{part.name}.gcode"
+            )
         tell("slicing", len(parts.parts), len(parts.parts))
 
     bom = tuple(_bom(parts, reports, slices, design))
     write_text_atomic(directory / "bom.csv", to_csv(list(bom)))
     result = BuildResult(directory, assembly, parts, tuple(reports), overlaps, blocked, bom, slices)
-    write_text_atomic(directory / "report.json", json.dumps(_report(result, printer), indent=2) + "\n")
+    write_text_atomic(
+        directory / "report.json", json.dumps(_report(result, printer), indent=2) + "\n"
+    )
     write_assembly_sheet(result, title=title, pictures=pictures, progress=tell)
     return result
 
 
-def _bom(parts: PartsResult, reports: list[PartReport], slices: dict[str, SliceEstimate], design: Design) -> list[BomRow]:
+def _bom(
+    parts: PartsResult, reports: list[PartReport], slices: dict[str, SliceEstimate], design: Design
+) -> list[BomRow]:
     density = DIMENSIONS.onyx_density / 1000.0  # g/mm³
     rows = []
     for part, report in zip(parts.parts, reports, strict=True):
         sliced = slices.get(part.name)
         size = report.orientation.size if report.orientation else None
-        rows.append(BomRow(
-            item=part.name, kind="printed", quantity=1, volume_mm3=round(report.volume, 1),
-            mass_g=round(sliced.filament_g, 2) if sliced and sliced.filament_g is not None else round(report.volume * density, 2),
-            print_time_min=sliced.minutes if sliced else None,
-            file=f"parts/{part.name}.stl",
-            notes=(f"laid flat {size[0]:.0f} × {size[1]:.0f} × {size[2]:.0f} mm; " if size else "")
-            + ("mass from the slicer; " if sliced and sliced.filament_g is not None else "mass from volume, Onyx 1.2 g/cm³; ")
-            + "parts: " + " ".join(part.nodes),
-        ))
+        rows.append(
+            BomRow(
+                item=part.name,
+                kind="printed",
+                quantity=1,
+                volume_mm3=round(report.volume, 1),
+                mass_g=round(sliced.filament_g, 2)
+                if sliced and sliced.filament_g is not None
+                else round(report.volume * density, 2),
+                print_time_min=sliced.minutes if sliced else None,
+                file=f"parts/{part.name}.stl",
+                notes=(
+                    f"laid flat {size[0]:.0f} × {size[1]:.0f} × {size[2]:.0f} mm; " if size else ""
+                )
+                + (
+                    "mass from the slicer; "
+                    if sliced and sliced.filament_g is not None
+                    else "mass from volume, Onyx 1.2 g/cm³; "
+                )
+                + "parts: "
+                + " ".join(part.nodes),
+            )
+        )
     if parts.pins:
-        rows.append(BomRow(
-            item=f"dowel pin ISO 2338 {DIMENSIONS.pin_diameter:g} m6 × {DIMENSIONS.finger_width:g} mm, steel",
-            kind="pin", quantity=len(parts.pins), length_mm=DIMENSIONS.finger_width,
-            notes="joints: " + " ".join(p.joint for p in parts.pins),
-        ))
+        rows.append(
+            BomRow(
+                item=f"dowel pin ISO 2338 {DIMENSIONS.pin_diameter:g} m6 × "
+                f"{DIMENSIONS.finger_width:g} mm, steel",
+                kind="pin",
+                quantity=len(parts.pins),
+                length_mm=DIMENSIONS.finger_width,
+                notes="joints: " + " ".join(p.joint for p in parts.pins),
+            )
+        )
     if parts.routing.bushings:
-        rows.append(BomRow(
-            item=f"PTFE bushing {DIMENSIONS.bushing_hole:g} mm outside, 4 mm inside", kind="bushing",
-            quantity=parts.routing.bushings, notes="one in each palm wall hole a cable passes",
-        ))
-    rows.append(BomRow(item="socket head screw M3 × 12", kind="screw", quantity=4,
-                       notes="wrist to motor box, through the mounting face"))
+        rows.append(
+            BomRow(
+                item=f"PTFE bushing {DIMENSIONS.bushing_hole:g} mm outside, 4 mm inside",
+                kind="bushing",
+                quantity=parts.routing.bushings,
+                notes="one in each palm wall hole a cable passes",
+            )
+        )
+    rows.append(
+        BomRow(
+            item="socket head screw M3 × 12",
+            kind="screw",
+            quantity=4,
+            notes="wrist to motor box, through the mounting face",
+        )
+    )
     driven = [j for j in design.joints() if j.driven]
     if driven:
-        rows.append(BomRow(
-            item="Dynamixel XM430-W350 servo with a 20 mm spool", kind="motor", quantity=len(driven),
-            notes="one per driven joint: " + " ".join(j.node for j in driven),
-        ))
+        rows.append(
+            BomRow(
+                item="Dynamixel XM430-W350 servo with a 20 mm spool",
+                kind="motor",
+                quantity=len(driven),
+                notes="one per driven joint: " + " ".join(j.node for j in driven),
+            )
+        )
     rows.extend(cable_rows(parts.routing.cables))
     return rows
 
@@ -175,22 +223,38 @@ def _report(result: BuildResult, printer: Printer) -> dict[str, object]:
                 "volume_mm3": round(r.volume, 1),
                 "bodies": r.bodies,
                 "min_wall_mm": round(r.min_wall, 3),
-                "print_size_mm": [round(v, 1) for v in r.orientation.size] if r.orientation else None,
+                "print_size_mm": [round(v, 1) for v in r.orientation.size]
+                if r.orientation
+                else None,
                 "problems": r.problems,
             }
             for r in result.reports
         ],
         "joints": [
-            {"node": j.node, "type": j.type, "parent": j.parent, "child": j.child,
-             "origin_mm": np.round(j.origin, 3).tolist(), "axis": np.round(j.axis, 6).tolist(),
-             "range_deg": list(j.range), "driven": j.driven}
+            {
+                "node": j.node,
+                "type": j.type,
+                "parent": j.parent,
+                "child": j.child,
+                "origin_mm": np.round(j.origin, 3).tolist(),
+                "axis": np.round(j.axis, 6).tolist(),
+                "range_deg": list(j.range),
+                "driven": j.driven,
+            }
             for j in result.assembly.joints
         ],
         "cables": [
-            {"joint": c.joint, "side": c.side, "routed_mm": round(c.length, 1), "through": list(c.nodes)}
+            {
+                "joint": c.joint,
+                "side": c.side,
+                "routed_mm": round(c.length, 1),
+                "through": list(c.nodes),
+            }
             for c in result.parts.routing.cables
         ],
         "overlaps": [{"a": a, "b": b, "volume_mm3": v} for a, b, v in result.overlaps],
-        "blocked_cables": [{"joint": j, "side": s, "part": p, "volume_mm3": v} for j, s, p, v in result.blocked],
+        "blocked_cables": [
+            {"joint": j, "side": s, "part": p, "volume_mm3": v} for j, s, p, v in result.blocked
+        ],
         "problems": result.problems,
     }

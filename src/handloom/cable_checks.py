@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from itertools import pairwise
+
 import manifold3d
 import numpy as np
 
@@ -17,7 +19,7 @@ def cable_tube(cable: Cable) -> manifold3d.Manifold:
     path = cable.path.copy()
     tail = path[-1] - path[-2]
     path[-1] = path[-1] - tail / np.linalg.norm(tail) * 0.1
-    segments = [solids.cylinder(a, b, PROBE_RADIUS, 8) for a, b in zip(path[:-1], path[1:], strict=True)]
+    segments = [solids.cylinder(a, b, PROBE_RADIUS, 8) for a, b in pairwise(path)]
     joints = [solids.sphere(p, PROBE_RADIUS, 8) for p in path[1:-1]]
     return solids.union([*segments, *joints])
 

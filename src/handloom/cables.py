@@ -24,10 +24,13 @@ from handloom.errors import HandloomError
 from handloom.frames import apply
 
 LANES: tuple[Lane, ...] = tuple(
-    (x, z) for x, z in product(sorted({s * o for o in DIMENSIONS.lane_offsets for s in (-1, 1)}), repeat=2)
+    (x, z)
+    for x, z in product(sorted({s * o for o in DIMENSIONS.lane_offsets for s in (-1, 1)}), repeat=2)
 )
-KNUCKLE_LANES: dict[str, Lane] = {"positive": (DIMENSIONS.lane_offsets[1], 0.0),
-                                  "negative": (-DIMENSIONS.lane_offsets[1], 0.0)}
+KNUCKLE_LANES: dict[str, Lane] = {
+    "positive": (DIMENSIONS.lane_offsets[1], 0.0),
+    "negative": (-DIMENSIONS.lane_offsets[1], 0.0),
+}
 LANE_TOLERANCE = 1e-6
 
 
@@ -85,7 +88,8 @@ def _propagate(chain: list[Placed], start: int, lane: Lane) -> list[Lane] | None
         if group is not None and not any(abs(lanes[-1][0] - g) < LANE_TOLERANCE for g in group):
             return None
         end = p.model.route(entries[i], exits[i], lanes[-1]).points[-1]
-        local = apply(np.linalg.inv(nxt.placement), apply(p.placement, np.array([end])))[0]
+        to_next = np.asarray(np.linalg.inv(nxt.placement), dtype=np.float64)
+        local = apply(to_next, apply(p.placement, np.array([end])))[0]
         lanes.append((float(local[0]), float(local[2])))
     return lanes
 
@@ -95,7 +99,9 @@ def _first_lane_part(chain: list[Placed]) -> int:
     for i, p in enumerate(chain):
         if not p.model.hollow:
             return i
-    raise CableRoutingError(f"{chain[-1].name} has no part with cable lanes on its way to the wrist")
+    raise CableRoutingError(
+        f"{chain[-1].name} has no part with cable lanes on its way to the wrist"
+    )
 
 
 def route_cables(assembly: Assembly) -> Routing:
@@ -117,7 +123,7 @@ def route_cables(assembly: Assembly) -> Routing:
     assigned: list[tuple[str, str, list[Placed], Lane]] = list(fixed)
     for knuckle_id, cables in requests.items():
         graph = nx.Graph()
-        for c, (joint, side, chain) in enumerate(cables):
+        for c, (_, side, chain) in enumerate(cables):
             first = _first_lane_part(chain)
             graph.add_node(("cable", c))
             for lane in LANES:
@@ -127,22 +133,28 @@ def route_cables(assembly: Assembly) -> Routing:
                 sign = 1 if side == "flexor" else -1
                 if lanes[-1][1] * sign > 0:
                     graph.add_edge(("cable", c), ("lane", lane))
-        matching = nx.bipartite.hopcroft_karp_matching(graph, top_nodes=[("cable", c) for c in range(len(cables))])
-        missing = [cables[c][0] + " " + cables[c][1] for c in range(len(cables)) if ("cable", c) not in matching]
+        matching = nx.bipartite.hopcroft_karp_matching(
+            graph, top_nodes=[("cable", c) for c in range(len(cables))]
+        )
+        missing = [
+            cables[c][0] + " " + cables[c][1]
+            for c in range(len(cables))
+            if ("cable", c) not in matching
+        ]
         if missing:
             raise CableRoutingError(
-                f"the finger on {assembly.placed[knuckle_id].name} has {len(cables)} cables but its "
-                f"section has {len(LANES)} lanes, split between fork branches; no lane is left for: "
+                f"the finger on {assembly.placed[knuckle_id].name} has {len(cables)} cables but "
+                f"its section has {len(LANES)} lanes, split between fork branches; none is left for: "
                 f"{', '.join(missing)}. Lock some joints or use fewer joints per finger."
             )
-        for c, (joint, side, chain) in enumerate(cables):
+        for c, (joint_name, side, chain) in enumerate(cables):
             lane = matching[("cable", c)][1]
-            assigned.append((joint, side, chain, lane))
+            assigned.append((joint_name, side, chain, lane))
 
     channels: dict[int, list[Channel]] = {}
     cables_out: list[Cable] = []
     holes: set[tuple[float, float, float]] = set()
-    for joint, side, chain, lane in assigned:
+    for joint_name, side, chain, lane in assigned:
         first = _first_lane_part(chain)
         lanes = _propagate(chain, first, lane) if first < len(chain) - 1 else [lane]
         assert lanes is not None
@@ -158,7 +170,7 @@ def route_cables(assembly: Assembly) -> Routing:
                 for point in world[[0, -1]]:
                     holes.add(tuple(np.round(point, 3)))
         path = _dedupe(np.array(points))
-        cables_out.append(Cable(joint, side, path, tuple(p.name for p in chain)))
+        cables_out.append(Cable(joint_name, side, path, tuple(p.name for p in chain)))
     cables_out.sort(key=lambda c: (c.joint, c.side))
     return Routing(
         cables=tuple(cables_out),

@@ -6,9 +6,17 @@ import json
 from pathlib import Path
 from typing import Annotated, NoReturn
 
+import trimesh
 import typer
 from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TaskID,
+    TextColumn,
+    TimeElapsedColumn,
+)
 from rich.text import Text
 
 from handloom.design_file import load_design
@@ -17,8 +25,10 @@ from handloom.errors import HandloomError
 
 
 def _consoles() -> tuple[Console, Console]:
-    return (Console(highlight=False, soft_wrap=True, markup=False),
-            Console(stderr=True, highlight=False, soft_wrap=True, markup=False))
+    return (
+        Console(highlight=False, soft_wrap=True, markup=False),
+        Console(stderr=True, highlight=False, soft_wrap=True, markup=False),
+    )
 
 
 def _fail(err: Console, message: str, code: int = 1) -> NoReturn:
@@ -31,10 +41,22 @@ def register(app: typer.Typer) -> None:
     def build_command(
         path: Annotated[Path, typer.Argument(help="The design file (JSON).", show_default=False)],
         output: Annotated[Path, typer.Option("-o", "--output", help="The folder to write into.")],
-        printer: Annotated[str, typer.Option(help=f"Printer profile: {', '.join(PRINTERS)}.")] = DEFAULT_PRINTER,
-        slice_: Annotated[bool, typer.Option("--slice", help="Slice each part with PrusaSlicer for print time and material.")] = False,
-        pictures: Annotated[bool, typer.Option("--pictures/--no-pictures", help="Render the assembly sheet's pictures.")] = True,
-        as_json: Annotated[bool, typer.Option("--json", help="Print the build report as JSON.")] = False,
+        printer: Annotated[
+            str, typer.Option(help=f"Printer profile: {', '.join(PRINTERS)}.")
+        ] = DEFAULT_PRINTER,
+        slice_: Annotated[
+            bool,
+            typer.Option(
+                "--slice", help="Slice each part with PrusaSlicer for print time and material."
+            ),
+        ] = False,
+        pictures: Annotated[
+            bool,
+            typer.Option("--pictures/--no-pictures", help="Render the assembly sheet's pictures."),
+        ] = True,
+        as_json: Annotated[
+            bool, typer.Option("--json", help="Print the build report as JSON.")
+        ] = False,
     ) -> None:
         """Build a complete design: parts/*.stl, hand.glb, bom.csv, assembly.md, report.json."""
         from handloom.build import build
@@ -46,17 +68,30 @@ def register(app: typer.Typer) -> None:
             design, _ = load_design(path)
         except HandloomError as error:
             _fail(err, str(error))
-        columns = (TextColumn("{task.description:<20}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
-        tasks: dict[str, int] = {}
+        columns = (
+            TextColumn("{task.description:<20}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+        )
+        tasks: dict[str, TaskID] = {}
         try:
             with Progress(*columns, console=err, transient=False, disable=as_json) as bar:
+
                 def tell(what: str, done: int, total: int) -> None:
                     if what not in tasks:
                         tasks[what] = bar.add_task(what, total=total)
                     bar.update(tasks[what], completed=done, total=total)
 
-                result = build(design, output, printer=PRINTERS[printer], slice_parts=slice_,
-                               pictures=pictures, title=path.stem, progress=tell)
+                result = build(
+                    design,
+                    output,
+                    printer=PRINTERS[printer],
+                    slice_parts=slice_,
+                    pictures=pictures,
+                    title=path.stem,
+                    progress=tell,
+                )
         except HandloomError as error:
             _fail(err, str(error))
         except OSError as error:
@@ -64,9 +99,11 @@ def register(app: typer.Typer) -> None:
         if as_json:
             out.print(json.dumps(json.loads((output / "report.json").read_text()), indent=2))
         else:
-            out.print(f"{len(result.parts.parts)} parts, {len(result.parts.pins)} pins, "
-                      f"{sum(1 for j in result.assembly.joints if j.driven)} motors → {output}/")
-            out.print(f"  parts/*.stl  hand.glb  bom.csv  assembly.md  report.json")
+            out.print(
+                f"{len(result.parts.parts)} parts, {len(result.parts.pins)} pins, "
+                f"{sum(1 for j in result.assembly.joints if j.driven)} motors → {output}/"
+            )
+            out.print("  parts/*.stl  hand.glb  bom.csv  assembly.md  report.json")
         if result.problems:
             for problem in result.problems:
                 err.print(Text.assemble(("check failed:", "bold red"), " ", problem))
@@ -75,8 +112,13 @@ def register(app: typer.Typer) -> None:
     @app.command("model")
     def model_command(
         path: Annotated[Path, typer.Argument(help="The design file (JSON).", show_default=False)],
-        output: Annotated[Path, typer.Option("-o", "--output", help="The 3D file to write (.glb, .stl, .obj, .ply).")],
-        picture: Annotated[Path | None, typer.Option("--png", help="Also render a picture (PNG).")] = None,
+        output: Annotated[
+            Path,
+            typer.Option("-o", "--output", help="The 3D file to write (.glb, .stl, .obj, .ply)."),
+        ],
+        picture: Annotated[
+            Path | None, typer.Option("--png", help="Also render a picture (PNG).")
+        ] = None,
     ) -> None:
         """Write a viewable 3D model of any design, partial or complete (non-terminals green)."""
         from handloom.assembly import assemble
@@ -92,7 +134,10 @@ def register(app: typer.Typer) -> None:
             design, _ = load_design(path)
             assembly = assemble(design)
             scene = hand_scene(assembly)
-            data = scene.export(file_type=kind) if kind in ("glb", "obj") else scene.dump(concatenate=True).export(file_type=kind)
+            if kind in ("glb", "obj"):
+                data = scene.export(file_type=kind)
+            else:
+                data = trimesh.util.concatenate(list(scene.dump())).export(None, file_type=kind)
             write_bytes_atomic(output, data if isinstance(data, bytes) else str(data).encode())
             if picture is not None:
                 render_png([(m, c) for _, m, c in hand_meshes(assembly)], picture)
@@ -100,5 +145,7 @@ def register(app: typer.Typer) -> None:
             _fail(err, str(error))
         except OSError as error:
             _fail(err, f"cannot write: {error.strerror}")
-        state = "complete" if design.complete else f"partial: {', '.join(design.open_symbols())} open"
+        state = (
+            "complete" if design.complete else f"partial: {', '.join(design.open_symbols())} open"
+        )
         out.print(f"{len(assembly.placed)} components ({state}) → {output}")

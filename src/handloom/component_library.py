@@ -8,7 +8,7 @@ it will become), so a partial design can be shown.
 from __future__ import annotations
 
 from collections.abc import Callable
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -37,9 +37,17 @@ def _face(cell: int, name: str, cells: NDArray[np.int64]) -> tuple[int, int, int
     return (a, b, c, d)
 
 
-def _port(origin: NDArray[np.float64], y_axis: NDArray[np.float64], cage_face: tuple[int, int, int, int],
-          knit_face: tuple[int, int, int, int]) -> Port:
+def _port(
+    origin: NDArray[np.float64],
+    y_axis: NDArray[np.float64],
+    cage_face: tuple[int, int, int, int],
+    knit_face: tuple[int, int, int, int],
+) -> Port:
     return Port(frame(origin, y_axis, Z), cage_face, knit_face)
+
+
+def _point(v: NDArray[np.float64]) -> Point:
+    return (float(v[0]), float(v[1]), float(v[2]))
 
 
 def _channel(start: Point, end: Point, anchor: bool = False) -> Channel:
@@ -60,13 +68,17 @@ def _cut(solid: solids.Solid, channels: tuple[Channel, ...], extend: float = 1.0
 # -- finger shafts: phalanx, solid, adapter, body, empty, tips ------------------------------------
 
 
-def _shaft_cells(length: float) -> tuple[NDArray[np.float64], NDArray[np.int64], NDArray[np.float64]]:
+def _shaft_cells(
+    length: float,
+) -> tuple[NDArray[np.float64], NDArray[np.int64], NDArray[np.float64]]:
     cage = box_cell((-CAGE_HALF, 0.0, -CAGE_HALF), (CAGE_HALF, length, CAGE_HALF))
     knit = box_cell((-HALF, 0.0, -HALF), (HALF, length, HALF))
     return cage, np.arange(8)[None, :], knit
 
 
-def _lane_route(length: float, anchor_at: float | None = None) -> Callable[[str, str | None, Lane | None], Route]:
+def _lane_route(
+    length: float, anchor_at: float | None = None
+) -> Callable[[str, str | None, Lane | None], Route]:
     def route(entry: str, exit: str | None, lane: Lane | None) -> Route:
         assert lane is not None
         x, z = lane
@@ -78,33 +90,47 @@ def _lane_route(length: float, anchor_at: float | None = None) -> Callable[[str,
 
 
 def _finger_ports(length: float, cells: NDArray[np.int64], distal: bool) -> dict[str, Port]:
-    ports = {"proximal": _port(np.zeros(3), np.array([0.0, -1.0, 0.0]), _face(0, "-y", cells), _face(0, "-y", cells))}
+    ports = {
+        "proximal": _port(
+            np.zeros(3), np.array([0.0, -1.0, 0.0]), _face(0, "-y", cells), _face(0, "-y", cells)
+        )
+    }
     if distal:
-        ports["distal"] = _port(np.array([0.0, length, 0.0]), np.array([0.0, 1.0, 0.0]),
-                                _face(0, "+y", cells), _face(0, "+y", cells))
+        ports["distal"] = _port(
+            np.array([0.0, length, 0.0]),
+            np.array([0.0, 1.0, 0.0]),
+            _face(0, "+y", cells),
+            _face(0, "+y", cells),
+        )
     return ports
 
 
 def shaft(component: str, length: float, tip: str | None = None) -> ComponentModel:
-    """A straight finger part; ``tip`` ends it: ``"round"``, ``"square"`` or none (a distal port)."""
+    """A straight finger part; ``tip`` ends it ("round", "square") or None leaves a distal port."""
     cage, cells, knit = _shaft_cells(length)
 
     def pieces(channels: tuple[Channel, ...]) -> list[Piece]:
         if tip == "round":
             neck = min(length / 2, 8.0)
-            solid = solids.Solid.batch_hull([
-                solids.rounded_bar(START, neck, HALF),
-                solids.sphere((0.0, length - HALF, 0.0), HALF, D.circle_segments)
-                .scale([1.0, 1.0, 1.0]),
-            ])
+            solid = solids.Manifold.batch_hull(
+                [
+                    solids.rounded_bar(START, neck, HALF),
+                    solids.sphere((0.0, length - HALF, 0.0), HALF, D.circle_segments),
+                ]
+            )
         else:
             solid = solids.rounded_bar(START, length, HALF)
         return [Piece("body", _cut(solid, channels))]
 
     return ComponentModel(
-        component=component, cage_vertices=cage, cage_cells=cells, knit_vertices=knit,
-        knit_cells=cells, ports=_finger_ports(length, cells, distal=tip is None),
-        build_pieces=pieces, route=_lane_route(length),
+        component=component,
+        cage_vertices=cage,
+        cage_cells=cells,
+        knit_vertices=knit,
+        knit_cells=cells,
+        ports=_finger_ports(length, cells, distal=tip is None),
+        build_pieces=pieces,
+        route=_lane_route(length),
     )
 
 
@@ -117,7 +143,9 @@ def joint_reach() -> float:
     return float(np.hypot(D.joint_end, HALF)) + D.print_clearance
 
 
-def _clevis(length: float, pivot: float, axis: str, locked: bool) -> Callable[[tuple[Channel, ...]], list[Piece]]:
+def _clevis(
+    length: float, pivot: float, axis: str, locked: bool
+) -> Callable[[tuple[Channel, ...]], list[Piece]]:
     """Pieces of a pin joint whose pin runs along ``axis`` ("x" flexes, "z" ab/adducts) at
     y = ``pivot``. The part before it holds two outer plates; the part after it a tongue
     between them; the pin goes through both with clearance. Plate and tongue ends are square,
@@ -143,8 +171,12 @@ def _clevis(length: float, pivot: float, axis: str, locked: bool) -> Callable[[t
             return [Piece("body", _cut(solids.rounded_bar(START, length, HALF), channels))]
         plates = [across(lo, hi, START, pivot + end) for lo, hi in ((-HALF, -inner), (inner, HALF))]
         proximal = solids.union([solids.rounded_bar(START, pivot - reach, HALF), *plates])
-        distal = solids.union([across(-tongue, tongue, pivot - end, length),
-                               solids.rounded_bar(pivot + reach, length, HALF)])
+        distal = solids.union(
+            [
+                across(-tongue, tongue, pivot - end, length),
+                solids.rounded_bar(pivot + reach, length, HALF),
+            ]
+        )
         hole = pin_solid(PIN_HOLE_R, 1.0)
         return [
             Piece("proximal", _cut(solids.subtract(proximal, [hole]), channels)),
@@ -159,12 +191,19 @@ def finger_joint(locked: bool) -> ComponentModel:
     length, pivot = D.joint_length, D.joint_pivot
     cage, cells, knit = _shaft_cells(length)
     return ComponentModel(
-        component="finger_joint", cage_vertices=cage, cage_cells=cells, knit_vertices=knit,
-        knit_cells=cells, ports=_finger_ports(length, cells, distal=True),
+        component="finger_joint",
+        cage_vertices=cage,
+        cage_cells=cells,
+        knit_vertices=knit,
+        knit_cells=cells,
+        ports=_finger_ports(length, cells, distal=True),
         build_pieces=_clevis(length, pivot, "x", locked),
         route=_lane_route(length, anchor_at=length - D.anchor_depth),
-        kinematics=None if locked else Kinematics(
-            "pin flexion", np.array([0.0, pivot, 0.0]), np.array([1.0, 0.0, 0.0]), D.joint_range),
+        kinematics=None
+        if locked
+        else Kinematics(
+            "pin flexion", np.array([0.0, pivot, 0.0]), np.array([1.0, 0.0, 0.0]), D.joint_range
+        ),
     )
 
 
@@ -181,9 +220,13 @@ def _along(alpha: float) -> NDArray[np.float64]:
     return np.array([np.cos(a), -np.sin(a)])
 
 
-def fork_plan(branches: int, half: float = CAGE_HALF) -> tuple[list[NDArray[np.float64]], list[tuple[int, int, int, int]], list[tuple[int, int]], list[float]]:
+def fork_plan(
+    branches: int, half: float = CAGE_HALF
+) -> tuple[
+    list[NDArray[np.float64]], list[tuple[int, int, int, int]], list[tuple[int, int]], list[float]
+]:
     """The fork's cells in plan: points, cells as (u0v0, u1v0, u0v1, u1v1) point indices, each
-    branch's distal edge (left point, right point) and each branch's angle (degrees, + to the right).
+    branch's distal edge (left point, right point) and each branch's angle (degrees, + right).
 
     One cell per branch: the middle branch's cell holds the proximal face; the others chain off its
     sides, each sharing a whole face with its neighbour, so no mating face meets a T-junction.
@@ -232,11 +275,22 @@ def finger_fork(branches: int) -> ComponentModel:
     m = len(knit_points)
     knit = np.array([[p[0], p[1], z] for z in (-HALF, HALF) for p in knit_points])
     kcells = np.array([[a, b, c, d, a + m, b + m, c + m, d + m] for a, b, c, d in knit_cells])
-    ports = {"proximal": _port(np.zeros(3), np.array([0.0, -1.0, 0.0]), _face(middle, "-y", cells), _face(0, "-y", kcells))}
+    ports = {
+        "proximal": _port(
+            np.zeros(3),
+            np.array([0.0, -1.0, 0.0]),
+            _face(middle, "-y", cells),
+            _face(0, "-y", kcells),
+        )
+    }
     for i, centre in enumerate(centres):
         d = _direction(angles[i])
-        ports[f"branch{i}"] = _port(np.array([centre[0], centre[1], 0.0]), np.array([d[0], d[1], 0.0]),
-                                    _face(i, "+y", cells), _face(i, "+y", kcells))
+        ports[f"branch{i}"] = _port(
+            np.array([centre[0], centre[1], 0.0]),
+            np.array([d[0], d[1], 0.0]),
+            _face(i, "+y", cells),
+            _face(i, "+y", kcells),
+        )
     lanes = sorted({v for off in D.lane_offsets for v in (-off, off)})
     groups = {f"branch{i}": tuple(g) for i, g in enumerate(_split(lanes, branches))}
 
@@ -248,9 +302,15 @@ def finger_fork(branches: int) -> ComponentModel:
     def pieces(channels: tuple[Channel, ...]) -> list[Piece]:
         arms = []
         for i in range(branches):
-            corners = [(sx * HALF, y, sz * HALF) for sx in (-1, 1) for sz in (-1, 1) for y in (START, 1.0)]
-            corners += [tuple(branch_point(i, sx * HALF, sz * HALF, inset)) for sx in (-1, 1)
-                        for sz in (-1, 1) for inset in (0.0, 1.0)]
+            corners = [
+                (sx * HALF, y, sz * HALF) for sx in (-1, 1) for sz in (-1, 1) for y in (START, 1.0)
+            ]
+            corners += [
+                tuple(branch_point(i, sx * HALF, sz * HALF, inset))
+                for sx in (-1, 1)
+                for sz in (-1, 1)
+                for inset in (0.0, 1.0)
+            ]
             arms.append(solids.hull(corners))
         return [Piece("body", _cut(solids.union(arms), channels))]
 
@@ -260,12 +320,21 @@ def finger_fork(branches: int) -> ComponentModel:
         i = int(exit.removeprefix("branch"))
         start: Point = (x, 0.0, z)
         end = branch_point(i, x, z)
-        return Route((start, (float(end[0]), float(end[1]), float(end[2]))),
-                     (_channel(start, (float(end[0]), float(end[1]), float(end[2]))),))
+        return Route(
+            (start, (float(end[0]), float(end[1]), float(end[2]))),
+            (_channel(start, (float(end[0]), float(end[1]), float(end[2]))),),
+        )
 
     return ComponentModel(
-        component="finger_fork", cage_vertices=cage, cage_cells=cells, knit_vertices=knit,
-        knit_cells=kcells, ports=ports, build_pieces=pieces, route=route, lane_groups=groups,
+        component="finger_fork",
+        cage_vertices=cage,
+        cage_cells=cells,
+        knit_vertices=knit,
+        knit_cells=kcells,
+        ports=ports,
+        build_pieces=pieces,
+        route=route,
+        lane_groups=groups,
     )
 
 
@@ -291,13 +360,19 @@ PALM_SIDES: tuple[Side, ...] = ("up", "down", "left", "right")
 def _palm_cell_ports(cells: NDArray[np.int64], sides: dict[Side, str]) -> dict[str, Port]:
     face_of = {"up": "+y", "down": "-y", "left": "-x", "right": "+x"}
     return {
-        name: _port(SIDE_NORMAL[side] * PALM_HALF, SIDE_NORMAL[side], _face(0, face_of[side], cells),
-                    _face(0, face_of[side], cells))
+        name: _port(
+            SIDE_NORMAL[side] * PALM_HALF,
+            SIDE_NORMAL[side],
+            _face(0, face_of[side], cells),
+            _face(0, face_of[side], cells),
+        )
         for side, name in sides.items()
     }
 
 
-def _hollow_route(walls: dict[str, tuple[Point, Point]]) -> Callable[[str, str | None, Lane | None], Route]:
+def _hollow_route(
+    walls: dict[str, tuple[Point, Point]],
+) -> Callable[[str, str | None, Lane | None], Route]:
     def route(entry: str, exit: str | None, lane: Lane | None) -> Route:
         assert exit is not None
         outer_in, inner_in = walls[entry]
@@ -319,12 +394,15 @@ def palm_cell(component: str, mount: bool) -> ComponentModel:
     for side in PALM_SIDES:
         n = SIDE_NORMAL[side]
         thickness = D.mount_wall if is_mount[side] else D.palm_wall
-        walls[names[side]] = (tuple(n * PALM_HALF), tuple(n * (PALM_HALF - thickness)))  # type: ignore[arg-type]
+        outer, inner = n * PALM_HALF, n * (PALM_HALF - thickness)
+        walls[names[side]] = (_point(outer), _point(inner))
 
     def pieces(channels: tuple[Channel, ...]) -> list[Piece]:
         w, skin = D.palm_wall, D.palm_skin
         lo_y = -PALM_HALF + (D.mount_wall if mount else w)
-        cavity = solids.box((-PALM_HALF + w, lo_y, -PALM_Z + skin), (PALM_HALF - w, PALM_HALF - w, PALM_Z - skin))
+        cavity = solids.box(
+            (-PALM_HALF + w, lo_y, -PALM_Z + skin), (PALM_HALF - w, PALM_HALF - w, PALM_Z - skin)
+        )
         holes = []
         for side in PALM_SIDES:
             n = SIDE_NORMAL[side]
@@ -335,13 +413,26 @@ def palm_cell(component: str, mount: bool) -> ComponentModel:
             for sx in (-1, 1):
                 for sz in (-1, 1):
                     p = (sx * across / 2, 0.0, sz * through / 2)
-                    holes.append(solids.cylinder((p[0], -PALM_HALF - 1, p[2]), (p[0], -PALM_HALF + 8, p[2]), D.mount_hole / 2))
+                    holes.append(
+                        solids.cylinder(
+                            (p[0], -PALM_HALF - 1, p[2]),
+                            (p[0], -PALM_HALF + 8, p[2]),
+                            D.mount_hole / 2,
+                        )
+                    )
         shell = solids.box((-PALM_HALF, -PALM_HALF, -PALM_Z), (PALM_HALF, PALM_HALF, PALM_Z))
         return [Piece("body", solids.subtract(shell, [cavity, *holes]))]
 
     return ComponentModel(
-        component=component, cage_vertices=cage, cage_cells=cells, knit_vertices=knit, knit_cells=cells,
-        ports=_palm_cell_ports(cells, names), build_pieces=pieces, route=_hollow_route(walls), hollow=True,
+        component=component,
+        cage_vertices=cage,
+        cage_cells=cells,
+        knit_vertices=knit,
+        knit_cells=cells,
+        ports=_palm_cell_ports(cells, names),
+        build_pieces=pieces,
+        route=_hollow_route(walls),
+        hollow=True,
     )
 
 
@@ -350,9 +441,17 @@ def palm_cell(component: str, mount: bool) -> ComponentModel:
 KNUCKLE_LENGTH = D.palm_pitch
 
 
-def _frustum(palm_half: float, finger_half: float, z_half: float, length: float) -> NDArray[np.float64]:
-    return np.array([[(palm_half, finger_half)[v] * (1 if u else -1), v * length, z_half * (1 if w else -1)]
-                     for w in (0, 1) for v in (0, 1) for u in (0, 1)])
+def _frustum(
+    palm_half: float, finger_half: float, z_half: float, length: float
+) -> NDArray[np.float64]:
+    return np.array(
+        [
+            [(palm_half, finger_half)[v] * (1 if u else -1), v * length, z_half * (1 if w else -1)]
+            for w in (0, 1)
+            for v in (0, 1)
+            for u in (0, 1)
+        ]
+    )
 
 
 def _half_width(y: float) -> float:
@@ -373,9 +472,15 @@ def knuckle(component: str, adduction: bool, locked: bool) -> ComponentModel:
     knit = _frustum(PALM_HALF, HALF, PALM_Z, length)
     cells = np.arange(8)[None, :]
     ports = {
-        "palm": _port(np.zeros(3), np.array([0.0, -1.0, 0.0]), _face(0, "-y", cells), _face(0, "-y", cells)),
-        "finger": _port(np.array([0.0, length, 0.0]), np.array([0.0, 1.0, 0.0]), _face(0, "+y", cells),
-                        _face(0, "+y", cells)),
+        "palm": _port(
+            np.zeros(3), np.array([0.0, -1.0, 0.0]), _face(0, "-y", cells), _face(0, "-y", cells)
+        ),
+        "finger": _port(
+            np.array([0.0, length, 0.0]),
+            np.array([0.0, 1.0, 0.0]),
+            _face(0, "+y", cells),
+            _face(0, "+y", cells),
+        ),
     }
     skin = D.palm_skin
     moving = adduction and not locked
@@ -391,14 +496,19 @@ def knuckle(component: str, adduction: bool, locked: bool) -> ComponentModel:
         outer = solids.hull(_section(0.0) + _section(shell_end))
         # The hollow rises toward its far end, where the cables reach their lanes.
         far_skin = D.knuckle_skin
-        cavity = solids.hull(_section(skin, skin, skin) + _section(far_wall[0], far_skin + 1.0, far_skin))
+        cavity = solids.hull(
+            _section(skin, skin, skin) + _section(far_wall[0], far_skin + 1.0, far_skin)
+        )
         hole = solids.cylinder((0.0, -1.0, 0.0), (0.0, skin + 1.0, 0.0), D.bushing_hole / 2)
         socket = solids.subtract(outer, [cavity, hole])
         if not moving:
             return [Piece("body", _cut(socket, channels))]
         parts = {p.label: p.solid for p in _clevis(length, pivot, "z", False)(())}
         # The joint's plates above the socket instead of its bar.
-        plates = solids.subtract(parts["proximal"], [solids.box((-HALF - 1, -1.0, -HALF - 1), (HALF + 1, shell_end - 0.5, HALF + 1))])
+        plates = solids.subtract(
+            parts["proximal"],
+            [solids.box((-HALF - 1, -1.0, -HALF - 1), (HALF + 1, shell_end - 0.5, HALF + 1))],
+        )
         proximal = solids.union([socket, plates])
         return [
             Piece("proximal", _cut(proximal, channels)),
@@ -421,24 +531,40 @@ def knuckle(component: str, adduction: bool, locked: bool) -> ComponentModel:
         return Route((*start, a, b), (_channel(a, b),))
 
     return ComponentModel(
-        component=component, cage_vertices=cage, cage_cells=cells, knit_vertices=knit, knit_cells=cells,
-        ports=ports, build_pieces=pieces, route=route,
-        kinematics=Kinematics("knuckle adduction", np.array([0.0, pivot, 0.0]), np.array([0.0, 0.0, 1.0]),
-                              D.knuckle_range) if moving else None,
+        component=component,
+        cage_vertices=cage,
+        cage_cells=cells,
+        knit_vertices=knit,
+        knit_cells=cells,
+        ports=ports,
+        build_pieces=pieces,
+        route=route,
+        kinematics=Kinematics(
+            "knuckle adduction",
+            np.array([0.0, pivot, 0.0]),
+            np.array([0.0, 0.0, 1.0]),
+            D.knuckle_range,
+        )
+        if moving
+        else None,
     )
 
 
 # -- the table -----------------------------------------------------------------------------------
 
 
-@lru_cache(maxsize=None)
-def builtin_model(component: str, branches: int | None = None, locked: bool = False) -> ComponentModel | None:
+@cache
+def builtin_model(
+    component: str, branches: int | None = None, locked: bool = False
+) -> ComponentModel | None:
     """The model of a built-in component, or None if ``component`` is not one."""
     builders: dict[str, Callable[[], ComponentModel]] = {
         "wrist": lambda: palm_cell("wrist", mount=True),
         "palm_connector": lambda: palm_cell("palm_connector", mount=False),
         "adduction_knuckle": lambda: knuckle("adduction_knuckle", adduction=True, locked=locked),
-        "no_adduction_knuckle": lambda: knuckle("no_adduction_knuckle", adduction=False, locked=False),
+        "no_adduction_knuckle": lambda: knuckle(
+            "no_adduction_knuckle", adduction=False, locked=False
+        ),
         "finger_body": lambda: shaft("finger_body", D.body_length),
         "finger_fork": lambda: finger_fork(branches or 2),
         "finger_joint": lambda: finger_joint(locked),

@@ -51,7 +51,8 @@ class Dimensions:
     joint_range: tuple[float, float] = (0.0, 90.0)  # flexion, degrees
     knuckle_range: tuple[float, float] = (-30.0, 30.0)  # ab/adduction, degrees
     # Cables: two per driven joint, each in its own lane along the finger.
-    channel_diameter: float = 1.8  # for a 0.8 mm Spectra cable
+    cable_diameter: float = 0.8  # Spectra
+    channel_diameter: float = 1.8
     lane_offsets: tuple[float, float] = (3.5, 8.0)  # lane positions across the section, ±
     anchor_depth: float = 3.0  # a cable's channel stops this far before the joint's distal face
     motor_spool_offset: float = 40.0  # from the wrist's mounting face to a motor's spool

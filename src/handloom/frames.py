@@ -19,14 +19,19 @@ def rotation(axis: str, degrees: float) -> Matrix:
     angle = np.radians(degrees)
     c, s = float(np.cos(angle)), float(np.sin(angle))
     # Snap exact quarter turns so mating vertices coincide bit for bit.
-    c, s = (round(c) if abs(c - round(c)) < 1e-12 else c), (round(s) if abs(s - round(s)) < 1e-12 else s)
+    c, s = (
+        (round(c) if abs(c - round(c)) < 1e-12 else c),
+        (round(s) if abs(s - round(s)) < 1e-12 else s),
+    )
     i, j = {"x": (1, 2), "y": (2, 0), "z": (0, 1)}[axis]
     matrix = np.eye(4)
     matrix[i, i], matrix[i, j], matrix[j, i], matrix[j, j] = c, -s, s, c
     return matrix
 
 
-def frame(origin: NDArray[np.float64], y_axis: NDArray[np.float64], z_axis: NDArray[np.float64]) -> Matrix:
+def frame(
+    origin: NDArray[np.float64], y_axis: NDArray[np.float64], z_axis: NDArray[np.float64]
+) -> Matrix:
     """The frame at ``origin`` with these y and z axes (x = y × z, right-handed)."""
     y = np.asarray(y_axis, dtype=float) / np.linalg.norm(y_axis)
     z = np.asarray(z_axis, dtype=float) / np.linalg.norm(z_axis)

@@ -11,7 +11,9 @@ from handloom.print_parts import PartsResult, placed_pieces, to_trimesh
 from handloom.render import GREEN, GREY, YELLOW, Colour
 
 
-def hand_meshes(assembly: Assembly, parts: PartsResult | None = None) -> list[tuple[str, trimesh.Trimesh, Colour]]:
+def hand_meshes(
+    assembly: Assembly, parts: PartsResult | None = None
+) -> list[tuple[str, trimesh.Trimesh, Colour]]:
     """Named, coloured meshes: the printed parts and pins if given, else every component."""
     if parts is not None:
         named = [(p.name, p.mesh(), YELLOW) for p in parts.parts]
@@ -31,6 +33,8 @@ def hand_scene(assembly: Assembly, parts: PartsResult | None = None) -> trimesh.
     for name, mesh, colour in hand_meshes(assembly, parts):
         mesh = mesh.copy()
         rgba = np.array([*colour, 1.0]) * 255
-        mesh.visual = trimesh.visual.ColorVisuals(mesh, face_colors=np.tile(rgba.astype(np.uint8), (len(mesh.faces), 1)))
+        mesh.visual = trimesh.visual.ColorVisuals(
+            mesh, face_colors=np.tile(rgba.astype(np.uint8), (len(mesh.faces), 1))
+        )
         scene.add_geometry(mesh, node_name=name, geom_name=name)
     return scene

@@ -89,7 +89,9 @@ def wall_thickness(mesh: trimesh.Trimesh, density: float = 0.5, seed: int = 0) -
     normals = mesh.face_normals[faces]
     origins = points - normals * 1e-4
     intersector = trimesh.ray.ray_triangle.RayMeshIntersector(mesh)
-    locations, ray_index, _ = intersector.intersects_location(origins, -normals, multiple_hits=False)
+    locations, ray_index, _ = intersector.intersects_location(
+        origins, -normals, multiple_hits=False
+    )
     if len(ray_index) == 0:
         return float("inf")
     distances = np.sort(np.linalg.norm(locations - origins[ray_index], axis=1))
@@ -102,13 +104,19 @@ def lay_flat(mesh: trimesh.Trimesh, printer: Printer, candidates: int = 12) -> O
     """The orientation with the part's largest flat hull face on the bed that fits the printer
     (trying the larger faces first, each turned to its smallest footprint)."""
     hull = mesh.convex_hull
-    order = np.argsort(-hull.facets_area)[:candidates] if len(hull.facets) else np.array([], dtype=int)
-    normals = [hull.facets_normal[i] for i in order] + [np.array(v) for v in np.eye(3)] + [-np.eye(3)[i] for i in range(3)]
+    order = (
+        np.argsort(-hull.facets_area)[:candidates] if len(hull.facets) else np.array([], dtype=int)
+    )
+    normals = (
+        [hull.facets_normal[i] for i in order]
+        + [np.array(v) for v in np.eye(3)]
+        + [-np.eye(3)[i] for i in range(3)]
+    )
     volume = np.array(printer.build_volume)
     for normal in normals:
         down = trimesh.geometry.align_vectors(normal, [0.0, 0.0, -1.0])
         points = trimesh.transform_points(hull.vertices, down)
-        to_2d, extents = trimesh.bounds.oriented_bounds_2D(points[:, :2])
+        to_2d, _ = trimesh.bounds.oriented_bounds_2D(points[:, :2])
         turn = np.eye(4)
         turn[:2, :2], turn[:2, 3] = to_2d[:2, :2], to_2d[:2, 2]
         placed = trimesh.transform_points(points, turn)
@@ -143,7 +151,9 @@ def intersections(
     return found
 
 
-def points_outside_cells(points: NDArray[np.float64], cells: list[NDArray[np.float64]], tolerance: float) -> int:
+def points_outside_cells(
+    points: NDArray[np.float64], cells: list[NDArray[np.float64]], tolerance: float
+) -> int:
     """How many points lie in none of the cells (each an (8, 3) hexahedron with planar faces)."""
     from handloom.cage import inside_cell
 

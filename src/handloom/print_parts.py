@@ -49,7 +49,9 @@ class PartsResult:
 def to_trimesh(solid: manifold3d.Manifold) -> trimesh.Trimesh:
     mesh = solid.to_mesh()
     return trimesh.Trimesh(
-        vertices=np.asarray(mesh.vert_properties)[:, :3], faces=np.asarray(mesh.tri_verts), process=False
+        vertices=np.asarray(mesh.vert_properties)[:, :3],
+        faces=np.asarray(mesh.tri_verts),
+        process=False,
     )
 
 
@@ -57,7 +59,9 @@ def _place(solid: manifold3d.Manifold, placement: Matrix) -> manifold3d.Manifold
     return solid.transform(np.asarray(placement)[:3, :].tolist())
 
 
-def placed_pieces(assembly: Assembly, routing: Routing | None = None) -> dict[tuple[int, str], manifold3d.Manifold]:
+def placed_pieces(
+    assembly: Assembly, routing: Routing | None = None
+) -> dict[tuple[int, str], manifold3d.Manifold]:
     """Every piece of every component, with its cable channels, in the hand's frame."""
     channels = routing.channels if routing is not None else {}
     out: dict[tuple[int, str], manifold3d.Manifold] = {}
@@ -82,7 +86,9 @@ def print_parts(assembly: Assembly) -> PartsResult:
 
     for (node_id, label), solid in pieces.items():
         if label == "pin":
-            pins.append(StockPin(names[node_id], solid, DIMENSIONS.finger_width, DIMENSIONS.pin_diameter))
+            pins.append(
+                StockPin(names[node_id], solid, DIMENSIONS.finger_width, DIMENSIONS.pin_diameter)
+            )
     return PartsResult(tuple(parts), tuple(pins), routing)
 
 

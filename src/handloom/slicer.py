@@ -51,11 +51,18 @@ def parse_gcode_estimates(gcode: str, source: str = "G-code") -> SliceEstimate:
 def slice_part(stl: Path, gcode: Path, slicer: str | None = None) -> SliceEstimate:
     executable = slicer or find_slicer()
     if executable is None:
-        raise SlicerError("--slice needs PrusaSlicer: install it (Debian: apt install prusa-slicer)")
+        raise SlicerError(
+            "--slice needs PrusaSlicer: install it (Debian: apt install prusa-slicer)"
+        )
     result = subprocess.run(
         [executable, "--export-gcode", str(stl), "--output", str(gcode)],
-        capture_output=True, text=True, timeout=600, check=False,
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
     )
     if result.returncode != 0 or not gcode.exists():
-        raise SlicerError(f"PrusaSlicer failed on {stl.name}: {(result.stderr or result.stdout).strip()[-400:]}")
+        raise SlicerError(
+            f"PrusaSlicer failed on {stl.name}: {(result.stderr or result.stdout).strip()[-400:]}"
+        )
     return parse_gcode_estimates(gcode.read_text(errors="replace"), gcode.name)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from typing import Any, TypeAlias
 
 import manifold3d
 import numpy as np
@@ -10,20 +11,25 @@ from numpy.typing import NDArray
 
 from handloom.dimensions import DIMENSIONS
 
-Solid = manifold3d.Manifold
+# manifold3d ships no type information: a solid is typed as Any.
+Solid: TypeAlias = Any  # manifold3d.Manifold
+Manifold = manifold3d.Manifold
 
 
 def box(lo: Sequence[float], hi: Sequence[float]) -> Solid:
     size = [h - low for low, h in zip(lo, hi, strict=True)]
-    return Solid.cube(size, False).translate(list(lo))
+    return Manifold.cube(size, False).translate(list(lo))
 
 
 def hull(points: NDArray[np.float64] | Sequence[Sequence[float]]) -> Solid:
-    return Solid.hull_points(np.asarray(points, dtype=float))
+    return Manifold.hull_points(np.asarray(points, dtype=float))
 
 
 def cylinder(
-    a: Sequence[float], b: Sequence[float], radius: float, segments: int | None = None
+    a: Sequence[float] | NDArray[np.float64],
+    b: Sequence[float] | NDArray[np.float64],
+    radius: float,
+    segments: int | None = None,
 ) -> Solid:
     """A cylinder of ``radius`` from point ``a`` to point ``b``."""
     start, end = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
@@ -37,23 +43,25 @@ def cylinder(
     placement = np.eye(4)
     placement[:3, 0], placement[:3, 1], placement[:3, 2] = np.cross(y, z), y, z
     placement[:3, 3] = start
-    solid = Solid.cylinder(length, radius, radius, segments or DIMENSIONS.circle_segments, False)
+    solid = Manifold.cylinder(length, radius, radius, segments or DIMENSIONS.circle_segments, False)
     return solid.transform(placement[:3, :].tolist())
 
 
-def sphere(centre: Sequence[float], radius: float, segments: int | None = None) -> Solid:
-    return Solid.sphere(radius, segments or DIMENSIONS.circle_segments).translate(list(centre))
+def sphere(
+    centre: Sequence[float] | NDArray[np.float64], radius: float, segments: int | None = None
+) -> Solid:
+    return Manifold.sphere(radius, segments or DIMENSIONS.circle_segments).translate(list(centre))
 
 
 def union(solids: Iterable[Solid]) -> Solid:
-    return Solid.batch_boolean(list(solids), manifold3d.OpType.Add)
+    return Manifold.batch_boolean(list(solids), manifold3d.OpType.Add)
 
 
 def subtract(solid: Solid, cutters: Iterable[Solid]) -> Solid:
     cutters = list(cutters)
     if not cutters:
         return solid
-    return Solid.batch_boolean([solid, *cutters], manifold3d.OpType.Subtract)
+    return Manifold.batch_boolean([solid, *cutters], manifold3d.OpType.Subtract)
 
 
 def rounded_bar(y0: float, y1: float, half: float, radius: float = 2.0) -> Solid:
@@ -64,4 +72,4 @@ def rounded_bar(y0: float, y1: float, half: float, radius: float = 2.0) -> Solid
         for sx in (-1, 1)
         for sz in (-1, 1)
     ]
-    return Solid.batch_hull(corners)
+    return Manifold.batch_hull(corners)
