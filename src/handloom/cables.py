@@ -3,8 +3,8 @@
 In the hollow palm a cable runs from bushing hole to bushing hole. From the knuckle on, each
 cable has a lane of its own across the finger's section, kept through every part up to its joint,
 where it is anchored on the side it pulls: the palmar side flexes, the dorsal side extends. Lanes
-are matched to cables (a bipartite matching) so that no two cables share one, each pulls on its
-own side, and at a fork each branch keeps to its side of the section, so channels never cross.
+are given to cables by a small search so that no two cables share one, each pulls on its own
+side, and in a fork no two channels at one height cross on their way to different branches.
 """
 
 from __future__ import annotations
@@ -12,7 +12,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from itertools import product
 
-import networkx as nx
 import numpy as np
 from numpy.typing import NDArray
 
@@ -77,21 +76,70 @@ def _entries(chain: list[Placed]) -> list[str]:
     return ["down" if p.node.id == ROOT else (p.entry or "") for p in chain]
 
 
-def _propagate(chain: list[Placed], start: int, lane: Lane) -> list[Lane] | None:
-    """The lane in each part's own frame from ``chain[start]`` on, or None if it leaves a part."""
+@dataclass(frozen=True)
+class _Candidate:
+    """A lane a cable could take, followed through the parts it crosses."""
+
+    lane: Lane  # in the knuckle's frame
+    lanes: tuple[Lane, ...]  # in each part's own frame, from the knuckle on
+    forks: tuple[tuple[int, float, float, int], ...]  # (fork node, height, across, branch rank)
+
+
+def _propagate(chain: list[Placed], start: int, lane: Lane) -> _Candidate:
+    """The lane in each part's own frame from ``chain[start]`` on, and where it crosses forks."""
     lanes = [lane]
+    forks = []
     exits = _exits(chain)
     entries = _entries(chain)
     for i in range(start, len(chain) - 1):
         p, nxt = chain[i], chain[i + 1]
-        group = p.model.lane_groups.get(exits[i] or "")
-        if group is not None and not any(abs(lanes[-1][0] - g) < LANE_TOLERANCE for g in group):
-            return None
+        rank = p.model.branch_order.get(exits[i] or "")
+        if rank is not None:
+            x, z = lanes[-1]
+            forks.append((p.node.id, round(z, 6), x, rank))
         end = p.model.route(entries[i], exits[i], lanes[-1]).points[-1]
         to_next = np.asarray(np.linalg.inv(nxt.placement), dtype=np.float64)
         local = apply(to_next, apply(p.placement, np.array([end])))[0]
         lanes.append((float(local[0]), float(local[2])))
-    return lanes
+    return _Candidate(lane, tuple(lanes), tuple(forks))
+
+
+def _compatible(a: _Candidate, b: _Candidate) -> bool:
+    """Two cables' lanes can coexist: different lanes, and in every fork both cross at one
+    height, the one going to the branch further left stays left (so the channels never cross)."""
+    if a.lane == b.lane:
+        return False
+    for node_a, z_a, x_a, rank_a in a.forks:
+        for node_b, z_b, x_b, rank_b in b.forks:
+            if (
+                node_a == node_b
+                and z_a == z_b
+                and rank_a != rank_b
+                and (x_a < x_b) != (rank_a < rank_b)
+            ):
+                return False
+    return True
+
+
+def _assign(options: list[list[_Candidate]]) -> list[_Candidate] | None:
+    """One candidate per cable, pairwise compatible (a small backtracking search, most
+    constrained cable first), or None if there is none."""
+    order = sorted(range(len(options)), key=lambda c: len(options[c]))
+    chosen: dict[int, _Candidate] = {}
+
+    def search(k: int) -> bool:
+        if k == len(order):
+            return True
+        cable = order[k]
+        for candidate in options[cable]:
+            if all(_compatible(candidate, other) for other in chosen.values()):
+                chosen[cable] = candidate
+                if search(k + 1):
+                    return True
+                del chosen[cable]
+        return False
+
+    return [chosen[c] for c in range(len(options))] if search(0) else None
 
 
 def _first_lane_part(chain: list[Placed]) -> int:
@@ -122,42 +170,29 @@ def route_cables(assembly: Assembly) -> Routing:
 
     assigned: list[tuple[str, str, list[Placed], Lane]] = list(fixed)
     for knuckle_id, cables in requests.items():
-        graph = nx.Graph()
-        for c, (_, side, chain) in enumerate(cables):
+        options = []
+        for _, side, chain in cables:
             first = _first_lane_part(chain)
-            graph.add_node(("cable", c))
-            for lane in LANES:
-                lanes = _propagate(chain, first, lane)
-                if lanes is None:
-                    continue
-                sign = 1 if side == "flexor" else -1
-                if lanes[-1][1] * sign > 0:
-                    graph.add_edge(("cable", c), ("lane", lane))
-        matching = nx.bipartite.hopcroft_karp_matching(
-            graph, top_nodes=[("cable", c) for c in range(len(cables))]
-        )
-        missing = [
-            cables[c][0] + " " + cables[c][1]
-            for c in range(len(cables))
-            if ("cable", c) not in matching
-        ]
-        if missing:
+            sign = 1 if side == "flexor" else -1
+            candidates = [_propagate(chain, first, lane) for lane in LANES]
+            options.append([c for c in candidates if c.lanes[-1][1] * sign > 0])
+        found = _assign(options)
+        if found is None:
             raise CableRoutingError(
-                f"the finger on {assembly.placed[knuckle_id].name} has {len(cables)} cables but "
-                f"its section has {len(LANES)} lanes, split between fork branches; none is left for: "
-                f"{', '.join(missing)}. Lock some joints or use fewer joints per finger."
+                f"the cables of the finger on {assembly.placed[knuckle_id].name} "
+                f"({len(cables)} of them, {len(cables) // 2} driven joints) do not fit its "
+                f"{len(LANES)} lanes without crossing at a fork. Lock some joints, or use "
+                "fewer joints per finger."
             )
-        for c, (joint_name, side, chain) in enumerate(cables):
-            lane = matching[("cable", c)][1]
-            assigned.append((joint_name, side, chain, lane))
+        for (joint_name, side, chain), candidate in zip(cables, found, strict=True):
+            assigned.append((joint_name, side, chain, candidate.lane))
 
     channels: dict[int, list[Channel]] = {}
     cables_out: list[Cable] = []
     holes: set[tuple[float, float, float]] = set()
     for joint_name, side, chain, lane in assigned:
         first = _first_lane_part(chain)
-        lanes = _propagate(chain, first, lane) if first < len(chain) - 1 else [lane]
-        assert lanes is not None
+        lanes = _propagate(chain, first, lane).lanes if first < len(chain) - 1 else (lane,)
         entries, exits = _entries(chain), _exits(chain)
         points: list[NDArray[np.float64]] = []
         for i, p in enumerate(chain):

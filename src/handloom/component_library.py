@@ -210,6 +210,21 @@ def finger_joint(locked: bool) -> ComponentModel:
 # -- the fork ------------------------------------------------------------------------------------
 
 
+def _inset_hull(
+    points: NDArray[np.float64], ends: list[NDArray[np.float64]], wall: float, skin: float
+) -> NDArray[np.float64]:
+    """The corners of the convex hull of ``points`` moved inward: faces facing one of ``ends``
+    by ``wall``, every other face by ``skin`` (an exact inward offset of a convex solid)."""
+    from scipy.spatial import ConvexHull, HalfspaceIntersection
+
+    equations = ConvexHull(points).equations.copy()  # n·x + d <= 0 inside
+    for row in equations:
+        facing_end = any(float(np.dot(row[:3], e)) > 0.999 for e in ends)
+        row[3] += wall if facing_end else skin
+    interior = points.mean(axis=0)
+    return np.asarray(HalfspaceIntersection(equations, interior).intersections)
+
+
 def _direction(alpha: float) -> NDArray[np.float64]:
     a = np.radians(alpha)
     return np.array([np.sin(a), np.cos(a)])
@@ -291,8 +306,6 @@ def finger_fork(branches: int) -> ComponentModel:
             _face(i, "+y", cells),
             _face(i, "+y", kcells),
         )
-    lanes = sorted({v for off in D.lane_offsets for v in (-off, off)})
-    groups = {f"branch{i}": tuple(g) for i, g in enumerate(_split(lanes, branches))}
 
     def branch_point(i: int, x: float, z: float, inset: float = 0.0) -> NDArray[np.float64]:
         c, e, d = centres[i], _along(angles[i]), _direction(angles[i])
@@ -300,30 +313,39 @@ def finger_fork(branches: int) -> ComponentModel:
         return np.array([p[0], p[1], z])
 
     def pieces(channels: tuple[Channel, ...]) -> list[Piece]:
-        arms = []
+        # Each end is a straight prism as deep as its wall, so lanes there keep their walls.
+        outer_points = [
+            (sx * HALF, y, sz * HALF)
+            for sx in (-1, 1)
+            for sz in (-1, 1)
+            for y in (START, D.fork_wall)
+        ]
+        ends = [np.array([0.0, -1.0, 0.0])]
         for i in range(branches):
-            corners = [
-                (sx * HALF, y, sz * HALF) for sx in (-1, 1) for sz in (-1, 1) for y in (START, 1.0)
-            ]
-            corners += [
-                tuple(branch_point(i, sx * HALF, sz * HALF, inset))
+            outer_points += [
+                _point(branch_point(i, sx * HALF, sz * HALF, inset))
                 for sx in (-1, 1)
                 for sz in (-1, 1)
-                for inset in (0.0, 1.0)
+                for inset in (0.0, D.fork_wall)
             ]
-            arms.append(solids.hull(corners))
-        return [Piece("body", _cut(solids.union(arms), channels))]
+            d = _direction(angles[i])
+            ends.append(np.array([d[0], d[1], 0.0]))
+        hollow = _inset_hull(np.array(outer_points), ends, D.fork_wall, D.fork_skin)
+        shell = solids.subtract(solids.hull(outer_points), [solids.hull(hollow)])
+        return [Piece("body", _cut(shell, channels))]
 
     def route(entry: str, exit: str | None, lane: Lane | None) -> Route:
+        """Through the proximal wall, across the hollow, through the branch's wall."""
         assert lane is not None and exit is not None
         x, z = lane
         i = int(exit.removeprefix("branch"))
-        start: Point = (x, 0.0, z)
-        end = branch_point(i, x, z)
-        return Route(
-            (start, (float(end[0]), float(end[1]), float(end[2]))),
-            (_channel(start, (float(end[0]), float(end[1]), float(end[2]))),),
+        points = (
+            (x, 0.0, z),
+            (x, D.fork_wall, z),
+            _point(branch_point(i, x, z, D.fork_wall)),
+            _point(branch_point(i, x, z)),
         )
+        return Route(points, (_channel(points[0], points[1]), _channel(points[2], points[3])))
 
     return ComponentModel(
         component="finger_fork",
@@ -334,19 +356,8 @@ def finger_fork(branches: int) -> ComponentModel:
         ports=ports,
         build_pieces=pieces,
         route=route,
-        lane_groups=groups,
+        branch_order={f"branch{i}": i for i in range(branches)},
     )
-
-
-def _split(values: list[float], parts: int) -> list[list[float]]:
-    """``values`` in ``parts`` contiguous groups, as even as they go (empty when too many)."""
-    size, extra = divmod(len(values), parts)
-    out, start = [], 0
-    for i in range(parts):
-        end = start + size + (1 if i < extra else 0)
-        out.append(values[start:end])
-        start = end
-    return out
 
 
 # -- palm cells ----------------------------------------------------------------------------------

@@ -75,8 +75,9 @@ class ComponentModel:
     ``knit_cells`` do the same for the knitting envelope: the hand's knitting mesh is their
     outer faces. ``pieces(channels)`` builds the print mesh with these cable channels cut.
     ``route(entry, exit, lane)`` says how a cable entering by port ``entry`` leaves by port
-    ``exit`` (``None``: it ends here, at this component's own joint). ``lane_groups`` limits, for
-    a fork, which lane x positions may go to each branch, so channels never cross.
+    ``exit`` (``None``: it ends here, at this component's own joint). ``branch_order`` ranks a
+    fork's branch ports from left to right: two channels at one height must keep that order, so
+    they never cross.
     """
 
     component: str
@@ -89,7 +90,7 @@ class ComponentModel:
     route: RouteFn
     kinematics: Kinematics | None = None
     hollow: bool = False  # cables cross it between bushing holes, not in lanes
-    lane_groups: dict[str, tuple[float, ...]] = field(default_factory=dict)
+    branch_order: dict[str, int] = field(default_factory=dict)
 
     def pieces(self, channels: tuple[Channel, ...] = ()) -> list[Piece]:
         return self.build_pieces(channels)

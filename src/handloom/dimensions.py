@@ -26,6 +26,8 @@ class Dimensions:
     empty_length: float = 8.0  # the cap on a knuckle that carries no finger
     fork_length: float = 24.0  # each fork cell, along its branch
     fork_splay: float = 30.0  # degrees between neighbouring branches
+    fork_wall: float = 4.0  # the fork is hollow: end walls hold the cable lanes
+    fork_skin: float = 1.0  # its side walls, outside the outermost lanes
     # Palm: one grid cell per palm part, hollow so cables cross it between bushing holes.
     palm_pitch: float = 40.0
     palm_thickness: float = 20.0  # printed; the cage is as thick as the finger cage (24 mm)

@@ -66,7 +66,8 @@ def check_part(
         winding_consistent=bool(mesh.is_winding_consistent),
         is_volume=bool(mesh.is_volume),
         volume=float(solid.volume()),
-        bodies=sum(1 for b in solid.decompose() if abs(b.volume()) > INTERSECTION_TOLERANCE),
+        # A sealed hollow decomposes as a shell of negative volume: it is no body of its own.
+        bodies=sum(1 for b in solid.decompose() if b.volume() > INTERSECTION_TOLERANCE),
         min_wall=wall_thickness(mesh),
         orientation=lay_flat(mesh, printer),
     )
@@ -89,9 +90,11 @@ def wall_thickness(mesh: trimesh.Trimesh, density: float = 0.5, seed: int = 0) -
     normals = mesh.face_normals[faces]
     origins = points - normals * 1e-4
     intersector = trimesh.ray.ray_triangle.RayMeshIntersector(mesh)
-    locations, ray_index, _ = intersector.intersects_location(
-        origins, -normals, multiple_hits=False
-    )
+    # Degenerate sliver triangles make trimesh divide by zero; those rays just miss them.
+    with np.errstate(divide="ignore", invalid="ignore"):
+        locations, ray_index, _ = intersector.intersects_location(
+            origins, -normals, multiple_hits=False
+        )
     if len(ray_index) == 0:
         return float("inf")
     distances = np.sort(np.linalg.norm(locations - origins[ray_index], axis=1))
