@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from itertools import product
 
+import networkx as nx
 import numpy as np
 from numpy.typing import NDArray
 
@@ -121,17 +122,36 @@ def _compatible(a: _Candidate, b: _Candidate) -> bool:
     return True
 
 
+SEARCH_BUDGET = 200_000  # candidate tries before the search gives up
+
+
 def _assign(options: list[list[_Candidate]]) -> list[_Candidate] | None:
-    """One candidate per cable, pairwise compatible (a small backtracking search, most
-    constrained cable first), or None if there is none."""
+    """One candidate per cable, pairwise compatible, or None if there is none.
+
+    First a bipartite matching, which ignores the forks: if even that fails, no assignment
+    exists. Then a backtracking search, most constrained cable first, within a budget.
+    """
+    graph = nx.Graph()
+    cables = [("cable", c) for c in range(len(options))]
+    graph.add_nodes_from(cables)
+    for c, candidates in enumerate(options):
+        graph.add_edges_from((("cable", c), ("lane", k.lane)) for k in candidates)
+    matching = nx.bipartite.hopcroft_karp_matching(graph, top_nodes=cables)
+    if any(cable not in matching for cable in cables):
+        return None
     order = sorted(range(len(options)), key=lambda c: len(options[c]))
     chosen: dict[int, _Candidate] = {}
+    tries = 0
 
     def search(k: int) -> bool:
+        nonlocal tries
         if k == len(order):
             return True
         cable = order[k]
         for candidate in options[cable]:
+            tries += 1
+            if tries > SEARCH_BUDGET:
+                return False
             if all(_compatible(candidate, other) for other in chosen.values()):
                 chosen[cable] = candidate
                 if search(k + 1):
