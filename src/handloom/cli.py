@@ -224,6 +224,11 @@ def apply(
                 + ", ".join(sorted({f"{r} {o}".strip() for r, _, o, _ in _grouped(here)}))
             )
         _fail(f"{error}{hint}")
+    from handloom.collisions import change_collides  # geometry: imported only when needed
+
+    collision = change_collides(updated, change.added)
+    if collision is not None:
+        _fail(f"{step.describe()}: {collision}; the design is unchanged")
     _save(path, updated, grammar_ref)
     if as_json:
         sys.stdout.write(json.dumps(change_summary(updated, change), indent=2) + "\n")

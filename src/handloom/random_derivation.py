@@ -10,8 +10,9 @@ get a knuckle is a dead end: the draw starts again.
 from __future__ import annotations
 
 import random
+from collections.abc import Callable
 
-from handloom.derivation import Application, applicable_steps, apply_step
+from handloom.derivation import Application, Change, applicable_steps, apply_step
 from handloom.design import Design, empty_design
 from handloom.grammar import Grammar, RuleSpec, is_terminal
 
@@ -36,10 +37,23 @@ def _split(
     return finishing, [a for a in options if cost(a) != best]
 
 
+Veto = Callable[[Design, Change], str | None]  # why a step's result is refused, or None
+
+
 def random_design(
-    grammar: Grammar, seed: int, *, size: int = 24, max_steps: int = 400, attempts: int = 100
+    grammar: Grammar,
+    seed: int,
+    *,
+    size: int = 24,
+    max_steps: int = 400,
+    attempts: int = 100,
+    veto: Veto | None = None,
 ) -> Design:
-    """A complete design drawn at random; the same seed gives the same design."""
+    """A complete design drawn at random; the same seed gives the same design.
+
+    ``veto`` refuses steps whose result it objects to (for example, parts that collide); the
+    draw then picks again among the rest.
+    """
     for attempt in range(attempts):
         rng = random.Random(seed * 1_000_003 + attempt)
         design = empty_design(grammar)
@@ -52,10 +66,31 @@ def random_design(
             finishing, growing = _split(grammar, options)
             finish = rng.random() < len(design.nodes) / size
             options = finishing if finish or not growing else growing
-            rules = sorted({a.step.rule for a in options}, key=list(grammar.rules).index)
-            rule = rng.choice(rules)
-            choice = rng.choice([a for a in options if a.step.rule == rule])
-            design, _ = apply_step(design, choice.step)
+            picked = _pick(grammar, design, options, rng, veto)
+            if picked is None:
+                break
+            design = picked
         if design.complete:
             return design
     raise RuntimeError(f"no complete design after {attempts} attempts from seed {seed}")
+
+
+def _pick(
+    grammar: Grammar,
+    design: Design,
+    options: list[Application],
+    rng: random.Random,
+    veto: Veto | None,
+) -> Design | None:
+    """Apply a random one of ``options`` (a rule uniformly, then one of its applications) that
+    the veto accepts; None if it accepts none."""
+    options = list(options)
+    while options:
+        rules = sorted({a.step.rule for a in options}, key=list(grammar.rules).index)
+        rule = rng.choice(rules)
+        choice = rng.choice([a for a in options if a.step.rule == rule])
+        result, change = apply_step(design, choice.step)
+        if veto is None or veto(result, change) is None:
+            return result
+        options.remove(choice)
+    return None

@@ -1,0 +1,62 @@
+"""Do components collide? Their cages (which enclose their print meshes) tell, before any
+print mesh is built: two components that are not mated must not share cage volume."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from handloom import solids
+from handloom.assembly import Assembly, assemble
+from handloom.design import Design
+from handloom.frames import apply
+
+CAGE_TOLERANCE = 1e-3  # mm³
+
+
+def cage_collisions(
+    assembly: Assembly, only: frozenset[int] | None = None
+) -> list[tuple[str, str, float]]:
+    """(component, component, overlap volume in mm³) for cages of unmated components that
+    overlap (with ``only``: pairs that involve one of these node ids). Palm cells on
+    neighbouring grid cells only touch, so they never count."""
+    hulls = {}
+    boxes = {}
+    for node_id, placed in assembly.placed.items():
+        cells = [
+            apply(placed.placement, placed.model.cage_vertices[c]) for c in placed.model.cage_cells
+        ]
+        hulls[node_id] = solids.union(solids.hull(c) for c in cells)
+        points = np.vstack(cells)
+        boxes[node_id] = (points.min(axis=0), points.max(axis=0))
+    found = []
+    ids = list(assembly.placed)
+    for i, a in enumerate(ids):
+        for b in ids[i + 1 :]:
+            pa, pb = assembly.placed[a].node, assembly.placed[b].node
+            if only is not None and a not in only and b not in only:
+                continue
+            if pa.parent == b or pb.parent == a:
+                continue
+            lo = np.maximum(boxes[a][0], boxes[b][0])
+            hi = np.minimum(boxes[a][1], boxes[b][1])
+            if np.any(lo >= hi - 1e-9):
+                continue
+            volume = float((hulls[a] ^ hulls[b]).volume())
+            if volume > CAGE_TOLERANCE:
+                found.append((assembly.placed[a].name, assembly.placed[b].name, volume))
+    return found
+
+
+def change_collides(design: Design, added: tuple[int, ...]) -> str | None:
+    """Why the parts just added make the hand collide with itself, or None if they fit."""
+    if not added:
+        return None
+    found = cage_collisions(assemble(design), frozenset(added))
+    if not found:
+        return None
+    a, b, volume = found[0]
+    more = f" (and {len(found) - 1} more)" if len(found) > 1 else ""
+    return (
+        f"{a} would overlap {b} by {volume:.0f} mm³ of cage{more}: "
+        "the hand would collide with itself"
+    )
