@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 from handloom.assembly import Assembly, assemble
 from handloom.cable_checks import blocked_cables
@@ -34,7 +34,9 @@ def check_design(design: Design) -> Checked:
     parts = print_parts(assembly)
     printer = PRINTERS[DEFAULT_PRINTER]
     reports = tuple(check_part(p.name, p.solid, p.mesh(), printer) for p in parts.parts)
-    solids = {p.name: p.solid for p in parts.parts} | {f"pin {q.joint}": q.solid for q in parts.pins}
+    solids = {p.name: p.solid for p in parts.parts} | {
+        f"pin {q.joint}": q.solid for q in parts.pins
+    }
     return Checked(
         assembly,
         parts,
@@ -44,6 +46,6 @@ def check_design(design: Design) -> Checked:
     )
 
 
-@lru_cache(maxsize=None)
+@cache
 def checked_paper_hand(name: str) -> Checked:
     return check_design(PAPER_HANDS[name].design())

@@ -24,7 +24,9 @@ def test_mating_faces_share_their_four_control_points(hand: str) -> None:
         parent = a.placed[placed.node.parent]
         assert placed.entry is not None and placed.node.parent_port is not None
         mine = a.cage.index[node_id][list(placed.model.ports[placed.entry].cage_face)]
-        theirs = a.cage.index[parent.node.id][list(parent.model.ports[placed.node.parent_port].cage_face)]
+        theirs = a.cage.index[parent.node.id][
+            list(parent.model.ports[placed.node.parent_port].cage_face)
+        ]
         assert set(mine.tolist()) == set(theirs.tolist()), placed.name
         knit_mine = a.knit.index[node_id][list(placed.model.ports[placed.entry].knit_face)]
         knit_theirs = a.knit.index[parent.node.id][
@@ -33,8 +35,11 @@ def test_mating_faces_share_their_four_control_points(hand: str) -> None:
         assert set(knit_mine.tolist()) == set(knit_theirs.tolist()), placed.name
         # and the shared points are where both components put them
         local = placed.model.cage_vertices[list(placed.model.ports[placed.entry].cage_face)]
-        assert np.allclose(np.sort(apply(placed.placement, local), axis=0),
-                           np.sort(a.cage.points[mine], axis=0), atol=1e-9)
+        assert np.allclose(
+            np.sort(apply(placed.placement, local), axis=0),
+            np.sort(a.cage.points[mine], axis=0),
+            atol=1e-9,
+        )
     total = sum(len(p.model.cage_vertices) for p in a.placed.values())
     merged = sum(4 for p in a.placed.values() if p.node.parent is not None)
     assert len(a.cage.points) == total - merged
@@ -46,14 +51,19 @@ def test_palm_cells_sit_on_their_grid_cells() -> None:
     for placed in a.placed.values():
         if placed.model.hollow:
             assert placed.node.cell is not None
-            assert np.allclose(placed.placement[:3, 3], [placed.node.cell[0] * pitch, placed.node.cell[1] * pitch, 0])
+            assert np.allclose(
+                placed.placement[:3, 3],
+                [placed.node.cell[0] * pitch, placed.node.cell[1] * pitch, 0],
+            )
 
 
 def test_turns_rotate_a_joint_about_the_finger_axis() -> None:
     a = assemble(PAPER_HANDS["scissors"].design())
     j6 = next(p for p in a.placed.values() if p.name == "j6")  # turn 90 on a knuckle facing left
     axis = j6.placement[:3, :3] @ np.array([1.0, 0.0, 0.0])
-    assert np.allclose(np.abs(axis), [0, 0, 1], atol=1e-9), "turn 90: the pin stands up (ab/adduction)"
+    assert np.allclose(np.abs(axis), [0, 0, 1], atol=1e-9), (
+        "turn 90: the pin stands up (ab/adduction)"
+    )
 
 
 @pytest.mark.parametrize("hand", HANDS)
@@ -89,7 +99,9 @@ def test_faces_that_do_not_meet_are_refused() -> None:
     placed = dict(a.placed)
     s2 = next(k for k, p in placed.items() if p.name == "s2")
     placed[s2] = replace(placed[s2], placement=placed[s2].placement @ np.diag([1.1, 1.0, 1.0, 1.0]))
-    with pytest.raises(MatingError, match="s2's cage face 'proximal' does not meet k1's face 'finger'"):
+    with pytest.raises(
+        MatingError, match="s2's cage face 'proximal' does not meet k1's face 'finger'"
+    ):
         assembly_module._share(placed, "cage")
 
 

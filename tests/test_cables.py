@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from geometry_helpers import checked_paper_hand
+from handloom import solids
 from handloom.assembly import assemble
 from handloom.cable_checks import blocked_cables
 from handloom.cables import CableRoutingError, route_cables
@@ -15,7 +16,6 @@ from handloom.dimensions import DIMENSIONS
 from handloom.frames import apply
 from handloom.paper_hands import PAPER_HANDS
 from handloom.print_parts import placed_pieces
-from handloom import solids
 
 HANDS = list(PAPER_HANDS)
 
@@ -45,7 +45,9 @@ def test_cables_pull_on_their_own_side_and_never_share_a_lane(hand: str) -> None
     by_name = {p.name: p for p in a.placed.values()}
     for node_id, channels in routing.channels.items():
         starts = [tuple(np.round(c.start, 6)) for c in channels]
-        assert len(starts) == len(set(starts)), f"two channels share a lane in {a.placed[node_id].name}"
+        assert len(starts) == len(set(starts)), (
+            f"two channels share a lane in {a.placed[node_id].name}"
+        )
     for cable in routing.cables:
         joint = by_name[cable.joint]
         if joint.model.kinematics is None or joint.model.kinematics.type != "pin flexion":
@@ -73,7 +75,9 @@ def test_cable_lengths_follow_the_routed_path() -> None:
     for cable in routing.cables:
         direct = np.linalg.norm(cable.path[-1] - cable.path[0])
         assert cable.length >= direct
-        assert cable.length == pytest.approx(np.linalg.norm(np.diff(cable.path, axis=0), axis=1).sum())
+        assert cable.length == pytest.approx(
+            np.linalg.norm(np.diff(cable.path, axis=0), axis=1).sum()
+        )
 
 
 def test_too_many_joints_in_one_finger_is_a_clear_error(grammar: object) -> None:

@@ -127,14 +127,18 @@ def test_a_fork_has_one_cell_per_branch_and_no_t_junction(branches: int) -> None
         assert len(shared) in (0, 4)
 
 
-@pytest.mark.parametrize(("component", "locked"), [("finger_joint", False), ("adduction_knuckle", False)])
+@pytest.mark.parametrize(
+    ("component", "locked"), [("finger_joint", False), ("adduction_knuckle", False)]
+)
 def test_a_joint_pin_sits_in_its_holes_with_clearance(component: str, locked: bool) -> None:
     m = model(component, None, locked)
     pieces = {p.label: p.solid for p in m.pieces(())}
     assert set(pieces) == {"proximal", "pin", "distal"}
     for label in ("proximal", "distal"):
         assert (pieces[label] ^ pieces["pin"]).volume() < 1e-6, f"the pin cuts the {label} piece"
-        assert (pieces[label] ^ pieces["proximal" if label == "distal" else "distal"]).volume() < 1e-6
+        assert (
+            pieces[label] ^ pieces["proximal" if label == "distal" else "distal"]
+        ).volume() < 1e-6
     pin = to_trimesh(pieces["pin"])
     axis = m.kinematics.axis if m.kinematics else None
     assert axis is not None
@@ -168,7 +172,9 @@ def test_the_wrist_has_mounting_holes_and_the_connector_bushing_holes() -> None:
     # Holes make handles: a hollow box with holes through its walls has genus > 0.
     assert wrist.euler_number < 2 and connector.euler_number < 2
     origin = np.array([[0.0, -30.0, 0.0]])
-    hits = trimesh.ray.ray_triangle.RayMeshIntersector(wrist).intersects_any(origin, [[0.0, 1.0, 0.0]])
+    hits = trimesh.ray.ray_triangle.RayMeshIntersector(wrist).intersects_any(
+        origin, [[0.0, 1.0, 0.0]]
+    )
     assert not hits[0], "a ray through the mount's cable hole should pass"
     for side in ([1, 0, 0], [0, 1, 0], [-1, 0, 0]):
         start = -np.array(side, dtype=float) * 30

@@ -15,6 +15,7 @@ from handloom.assembly import Assembly, assemble
 from handloom.assembly_sheet import write_assembly_sheet
 from handloom.bom import BomRow, cable_rows, to_csv
 from handloom.cable_checks import blocked_cables
+from handloom.collisions import cage_collisions
 from handloom.design import Design
 from handloom.dimensions import DEFAULT_PRINTER, DIMENSIONS, PRINTERS, Printer
 from handloom.errors import HandloomError
@@ -39,6 +40,7 @@ class BuildResult:
     reports: tuple[PartReport, ...]
     overlaps: tuple[tuple[str, str, float], ...]
     blocked: tuple[tuple[str, str, str, float], ...]
+    collisions: tuple[tuple[str, str, float], ...]
     bom: tuple[BomRow, ...]
     slices: dict[str, SliceEstimate]
 
@@ -48,7 +50,11 @@ class BuildResult:
 
     @property
     def problems(self) -> list[str]:
-        found = [f"part {r.name}: {p}" for r in self.reports for p in r.problems]
+        found = [
+            f"components {a} and {b} collide ({v:.0f} mm³ of their cages overlap)"
+            for a, b, v in self.collisions
+        ]
+        found += [f"part {r.name}: {p}" for r in self.reports for p in r.problems]
         found += [f"parts {a} and {b} overlap by {v:.3g} mm³" for a, b, v in self.overlaps]
         found += [
             f"the {side} cable of {joint} runs through {part} ({v:.3g} mm³)"
@@ -98,6 +104,7 @@ def build(
     tell("checking fit", 0, 1)
     overlaps = tuple(intersections(solids))
     blocked = tuple(blocked_cables(parts.routing.cables, solids))
+    collisions = tuple(cage_collisions(assembly))
     tell("checking fit", 1, 1)
 
     parts_dir = directory / "parts"
@@ -131,7 +138,9 @@ def build(
 
     bom = tuple(_bom(parts, reports, slices, design))
     write_text_atomic(directory / "bom.csv", to_csv(list(bom)))
-    result = BuildResult(directory, assembly, parts, tuple(reports), overlaps, blocked, bom, slices)
+    result = BuildResult(
+        directory, assembly, parts, tuple(reports), overlaps, blocked, collisions, bom, slices
+    )
     write_text_atomic(
         directory / "report.json", json.dumps(_report(result, printer), indent=2) + "\n"
     )
@@ -252,6 +261,7 @@ def _report(result: BuildResult, printer: Printer) -> dict[str, object]:
             }
             for c in result.parts.routing.cables
         ],
+        "collisions": [{"a": a, "b": b, "volume_mm3": v} for a, b, v in result.collisions],
         "overlaps": [{"a": a, "b": b, "volume_mm3": v} for a, b, v in result.overlaps],
         "blocked_cables": [
             {"joint": j, "side": s, "part": p, "volume_mm3": v} for j, s, p, v in result.blocked

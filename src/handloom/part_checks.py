@@ -97,7 +97,7 @@ def wall_thickness(mesh: trimesh.Trimesh, density: float = 0.5, seed: int = 0) -
         )
     if len(ray_index) == 0:
         return float("inf")
-    distances = np.sort(np.linalg.norm(locations - origins[ray_index], axis=1))
+    distances = np.sort(np.linalg.norm(locations - points[ray_index], axis=1))
     per_sample = mesh.area / count
     k = min(len(distances) - 1, int(np.ceil(THIN_AREA / per_sample)) - 1)
     return float(distances[k])

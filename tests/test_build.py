@@ -1,0 +1,142 @@
+"""handloom build: the fabrication package of the four paper hands, and the checks behind it."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+
+from geometry_helpers import checked_paper_hand
+from handloom import solids
+from handloom.build import IncompleteDesign, build
+from handloom.derivation import derive
+from handloom.dimensions import DIMENSIONS, PRINTERS
+from handloom.paper_hands import PAPER_HANDS
+from handloom.part_checks import check_part, intersections, lay_flat, wall_thickness
+
+HANDS = list(PAPER_HANDS)
+
+
+@pytest.mark.parametrize("hand", HANDS)
+def test_every_part_of_the_paper_hands_is_printable(hand: str) -> None:
+    checked = checked_paper_hand(hand)
+    assert checked.problems() == []
+    for report in checked.reports:
+        assert report.min_wall >= DIMENSIONS.min_wall
+        assert report.orientation is not None
+
+
+@pytest.mark.parametrize("hand", HANDS)
+def test_building_a_paper_hand_writes_the_whole_package(hand: str, tmp_path: Path) -> None:
+    design = PAPER_HANDS[hand].design()
+    result = build(design, tmp_path, title=hand, pictures=(hand == "egg"))
+    assert result.problems == []
+    names = [p.name for p in result.parts.parts]
+    assert sorted(p.stem for p in (tmp_path / "parts").glob("*.stl")) == sorted(names)
+    volume = np.array(PRINTERS["markforged-mark-two"].build_volume)
+    for name in names:
+        mesh = trimesh.load_mesh(tmp_path / "parts" / f"{name}.stl")
+        assert mesh.is_watertight and mesh.is_volume
+        assert mesh.bounds[0][2] == pytest.approx(0.0, abs=1e-6), "laid on the bed"
+        assert np.all(mesh.extents <= volume + 1e-6), "within the printer"
+    scene = trimesh.load(tmp_path / "hand.glb")
+    assert len(scene.geometry) == len(names) + len(result.parts.pins)
+    rows = list(csv.DictReader((tmp_path / "bom.csv").open()))
+    kinds = [r["kind"] for r in rows]
+    assert kinds.count("printed") == len(names)
+    driven = [j for j in design.joints() if j.driven]
+    motors = [r for r in rows if r["kind"] == "motor"]
+    assert (int(motors[0]["quantity"]) if motors else 0) == len(driven)
+    assert kinds.count("cable") == len(driven)
+    for row in rows:
+        if row["kind"] == "printed":
+            assert float(row["mass_g"]) == pytest.approx(
+                float(row["volume_mm3"]) * 1.2e-3, rel=1e-3
+            )
+        if row["kind"] == "cable":
+            assert float(row["length_mm"]) > 2 * DIMENSIONS.motor_spool_offset
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert report["problems"] == [] and len(report["parts"]) == len(names)
+    sheet = (tmp_path / "assembly.md").read_text()
+    assert sheet.startswith(f"# Assembly sheet: {hand}")
+    for name in names:
+        assert f"parts/{name}.stl" in sheet
+
+
+def test_the_assembly_sheet_pictures_exist_and_show_something(tmp_path: Path) -> None:
+    from PIL import Image
+
+    build(PAPER_HANDS["egg"].design(), tmp_path, title="egg")
+    sheet = (tmp_path / "assembly.md").read_text()
+    pictures = [
+        line.split("(")[1].rstrip(")") for line in sheet.splitlines() if line.startswith("![")
+    ]
+    assert "images/hand.png" in pictures and len(pictures) == 1 + 7
+    for picture in pictures:
+        pixels = np.asarray(Image.open(tmp_path / picture).convert("L"), dtype=float)
+        assert pixels.std() > 10, f"{picture} is blank"
+        assert (pixels < 250).mean() > 0.02, f"{picture} shows almost nothing"
+
+
+def test_an_incomplete_design_is_refused_with_what_is_open(tmp_path: Path) -> None:
+    egg = PAPER_HANDS["egg"].design()
+    partial = derive(egg.grammar, egg.steps[:12])
+    with pytest.raises(IncompleteDesign, match=r"3 non-terminal\(s\) left: F6, Q8, P"):
+        build(partial, tmp_path)
+    assert not (tmp_path / "parts").exists()
+
+
+def test_a_rebuild_removes_parts_that_no_longer_exist(tmp_path: Path) -> None:
+    (tmp_path / "parts").mkdir()
+    (tmp_path / "parts" / "segment-j99.stl").write_text("stale")
+    (tmp_path / "parts" / "notes.txt").write_text("mine")
+    build(PAPER_HANDS["wing_screw"].design(), tmp_path, pictures=False)
+    assert sorted(p.name for p in (tmp_path / "parts").iterdir()) == ["notes.txt", "palm.stl"]
+
+
+# -- the checks themselves: each one fails where it must ----------------------------------------
+
+
+def test_a_thin_wall_fails_the_wall_check() -> None:
+    plate = solids.box((0, 0, 0), (30, 30, 0.5))
+    mesh = trimesh.Trimesh(*_arrays(plate))
+    assert wall_thickness(mesh) == pytest.approx(0.5, abs=1e-6)
+    report = check_part("plate", plate, mesh, PRINTERS["markforged-mark-two"])
+    assert any("thin" in p for p in report.problems)
+
+
+def test_a_channel_with_a_sound_wall_passes_but_a_thin_lid_does_not() -> None:
+    block = solids.box((0, 0, 0), (20, 20, 10))
+    channel = solids.subtract(block, [solids.cylinder((5, -1, 2.1), (5, 21, 2.1), 0.9)])
+    assert wall_thickness(trimesh.Trimesh(*_arrays(channel))) == pytest.approx(1.2, abs=0.05)
+    web = solids.subtract(block, [solids.box((2, 2, 2), (18, 18, 9.6))])  # a 0.4 mm lid
+    assert wall_thickness(trimesh.Trimesh(*_arrays(web))) < DIMENSIONS.min_wall
+
+
+def test_a_part_larger_than_the_printer_does_not_fit_but_turns_to_fit_when_it_can() -> None:
+    printer = PRINTERS["markforged-mark-two"]
+    too_big = trimesh.creation.box((400, 50, 50))
+    assert lay_flat(too_big, printer) is None
+    diagonal = trimesh.creation.box((300, 20, 10))
+    diagonal.apply_transform(trimesh.transformations.rotation_matrix(0.7, [0, 0, 1]))
+    fit = lay_flat(diagonal, printer)
+    assert fit is not None and fit.size[0] == pytest.approx(300, abs=1e-6)
+
+
+def test_two_parts_in_one_place_overlap() -> None:
+    a = solids.box((0, 0, 0), (10, 10, 10))
+    b = solids.box((5, 5, 5), (15, 15, 15))
+    c = solids.box((10, 0, 0), (20, 10, 10))  # touches a only
+    assert intersections({"a": a, "b": b, "c": c}) == [
+        ("a", "b", pytest.approx(125.0)),
+        ("b", "c", pytest.approx(125.0)),
+    ]
+
+
+def _arrays(solid: object) -> tuple[np.ndarray, np.ndarray]:
+    mesh = solid.to_mesh()  # type: ignore[attr-defined]
+    return np.asarray(mesh.vert_properties)[:, :3], np.asarray(mesh.tri_verts)

@@ -1,0 +1,115 @@
+"""handloom build / model / apply's collision check, driven as a user would."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+import trimesh
+from typer.testing import CliRunner
+
+from conftest import ROOT
+from handloom.cli import app
+from handloom.slicer import SlicerError, find_slicer, parse_gcode_estimates
+
+runner = CliRunner()
+
+
+def run(*args: str | Path, code: int = 0) -> str:
+    result = runner.invoke(app, [str(a) for a in args], catch_exceptions=False)
+    assert result.exit_code == code, result.output
+    return result.output
+
+
+def test_build_writes_the_package_and_reports_progress(tmp_path: Path) -> None:
+    out = tmp_path / "egg"
+    output = run("build", ROOT / "examples" / "egg.json", "-o", out)
+    assert "7 parts, 6 pins, 6 motors" in output
+    assert "checking parts" in output and "rendering pictures" in output  # progress on stderr
+    for name in ("hand.glb", "bom.csv", "assembly.md", "report.json", "images/hand.png"):
+        assert (out / name).exists(), name
+    assert len(list((out / "parts").glob("*.stl"))) == 7
+
+
+def test_build_json_and_no_pictures(tmp_path: Path) -> None:
+    output = run(
+        "build", ROOT / "examples" / "wing_screw.json", "-o", tmp_path, "--json", "--no-pictures"
+    )
+    report = json.loads(output)
+    assert report["problems"] == [] and [p["name"] for p in report["parts"]] == ["palm"]
+    assert not (tmp_path / "images").exists()
+
+
+def test_build_refuses_an_incomplete_design(tmp_path: Path) -> None:
+    design = tmp_path / "d.json"
+    run("new", design)
+    run("apply", design, "Rp1", "--at", "W0", "--side", "up")
+    output = run("build", design, "-o", tmp_path / "out", code=1)
+    assert "not complete" in output and "W0, C1, P" in output
+    assert not (tmp_path / "out").exists()
+
+
+def test_build_names_an_unknown_printer(tmp_path: Path) -> None:
+    output = run(
+        "build", ROOT / "examples" / "egg.json", "-o", tmp_path, "--printer", "mk9", code=1
+    )
+    assert "unknown printer 'mk9'" in output and "markforged-mark-two" in output
+
+
+def test_model_writes_a_partial_design_in_green_and_yellow(tmp_path: Path) -> None:
+    design = tmp_path / "d.json"
+    run("new", design)
+    run("apply", design, "Rp2", "--at", "W0", "--side", "up")
+    run("apply", design, "Rf3", "--at", "k1")
+    output = run("model", design, "-o", tmp_path / "hand.glb", "--png", tmp_path / "hand.png")
+    assert "3 components (partial: B2, P open)" in output
+    scene = trimesh.load(tmp_path / "hand.glb")
+    colours = {tuple(g.visual.main_color[:3]) for g in scene.geometry.values()}
+    assert len(colours) >= 2  # terminal yellow, non-terminal green (and grey pins)
+    assert (tmp_path / "hand.png").stat().st_size > 1000
+
+
+def test_apply_refuses_a_part_that_would_collide_and_keeps_the_file(tmp_path: Path) -> None:
+    design = tmp_path / "d.json"
+    run("new", design)
+    # Two knuckles side by side, both facing up: a three-branch fork on one leaves no room
+    # for the other's finger.
+    for args in (
+        ("Rp1", "--at", "W0", "--side", "up"),
+        ("Rp5", "--at", "C1", "--side", "right"),
+        ("Rp4", "--at", "C1", "--side", "up"),
+        ("Rp4", "--at", "C2", "--side", "up"),
+        ("Rp7", "--at", "C1"),
+        ("Rp7", "--at", "C2"),
+        ("Rf3", "--at", "k3"),
+        ("Rf9", "--at", "B5", "--branches", "3"),
+    ):
+        run("apply", design, *args)
+    before = design.read_bytes()
+    output = run("apply", design, "Rf3", "--at", "k4", code=1)
+    assert "F5 would overlap B6 by" in output and "the design is unchanged" in output
+    assert design.read_bytes() == before
+
+
+def test_gcode_estimates_are_read_from_the_footer() -> None:
+    footer = (
+        "G1 X1 Y1\n; filament used [mm] = 1234.56\n; filament used [g] = 3.71\n"
+        "; estimated printing time (normal mode) = 1h 2m 30s\n"
+    )
+    estimate = parse_gcode_estimates(footer)
+    assert estimate.minutes == pytest.approx(62.5)
+    assert estimate.filament_g == pytest.approx(3.71) and estimate.filament_mm == pytest.approx(
+        1234.56
+    )
+    with pytest.raises(SlicerError, match="no '; estimated printing time"):
+        parse_gcode_estimates("G1 X0\n")
+
+
+@pytest.mark.skipif(find_slicer() is None, reason="PrusaSlicer is not installed")
+def test_build_slice_adds_print_time_and_material(tmp_path: Path) -> None:
+    run("build", ROOT / "examples" / "wing_screw.json", "-o", tmp_path, "--slice", "--no-pictures")
+    bom = (tmp_path / "bom.csv").read_text()
+    assert "mass from the slicer" in bom
+    assert shutil.which("prusa-slicer")
