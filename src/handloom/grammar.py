@@ -44,6 +44,8 @@ class ComponentSpec(_Strict):
     branch_ports: bool = False
     cap: bool = False
     joint: Literal["pin", "knuckle adduction"] | None = None
+    # A user component's geometry: a spec file (TOML) beside the grammar; see docs/components.md.
+    model: str | None = None
 
 
 class SymbolSpec(_Strict):
@@ -99,7 +101,7 @@ class Grammar:
     """A checked grammar, indexed for the engine. Build it with :func:`load_grammar`."""
 
     spec: GrammarSpec
-    source: str
+    source: str  # the file it came from, or "reference"
     rules: dict[str, RuleSpec] = field(init=False)
     rules_by_lhs: dict[str, tuple[RuleSpec, ...]] = field(init=False)
 
@@ -309,12 +311,29 @@ def _check_rule(spec: GrammarSpec, rule: RuleSpec, where: str, seen: set[str]) -
     return problems
 
 
+def _extended(raw: dict[str, Any], source: str) -> dict[str, Any]:
+    """A grammar with ``extends = "reference"`` adds to the reference grammar: its options,
+    components and symbols are added (or replace those of the same name), its rules appended."""
+    base_name = raw.pop("extends")
+    if base_name != REFERENCE_GRAMMAR:
+        raise GrammarError(f"{source}: extends: only '{REFERENCE_GRAMMAR}' can be extended")
+    text = resources.files("handloom.data").joinpath("reference_grammar.toml").read_text("utf-8")
+    merged = tomllib.loads(text)
+    for table in ("options", "components", "symbols"):
+        merged[table] = {**merged[table], **raw.pop(table, {})}
+    merged["rules"] = [*merged["rules"], *raw.pop("rules", [])]
+    merged.update(raw)  # name, start, palm: the user's own, if given
+    return merged
+
+
 def parse_grammar(text: str, source: str) -> Grammar:
     """Parse and check grammar TOML text; ``source`` names it in errors."""
     try:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise GrammarError(f"{source}: not valid TOML: {error}") from error
+    if "extends" in raw:
+        raw = _extended(raw, source)
     try:
         spec = GrammarSpec.model_validate(raw)
     except ValidationError as error:
