@@ -15,16 +15,18 @@ $(STAMP): pyproject.toml
 
 setup: $(STAMP)
 
-# The main job on the shipped examples: each paper hand written, summarized and drawn.
+# The main job on the shipped examples: each paper hand written, summarized, drawn and built
+# into its fabrication package (parts to print, bill of materials, assembly sheet).
 demo: $(STAMP)
 	mkdir -p $(DEMO)
 	for hand in $(HANDS); do \
 	  $(BIN)/handloom example $$hand -o $(DEMO)/$$hand.json && \
 	  $(BIN)/handloom show $(DEMO)/$$hand.json && \
-	  $(BIN)/handloom graph $(DEMO)/$$hand.json -o $(DEMO)/$$hand.svg || exit 1; \
+	  $(BIN)/handloom graph $(DEMO)/$$hand.json -o $(DEMO)/$$hand.svg && \
+	  $(BIN)/handloom build $(DEMO)/$$hand.json -o $(DEMO)/$$hand || exit 1; \
 	done
 	$(BIN)/handloom count
-	@echo "demo files are in $(DEMO)/"
+	@echo "demo files are in $(DEMO)/: open $(DEMO)/egg/assembly.md"
 
 test: lint typecheck unit
 
@@ -41,6 +43,7 @@ unit: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_grammar.py
+	$(BIN)/python benchmarks/bench_build.py
 
 # Rewrite the shipped examples and the pictures in docs/ from the code that makes them.
 examples: $(STAMP)

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+import csv
 import json
-import shutil
 from pathlib import Path
 
 import pytest
@@ -103,6 +103,11 @@ def test_gcode_estimates_are_read_from_the_footer() -> None:
     assert estimate.filament_g == pytest.approx(3.71) and estimate.filament_mm == pytest.approx(
         1234.56
     )
+    default_profile = "; filament used [cm3] = 10.00\n; total filament used [g] = 0.00\n"
+    no_density = parse_gcode_estimates(
+        default_profile + "; estimated printing time (normal mode) = 5m\n"
+    )
+    assert no_density.filament_g == pytest.approx(12.0) and no_density.minutes == 5
     with pytest.raises(SlicerError, match="no '; estimated printing time"):
         parse_gcode_estimates("G1 X0\n")
 
@@ -110,6 +115,8 @@ def test_gcode_estimates_are_read_from_the_footer() -> None:
 @pytest.mark.skipif(find_slicer() is None, reason="PrusaSlicer is not installed")
 def test_build_slice_adds_print_time_and_material(tmp_path: Path) -> None:
     run("build", ROOT / "examples" / "wing_screw.json", "-o", tmp_path, "--slice", "--no-pictures")
-    bom = (tmp_path / "bom.csv").read_text()
-    assert "mass from the slicer" in bom
-    assert shutil.which("prusa-slicer")
+    rows = list(csv.DictReader((tmp_path / "bom.csv").open()))
+    palm = next(r for r in rows if r["item"] == "palm")
+    assert float(palm["print_time_min"]) > 10 and float(palm["mass_g"]) > 10
+    assert "mass from the slicer" in palm["notes"]
+    assert (tmp_path / "gcode" / "palm.gcode").exists()

@@ -58,7 +58,7 @@ def test_a_cage_face_that_does_not_mate_is_named(workspace: Path) -> None:
     corners[0] = [-14, 0, -12]  # widen one corner of the proximal face
     rows = ", ".join(str(c) for c in corners)
     (workspace / "pad_tip.toml").write_text(f'mesh = "pad_tip.stl"\n[cage]\nvertices = [{rows}]\n')
-    with pytest.raises(HandloomError, match="the proximal face .* must be the finger section"):
+    with pytest.raises(HandloomError, match=r"the proximal face .* must be the finger section"):
         _build(workspace)
 
 
@@ -77,13 +77,13 @@ def test_unknown_keys_and_missing_files_are_named(workspace: Path) -> None:
     with pytest.raises(HandloomError, match="colour: Extra inputs are not permitted"):
         _build(workspace)
     (workspace / "pad_tip.toml").write_text('mesh = "nowhere.stl"\n[cage]\nlength = 24.0\n')
-    with pytest.raises(HandloomError, match="mesh file .*nowhere.stl not found"):
+    with pytest.raises(HandloomError, match=r"mesh file .*nowhere\.stl not found"):
         _build(workspace)
 
 
 def test_a_joint_spec_must_match_the_grammar(workspace: Path) -> None:
-    (workspace / "pad_tip.toml").write_text(
-        'mesh = "pad_tip.stl"\n[cage]\nlength = 24.0\n[joint]\norigin = [0, 12, 0]\naxis = [1, 0, 0]\nrange = [0, 90]\n'
-    )
+    spec = 'mesh = "pad_tip.stl"\n[cage]\nlength = 24.0\n'
+    joint = "[joint]\norigin = [0, 12, 0]\naxis = [1, 0, 0]\nrange = [0, 90]\n"
+    (workspace / "pad_tip.toml").write_text(spec + joint)
     with pytest.raises(HandloomError, match="is no joint: remove \\[joint\\]"):
         _build(workspace)

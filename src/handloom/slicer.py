@@ -8,6 +8,7 @@ import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
+from handloom.dimensions import DIMENSIONS
 from handloom.errors import HandloomError
 
 
@@ -18,7 +19,7 @@ class SlicerError(HandloomError):
 @dataclass(frozen=True)
 class SliceEstimate:
     minutes: float
-    filament_g: float | None
+    filament_g: float | None  # from the slicer's grams, or its cm³ at Onyx's density
     filament_mm: float | None
 
 
@@ -29,6 +30,7 @@ def find_slicer() -> str | None:
 _TIME = re.compile(r";\s*estimated printing time \(normal mode\)\s*=\s*(.+)")
 _GRAMS = re.compile(r";\s*(?:total )?filament used \[g\]\s*=\s*([0-9.]+)")
 _MM = re.compile(r";\s*filament used \[mm\]\s*=\s*([0-9.]+)")
+_CM3 = re.compile(r";\s*filament used \[cm3\]\s*=\s*([0-9.]+)")
 
 
 def parse_gcode_estimates(gcode: str, source: str = "G-code") -> SliceEstimate:
@@ -39,11 +41,14 @@ def parse_gcode_estimates(gcode: str, source: str = "G-code") -> SliceEstimate:
     minutes = 0.0
     for amount, unit in re.findall(r"(\d+)\s*([dhms])", time_match.group(1)):
         minutes += int(amount) * {"d": 1440.0, "h": 60.0, "m": 1.0, "s": 1 / 60}[unit]
-    grams = _GRAMS.search(gcode)
-    mm = _MM.search(gcode)
+    grams_match, mm, cm3 = _GRAMS.search(gcode), _MM.search(gcode), _CM3.search(gcode)
+    grams = float(grams_match.group(1)) if grams_match else 0.0
+    if grams == 0.0 and cm3 is not None:
+        # PrusaSlicer's default profile has no filament density: it reports 0 g but the volume.
+        grams = round(float(cm3.group(1)) * DIMENSIONS.onyx_density, 2)
     return SliceEstimate(
         minutes=round(minutes, 2),
-        filament_g=float(grams.group(1)) if grams else None,
+        filament_g=grams or None,
         filament_mm=float(mm.group(1)) if mm else None,
     )
 
