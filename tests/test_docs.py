@@ -89,3 +89,25 @@ def test_readme_opens_with_the_two_commands():
     commands = [line.split("#")[0].strip() for line in first_block.group(1).splitlines()]
     assert [c for c in commands if c] == ["make demo", "make test"]
     assert readme.index("make demo") < 600
+
+
+@pytest.mark.parametrize("name", list(PAPER_HANDS))
+def test_paper_hand_build_pictures_are_what_the_build_renders(tmp_path, name):
+    import numpy as np
+    from PIL import Image
+
+    from handloom.assembly import assemble
+    from handloom.hand_model import hand_meshes
+    from handloom.print_parts import print_parts
+    from handloom.render import render_png
+
+    assembly = assemble(PAPER_HANDS[name].design())
+    made = tmp_path / f"{name}-built.png"
+    meshes = hand_meshes(assembly, print_parts(assembly))
+    render_png([(m, c) for _, m, c in meshes], made, size=(720, 520))
+    if UPDATE:
+        shutil.copyfile(made, IMAGES / made.name)
+    shipped = np.asarray(Image.open(IMAGES / made.name).convert("RGB"), dtype=float)
+    fresh = np.asarray(Image.open(made).convert("RGB"), dtype=float)
+    assert shipped.shape == fresh.shape
+    assert np.abs(shipped - fresh).mean() < 1.0, f"docs/images/{made.name} is stale: make docs"
