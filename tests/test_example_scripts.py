@@ -29,6 +29,7 @@ def test_every_script_is_tested():
         "01_build_a_hand.py",
         "02_random_hands.py",
         "03_design_space.py",
+        "04_printable_parts.py",
     ]
 
 
@@ -48,3 +49,10 @@ def test_design_space(tmp_path):
     out = run_script("03_design_space.py", cwd=tmp_path)
     assert "fingers of at most 3 segments: 3,668" in out
     assert "3 x 3 palm: 59,792 palms, 1.57e+23 hands" in out
+
+
+def test_printable_parts(tmp_path):
+    out = run_script("04_printable_parts.py", "parts", cwd=tmp_path)
+    assert "21 components" in out and "joint j6: pin flexion, palm → segment-j6" in out
+    assert "palm:" in out and "problems: 0" in out
+    assert len(list((tmp_path / "parts" / "parts").glob("*.stl"))) == 7
