@@ -47,7 +47,7 @@ def test_building_a_paper_hand_writes_the_whole_package(hand: str, tmp_path: Pat
     assert len(scene.geometry) == len(names) + len(result.parts.pins)
     rows = list(csv.DictReader((tmp_path / "bom.csv").open()))
     kinds = [r["kind"] for r in rows]
-    assert kinds.count("printed") == len(names)
+    assert sum(int(r["quantity"]) for r in rows if r["kind"] == "printed") == len(names)
     driven = [j for j in design.joints() if j.driven]
     motors = [r for r in rows if r["kind"] == "motor"]
     assert (int(motors[0]["quantity"]) if motors else 0) == len(driven)
@@ -140,3 +140,37 @@ def test_two_parts_in_one_place_overlap() -> None:
 def _arrays(solid: object) -> tuple[np.ndarray, np.ndarray]:
     mesh = solid.to_mesh()  # type: ignore[attr-defined]
     return np.asarray(mesh.vert_properties)[:, :3], np.asarray(mesh.tri_verts)
+
+
+def test_identical_parts_are_counted_and_mirror_images_are_not(tmp_path: Path) -> None:
+    build(PAPER_HANDS["egg"].design(), tmp_path, pictures=False)
+    rows = {
+        r["item"]: r
+        for r in csv.DictReader((tmp_path / "bom.csv").open())
+        if r["kind"] == "printed"
+    }
+    # The two forked fingers are one part twice, and so are their matching tips.
+    assert (
+        rows["segment-k3"]["quantity"] == "2"
+        and "segment-k3, segment-k5" in rows["segment-k3"]["notes"]
+    )
+    assert rows["segment-j7"]["quantity"] == "2" and rows["segment-j10"]["quantity"] == "2"
+    assert "segment-k5" not in rows and "segment-j14" not in rows
+
+
+def test_same_shape_is_up_to_rotation_not_reflection() -> None:
+    from handloom.part_identity import same_shape
+
+    base = trimesh.creation.box((30, 10, 5))
+    notch = trimesh.creation.box((4, 4, 6))
+    notch.apply_translation((11, 3, 0))
+    part = trimesh.boolean.difference([base, notch], engine="manifold")
+    turned = part.copy()
+    turned.apply_transform(trimesh.transformations.rotation_matrix(1.1, [0.3, 0.5, 0.8]))
+    turned.apply_translation((40, -7, 3))
+    mirrored = part.copy()
+    mirrored.apply_transform(np.diag([-1.0, 1.0, 1.0, 1.0]))
+    mirrored.invert()
+    mirrored.apply_transform(trimesh.transformations.rotation_matrix(0.4, [0, 0, 1]))
+    assert same_shape(part, turned)
+    assert not same_shape(part, mirrored)

@@ -22,6 +22,7 @@ from handloom.errors import HandloomError
 from handloom.files import write_bytes_atomic, write_text_atomic
 from handloom.hand_model import hand_scene
 from handloom.part_checks import PartReport, check_part, intersections
+from handloom.part_identity import group_identical
 from handloom.print_parts import PartsResult, print_parts
 from handloom.slicer import SliceEstimate, slice_part
 
@@ -153,30 +154,29 @@ def _bom(
 ) -> list[BomRow]:
     density = DIMENSIONS.onyx_density / 1000.0  # g/mm³
     rows = []
-    for part, report in zip(parts.parts, reports, strict=True):
+    for group in group_identical([p.mesh() for p in parts.parts]):
+        part, report = parts.parts[group[0]], reports[group[0]]
         sliced = slices.get(part.name)
         size = report.orientation.size if report.orientation else None
+        by_slicer = sliced is not None and sliced.filament_g is not None
+        notes = [f"laid flat {size[0]:.0f} × {size[1]:.0f} × {size[2]:.0f} mm" if size else ""]
+        notes.append("mass from the slicer" if by_slicer else "mass from volume, Onyx 1.2 g/cm³")
+        if len(group) > 1:
+            same = ", ".join(parts.parts[i].name for i in group)
+            notes.append(f"one shape for {same}: print this file {len(group)} times")
+        notes.append("components: " + " ".join(part.nodes))
         rows.append(
             BomRow(
                 item=part.name,
                 kind="printed",
-                quantity=1,
+                quantity=len(group),
                 volume_mm3=round(report.volume, 1),
                 mass_g=round(sliced.filament_g, 2)
-                if sliced and sliced.filament_g is not None
+                if sliced is not None and sliced.filament_g is not None
                 else round(report.volume * density, 2),
                 print_time_min=sliced.minutes if sliced else None,
                 file=f"parts/{part.name}.stl",
-                notes=(
-                    f"laid flat {size[0]:.0f} × {size[1]:.0f} × {size[2]:.0f} mm; " if size else ""
-                )
-                + (
-                    "mass from the slicer; "
-                    if sliced and sliced.filament_g is not None
-                    else "mass from volume, Onyx 1.2 g/cm³; "
-                )
-                + "parts: "
-                + " ".join(part.nodes),
+                notes="; ".join(n for n in notes if n),
             )
         )
     if parts.pins:
