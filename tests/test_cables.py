@@ -91,5 +91,7 @@ def test_too_many_joints_in_one_finger_is_a_clear_error(grammar: object) -> None
         body += 2
     steps += [Step("Rf4", f"B{body}"), Step("Rf2", "P")]
     design = derive(grammar, steps)
-    with pytest.raises(CableRoutingError, match="do not fit its 16 lanes"):
+    with pytest.raises(
+        CableRoutingError, match="do not fit its 16 lanes, each on its pulling side"
+    ):
         route_cables(assemble(design))

@@ -120,3 +120,28 @@ def test_build_slice_adds_print_time_and_material(tmp_path: Path) -> None:
     assert float(palm["print_time_min"]) > 10 and float(palm["mass_g"]) > 10
     assert "mass from the slicer" in palm["notes"]
     assert (tmp_path / "gcode" / "palm.gcode").exists()
+
+
+def test_random_designs_from_the_cli_do_not_collide(tmp_path: Path) -> None:
+    from handloom.assembly import assemble
+    from handloom.collisions import cage_collisions
+    from handloom.design_file import load_design
+
+    for seed in (1, 3):
+        path = tmp_path / f"r{seed}.json"
+        run("random", "-o", path, "--seed", str(seed), "--size", "40")
+        design, _ = load_design(path)
+        assert cage_collisions(assemble(design)) == []
+
+
+def test_build_into_a_file_fails_at_once(tmp_path: Path) -> None:
+    target = tmp_path / "file"
+    target.write_text("x")
+    output = run("build", ROOT / "examples" / "egg.json", "-o", target, code=1)
+    assert "exists and is not a folder" in output
+
+
+def test_report_json_names_turned_joints_as_the_design_does(tmp_path: Path) -> None:
+    run("build", ROOT / "examples" / "scissors.json", "-o", tmp_path, "--no-pictures")
+    joints = {j["node"]: j for j in json.loads((tmp_path / "report.json").read_text())["joints"]}
+    assert joints["j6"]["type"] == "pin ab/adduction" and joints["j8"]["type"] == "pin flexion"

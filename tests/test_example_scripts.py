@@ -53,6 +53,6 @@ def test_design_space(tmp_path):
 
 def test_printable_parts(tmp_path):
     out = run_script("04_printable_parts.py", "parts", cwd=tmp_path)
-    assert "21 components" in out and "joint j6: pin flexion, palm → segment-j6" in out
+    assert "21 components" in out and "joint j6: pin ab/adduction, palm → segment-j6" in out
     assert "palm:" in out and "problems: 0" in out
     assert len(list((tmp_path / "parts" / "parts").glob("*.stl"))) == 7

@@ -87,3 +87,23 @@ def test_a_joint_spec_must_match_the_grammar(workspace: Path) -> None:
     (workspace / "pad_tip.toml").write_text(spec + joint)
     with pytest.raises(HandloomError, match="is no joint: remove \\[joint\\]"):
         _build(workspace)
+
+
+def test_a_missing_spec_and_an_empty_mesh_are_named(workspace: Path) -> None:
+    (workspace / "pad_tip.stl").write_bytes(b"")
+    with pytest.raises(HandloomError, match=r"pad_tip\.stl"):
+        _build(workspace)
+    (workspace / "pad_tip.toml").unlink()
+    with pytest.raises(
+        HandloomError, match=r"pad_tip\.toml: the component spec of 'pad_tip' is missing"
+    ):
+        _build(workspace)
+
+
+def test_a_mesh_that_does_not_reach_its_faces_is_named(workspace: Path) -> None:
+    mesh = trimesh.load_mesh(workspace / "pad_tip.stl")
+    mesh.apply_translation((0, 2.0, 0))
+    mesh.export(workspace / "pad_tip.stl")
+    (workspace / "pad_tip.toml").write_text('mesh = "pad_tip.stl"\n[cage]\nlength = 30.0\n')
+    with pytest.raises(HandloomError, match="must reach the cage's proximal face"):
+        _build(workspace)

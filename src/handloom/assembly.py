@@ -195,6 +195,7 @@ def _bodies(
     members: dict[str, list[tuple[int, str]]] = {"palm": []}
     body_of: dict[tuple[int, str], str] = {}
     joints: list[KinematicJoint] = []
+    joint_types = {j.node: j.type for j in design.joints()}  # turns decide flexion or ab/adduction
     stack: list[tuple[Node, str]] = [(design.nodes[ROOT], "palm")]
     while stack:
         node, body = stack.pop()
@@ -209,7 +210,7 @@ def _bodies(
             joints.append(
                 KinematicJoint(
                     node=p.name,
-                    type=kin.type,
+                    type=joint_types.get(p.name, kin.type),
                     parent=body,
                     child=outgoing,
                     origin=apply(p.placement, kin.origin[None, :])[0],

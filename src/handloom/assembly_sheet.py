@@ -22,6 +22,10 @@ def write_assembly_sheet(
     parts = result.parts.parts
     if pictures:
         images.mkdir(exist_ok=True)
+        wanted = {"hand.png", *(f"{p.name}.png" for p in parts)}
+        for stale in images.glob("*.png"):
+            if stale.name not in wanted:
+                stale.unlink()
         total = len(parts) + 1
         progress("rendering pictures", 0, total)
         meshes = [(m, c) for _, m, c in hand_meshes(result.assembly, result.parts)]

@@ -50,7 +50,7 @@ def cable_rows(cables: tuple[Cable, ...]) -> list[BomRow]:
     for cable in cables:
         by_joint.setdefault(cable.joint, {})[cable.side] = cable
     rows = []
-    for joint, sides in by_joint.items():
+    for joint, sides in sorted(by_joint.items(), key=lambda item: _node_number(item[0])):
         a, b = sorted(sides.values(), key=lambda c: c.side)
         length = cable_loop_length(a, b)
         rows.append(
@@ -73,3 +73,8 @@ def to_csv(rows: list[BomRow]) -> str:
     for row in rows:
         writer.writerow(["" if getattr(row, c) is None else getattr(row, c) for c in COLUMNS])
     return buffer.getvalue()
+
+
+def _node_number(name: str) -> int:
+    digits = "".join(ch for ch in name if ch.isdigit())
+    return int(digits) if digits else 0

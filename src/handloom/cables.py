@@ -201,7 +201,8 @@ def route_cables(assembly: Assembly) -> Routing:
             raise CableRoutingError(
                 f"the cables of the finger on {assembly.placed[knuckle_id].name} "
                 f"({len(cables)} of them, {len(cables) // 2} driven joints) do not fit its "
-                f"{len(LANES)} lanes without crossing at a fork. Lock some joints, or use "
+                f"{len(LANES)} lanes, each on its pulling side, none crossing at a fork. "
+                "Lock some joints, or use "
                 "fewer joints per finger."
             )
         for (joint_name, side, chain), candidate in zip(cables, found, strict=True):

@@ -15,7 +15,7 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from handloom.derivation import Application, applicable_steps, apply_step, derive
+from handloom.derivation import Application, applicable_steps, apply_step, changed_parts, derive
 from handloom.design import Design, Step, empty_design, with_locks
 from handloom.design_file import format_record, load_design, record_from_design, save_design
 from handloom.design_space import count_design_space, finger_table
@@ -226,7 +226,7 @@ def apply(
         _fail(f"{error}{hint}")
     from handloom.collisions import change_collides  # geometry: imported only when needed
 
-    collision = change_collides(updated, change.added)
+    collision = change_collides(updated, changed_parts(change))
     if collision is not None:
         _fail(f"{step.describe()}: {collision}; the design is unchanged")
     _save(path, updated, grammar_ref)
@@ -385,8 +385,15 @@ def random_(
         int, typer.Option(min=2, help="About how many parts before it closes up.")
     ] = 24,
 ) -> None:
-    """Write a random complete design."""
-    design = random_design(load_grammar(REFERENCE_GRAMMAR), seed, size=size)
+    """Write a random complete design whose parts do not collide."""
+    from handloom.collisions import change_collides
+
+    design = random_design(
+        load_grammar(REFERENCE_GRAMMAR),
+        seed,
+        size=size,
+        veto=lambda d, change: change_collides(d, changed_parts(change)),
+    )
     _save(output, design, REFERENCE_GRAMMAR)
     out.print(f"wrote {output}: {len(design.nodes)} parts, {len(design.fingertips())} fingertip(s)")
 

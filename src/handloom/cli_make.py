@@ -62,6 +62,8 @@ def register(app: typer.Typer) -> None:
         from handloom.build import build
 
         out, err = _consoles()
+        if output.exists() and not output.is_dir():
+            _fail(err, f"{output}: exists and is not a folder")
         if printer not in PRINTERS:
             _fail(err, f"unknown printer '{printer}': choose one of {', '.join(PRINTERS)}")
         try:
@@ -95,7 +97,7 @@ def register(app: typer.Typer) -> None:
         except HandloomError as error:
             _fail(err, str(error))
         except OSError as error:
-            _fail(err, f"{output}: cannot write: {error.strerror}")
+            _fail(err, f"{error.filename or output}: cannot write: {error.strerror}")
         if as_json:
             out.print(json.dumps(json.loads((output / "report.json").read_text()), indent=2))
         else:
@@ -144,7 +146,7 @@ def register(app: typer.Typer) -> None:
         except HandloomError as error:
             _fail(err, str(error))
         except OSError as error:
-            _fail(err, f"cannot write: {error.strerror}")
+            _fail(err, f"{error.filename or output}: cannot write: {error.strerror}")
         state = (
             "complete" if design.complete else f"partial: {', '.join(design.open_symbols())} open"
         )

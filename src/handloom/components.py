@@ -21,7 +21,7 @@ def model_for(grammar: Grammar, symbol: str, branches: int | None, locked: bool)
         from handloom.user_components import load_user_component
 
         base = Path(".") if grammar.source == REFERENCE_GRAMMAR else Path(grammar.source).parent
-        return load_user_component(base / spec.model, component, spec)
+        return load_user_component(base / spec.model, component, spec, locked)
     model = builtin_model(component, branches, locked)
     if model is None:
         raise UnknownComponentModel(

@@ -32,6 +32,12 @@ class Change:
     palm_closed: bool = False
 
 
+def changed_parts(change: Change) -> tuple[int, ...]:
+    """The nodes whose geometry a change touched: those added and those relabelled (a new
+    symbol may have a different model)."""
+    return (*change.added, *(i for i, _, _ in change.relabelled))
+
+
 @dataclass(frozen=True)
 class Application:
     """A step that applies to a design, with a one-line description for a designer."""

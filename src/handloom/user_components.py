@@ -65,7 +65,18 @@ class UserComponentSpec(_Strict):
     joint: JointSpec | None = None
 
 
-def load_user_component(path: Path, component: str, grammar_spec: ComponentSpec) -> ComponentModel:
+def load_user_component(
+    path: Path, component: str, grammar_spec: ComponentSpec, locked: bool = False
+) -> ComponentModel:
+    if not path.is_file():
+        raise ComponentSpecError(
+            f"{path}: the component spec of '{component}' is missing (the grammar's model = ...)"
+        )
+    if locked:
+        raise ComponentSpecError(
+            f"{path}: '{component}' is a joint from your own meshes, which has no locked form; "
+            "unlock it (handloom lock DESIGN NODE --unlock)"
+        )
     return _load(path.resolve(), component, grammar_spec, path.stat().st_mtime_ns)
 
 
@@ -97,6 +108,19 @@ def _load(path: Path, component: str, grammar_spec: ComponentSpec, _mtime: int) 
                 f"vertices lie outside the cage, e.g. {np.round(worst, 3).tolist()}: the cage "
                 "must enclose the whole mesh (mesh units are mm, the proximal face on y = 0)"
             )
+    has_distal = any(p.name == "distal" for p in grammar_spec.ports)
+    lowest = min(float(mesh.vertices[:, 1].min()) for _, mesh in pieces)
+    highest = max(float(mesh.vertices[:, 1].max()) for _, mesh in pieces)
+    if lowest > 0.1:
+        raise ComponentSpecError(
+            f"{where}: the mesh starts at y = {lowest:.2f} mm: it must reach the cage's proximal "
+            "face (y = 0) to join the part before it"
+        )
+    if has_distal and highest < length - 0.1:
+        raise ComponentSpecError(
+            f"{where}: the mesh ends at y = {highest:.2f} mm but the cage at {length:.2f} mm: it "
+            "must reach the distal face to join the part after it"
+        )
     wants_joint = grammar_spec.joint is not None
     labels = [label for label, _ in pieces]
     if wants_joint != (spec.joint is not None):
@@ -124,7 +148,6 @@ def _load(path: Path, component: str, grammar_spec: ComponentSpec, _mtime: int) 
             f"{where}: knit_half_width must be {HALF:g} (the finger's knitting section) so the "
             "cover has no step where this component meets the next"
         )
-    has_distal = any(p.name == "distal" for p in grammar_spec.ports)
     face = {"proximal": (0, "-y", (0.0, -1.0, 0.0)), "distal": (length, "+y", (0.0, 1.0, 0.0))}
     ports = {}
     for name in ("proximal", "distal") if has_distal else ("proximal",):
@@ -146,6 +169,14 @@ def _load(path: Path, component: str, grammar_spec: ComponentSpec, _mtime: int) 
     kinematics = None
     if spec.joint is not None:
         axis = np.array(spec.joint.axis, dtype=float)
+        if np.linalg.norm(axis) < 1e-9:
+            raise ComponentSpecError(f"{where}: joint.axis must not be zero")
+        low, high = spec.joint.range
+        if not -180.0 <= low < high <= 180.0:
+            raise ComponentSpecError(
+                f"{where}: joint.range must be [low, high] degrees, low < high, within ±180; "
+                f"found [{low:g}, {high:g}]"
+            )
         kinematics = Kinematics(
             "pin flexion",
             np.array(spec.joint.origin, dtype=float),
@@ -215,6 +246,10 @@ def _pieces(spec: UserComponentSpec, folder: Path, where: str) -> list[tuple[str
             raise ComponentSpecError(
                 f"{where}: piece '{piece.label}': cannot read {file.name}: {error}"
             ) from error
+        if len(mesh.faces) == 0:
+            raise ComponentSpecError(
+                f"{where}: piece '{piece.label}': {file.name} has no triangles (not a mesh file?)"
+            )
         if not mesh.is_watertight:
             open_edges = int(len(mesh.edges_unique) * 2 - len(mesh.edges)) if len(mesh.edges) else 0
             raise ComponentSpecError(
