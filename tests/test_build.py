@@ -174,3 +174,31 @@ def test_same_shape_is_up_to_rotation_not_reflection() -> None:
     mirrored.apply_transform(trimesh.transformations.rotation_matrix(0.4, [0, 0, 1]))
     assert same_shape(part, turned)
     assert not same_shape(part, mirrored)
+
+
+def test_joints_report_how_far_they_really_turn() -> None:
+    from handloom.assembly import assemble
+    from handloom.joint_ranges import free_ranges
+    from handloom.print_parts import print_parts
+
+    egg = assemble(PAPER_HANDS["egg"].design())
+    ranges = free_ranges(egg, print_parts(egg))
+    # Every pin joint flexes its whole range: its square ends clear the plates and the bar.
+    for joint in ("j7", "j10", "j14", "j17"):
+        assert ranges[joint] == (0.0, 90.0)
+    # The two forked fingers hit each other when their knuckles turn toward each other.
+    low, high = ranges["k3"]
+    assert -30 < low < -1 and high == 30.0
+    low, high = ranges["k5"]
+    assert low == -30.0 and 1 < high < 30
+
+
+def test_a_part_that_fits_only_on_its_side_says_so(tmp_path: Path) -> None:
+    result = build(PAPER_HANDS["scissors"].design(), tmp_path, pictures=False)
+    palm = next(r for r in result.reports if r.name == "palm")
+    assert palm.orientation is not None and not palm.orientation.on_largest_face
+    assert "stood on a smaller face" in (tmp_path / "bom.csv").read_text()
+    assert any(
+        "k3" in w
+        for w in build(PAPER_HANDS["egg"].design(), tmp_path / "egg", pictures=False).warnings
+    )

@@ -57,14 +57,18 @@ def _sheet(result: BuildResult, title: str, pictures: bool) -> str:
             "no wall thinner than the minimum and fits the printer laid flat; no two parts "
             "overlap; every cable's way from the wrist to its joint is clear."
         ]
+    if result.warnings:
+        lines += ["", "Works, but less than designed:", ""]
+        lines += [f"- {w}" for w in result.warnings]
     lines += ["", "## Parts to print", ""]
     lines += [
-        "| part | file | made of | volume (cm³) | mass (g) | laid flat (mm) |",
+        "| part | file | made of | volume (cm³) | mass (g) | on the bed (mm) |",
         "|---|---|---|---|---|---|",
     ]
     for part, report in zip(result.parts.parts, result.reports, strict=True):
         size = (
             " × ".join(f"{v:.0f}" for v in report.orientation.size)
+            + ("" if report.orientation.on_largest_face else ", on its side")
             if report.orientation
             else "does not fit"
         )

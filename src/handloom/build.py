@@ -21,6 +21,7 @@ from handloom.dimensions import DEFAULT_PRINTER, DIMENSIONS, PRINTERS, Printer
 from handloom.errors import HandloomError
 from handloom.files import write_bytes_atomic, write_text_atomic
 from handloom.hand_model import hand_scene
+from handloom.joint_ranges import free_ranges
 from handloom.part_checks import PartReport, check_part, intersections
 from handloom.part_identity import group_identical
 from handloom.print_parts import PartsResult, print_parts
@@ -42,12 +43,26 @@ class BuildResult:
     overlaps: tuple[tuple[str, str, float], ...]
     blocked: tuple[tuple[str, str, str, float], ...]
     collisions: tuple[tuple[str, str, float], ...]
+    free_ranges: dict[str, tuple[float, float]]
     bom: tuple[BomRow, ...]
     slices: dict[str, SliceEstimate]
 
     def design_counts(self) -> str:
         counts = self.assembly.design.counts()
         return ", ".join(f"{n} × {s}" for s, n in counts.items())
+
+    @property
+    def warnings(self) -> list[str]:
+        """What builds but works less than designed: joints that cannot turn their full range."""
+        found = []
+        for joint in self.assembly.joints:
+            free = self.free_ranges.get(joint.node, joint.range)
+            if tuple(free) != tuple(joint.range):
+                found.append(
+                    f"joint {joint.node} turns only {free[0]:g}° to {free[1]:g}° of its "
+                    f"{joint.range[0]:g}° to {joint.range[1]:g}° before its parts hit others"
+                )
+        return found
 
     @property
     def problems(self) -> list[str]:
@@ -106,6 +121,7 @@ def build(
     overlaps = tuple(intersections(solids))
     blocked = tuple(blocked_cables(parts.routing.cables, solids))
     collisions = tuple(cage_collisions(assembly))
+    ranges = free_ranges(assembly, parts)
     tell("checking fit", 1, 1)
 
     parts_dir = directory / "parts"
@@ -140,7 +156,16 @@ def build(
     bom = tuple(_bom(parts, reports, slices, design))
     write_text_atomic(directory / "bom.csv", to_csv(list(bom)))
     result = BuildResult(
-        directory, assembly, parts, tuple(reports), overlaps, blocked, collisions, bom, slices
+        directory,
+        assembly,
+        parts,
+        tuple(reports),
+        overlaps,
+        blocked,
+        collisions,
+        ranges,
+        bom,
+        slices,
     )
     write_text_atomic(
         directory / "report.json", json.dumps(_report(result, printer), indent=2) + "\n"
@@ -159,7 +184,12 @@ def _bom(
         sliced = slices.get(part.name)
         size = report.orientation.size if report.orientation else None
         by_slicer = sliced is not None and sliced.filament_g is not None
-        notes = [f"laid flat {size[0]:.0f} × {size[1]:.0f} × {size[2]:.0f} mm" if size else ""]
+        pose = (
+            "laid flat"
+            if report.orientation is None or report.orientation.on_largest_face
+            else ("stood on a smaller face (flat it does not fit the printer)")
+        )
+        notes = [f"{pose} {size[0]:.0f} × {size[1]:.0f} × {size[2]:.0f} mm" if size else ""]
         notes.append("mass from the slicer" if by_slicer else "mass from volume, Onyx 1.2 g/cm³")
         if len(group) > 1:
             same = ", ".join(parts.parts[i].name for i in group)
@@ -248,6 +278,7 @@ def _report(result: BuildResult, printer: Printer) -> dict[str, object]:
                 "origin_mm": np.round(j.origin, 3).tolist(),
                 "axis": np.round(j.axis, 6).tolist(),
                 "range_deg": list(j.range),
+                "free_range_deg": list(result.free_ranges.get(j.node, j.range)),
                 "driven": j.driven,
             }
             for j in result.assembly.joints
@@ -267,4 +298,5 @@ def _report(result: BuildResult, printer: Printer) -> dict[str, object]:
             {"joint": j, "side": s, "part": p, "volume_mm3": v} for j, s, p, v in result.blocked
         ],
         "problems": result.problems,
+        "warnings": result.warnings,
     }

@@ -106,6 +106,8 @@ def register(app: typer.Typer) -> None:
                 f"{sum(1 for j in result.assembly.joints if j.driven)} motors → {output}/"
             )
             out.print("  parts/*.stl  hand.glb  bom.csv  assembly.md  report.json")
+        for warning in result.warnings:
+            err.print(Text.assemble(("warning:", "bold yellow"), " ", warning))
         if result.problems:
             for problem in result.problems:
                 err.print(Text.assemble(("check failed:", "bold red"), " ", problem))

@@ -24,6 +24,7 @@ class Orientation:
 
     transform: Matrix
     size: tuple[float, float, float]
+    on_largest_face: bool = True  # False: stood on a smaller face, the flat pose does not fit
 
 
 @dataclass(frozen=True)
@@ -116,7 +117,7 @@ def lay_flat(mesh: trimesh.Trimesh, printer: Printer, candidates: int = 12) -> O
         + [-np.eye(3)[i] for i in range(3)]
     )
     volume = np.array(printer.build_volume)
-    for normal in normals:
+    for rank, normal in enumerate(normals):
         down = trimesh.geometry.align_vectors(normal, [0.0, 0.0, -1.0])
         points = trimesh.transform_points(hull.vertices, down)
         to_2d, _ = trimesh.bounds.oriented_bounds_2D(points[:, :2])
@@ -133,7 +134,14 @@ def lay_flat(mesh: trimesh.Trimesh, printer: Printer, candidates: int = 12) -> O
             size = placed.max(axis=0) - lo
         if np.all(size <= volume + 1e-9):
             transform = trimesh.transformations.translation_matrix(-lo) @ turn @ down
-            return Orientation(transform, (float(size[0]), float(size[1]), float(size[2])))
+            largest = rank == 0 or (
+                len(order) > 0
+                and rank < len(order)
+                and np.isclose(hull.facets_area[order[rank]], hull.facets_area[order[0]])
+            )
+            return Orientation(
+                transform, (float(size[0]), float(size[1]), float(size[2])), bool(largest)
+            )
     return None
 
 
