@@ -117,3 +117,19 @@ def test_partial_designs_assemble_and_render() -> None:
     colours = {c for _, _, c in meshes}
     assert GREEN in colours and YELLOW in colours
     assert all(m.is_watertight for _, m, _ in meshes)
+
+
+@pytest.mark.parametrize("hand", HANDS)
+def test_the_hand_cage_is_closed_and_the_knitting_surface_runs_across_mating_faces(
+    hand: str,
+) -> None:
+    from handloom.hand_model import cage_mesh, knitting_mesh
+
+    a = assemble(PAPER_HANDS[hand].design())
+    cage = cage_mesh(a)
+    assert cage.is_watertight, "shared faces drop out, the rest closes"
+    knit = knitting_mesh(a)
+    mated = sum(1 for p in a.placed.values() if p.node.parent is not None)
+    all_faces = sum(6 * len(p.model.knit_cells) for p in a.placed.values())
+    assert len(knit.faces) < 2 * (all_faces - mated)  # mating faces are open, both sides
+    assert np.all(np.isin(np.unique(knit.faces), np.arange(len(a.knit.points))))

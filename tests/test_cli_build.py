@@ -145,3 +145,9 @@ def test_report_json_names_turned_joints_as_the_design_does(tmp_path: Path) -> N
     run("build", ROOT / "examples" / "scissors.json", "-o", tmp_path, "--no-pictures")
     joints = {j["node"]: j for j in json.loads((tmp_path / "report.json").read_text())["joints"]}
     assert joints["j6"]["type"] == "pin ab/adduction" and joints["j8"]["type"] == "pin flexion"
+
+
+def test_model_can_show_the_cage_and_the_knitting_mesh(tmp_path: Path) -> None:
+    run("model", ROOT / "examples" / "egg.json", "-o", tmp_path / "hand.glb", "--cage", "--knit")
+    scene = trimesh.load(tmp_path / "hand.glb")
+    assert {"cage", "knitting mesh"} <= set(scene.geometry)

@@ -123,6 +123,12 @@ def register(app: typer.Typer) -> None:
         picture: Annotated[
             Path | None, typer.Option("--png", help="Also render a picture (PNG).")
         ] = None,
+        cage: Annotated[
+            bool, typer.Option("--cage", help="Add the cage (translucent blue).")
+        ] = False,
+        knit: Annotated[
+            bool, typer.Option("--knit", help="Add the knitting mesh (translucent red).")
+        ] = False,
     ) -> None:
         """Write a viewable 3D model of any design, partial or complete (non-terminals green)."""
         from handloom.assembly import assemble
@@ -137,7 +143,7 @@ def register(app: typer.Typer) -> None:
         try:
             design, _ = load_design(path)
             assembly = assemble(design)
-            scene = hand_scene(assembly)
+            scene = hand_scene(assembly, cage=cage, knit=knit)
             if kind in ("glb", "obj"):
                 data = scene.export(file_type=kind)
             else:

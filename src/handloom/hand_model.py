@@ -28,8 +28,25 @@ def hand_meshes(
     return out
 
 
-def hand_scene(assembly: Assembly, parts: PartsResult | None = None) -> trimesh.Scene:
+def hand_scene(
+    assembly: Assembly,
+    parts: PartsResult | None = None,
+    *,
+    cage: bool = False,
+    knit: bool = False,
+) -> trimesh.Scene:
+    """The hand as a scene; with ``cage`` and ``knit``, also its cage (translucent blue) and its
+    knitting mesh (translucent red)."""
     scene = trimesh.Scene()
+    overlays = []
+    if cage:
+        overlays.append(("cage", cage_mesh(assembly), (0.25, 0.45, 0.95, 0.25)))
+    if knit:
+        overlays.append(("knitting mesh", knitting_mesh(assembly), (0.9, 0.3, 0.3, 0.45)))
+    for name, mesh, overlay_rgba in overlays:
+        colours = np.tile((np.array(overlay_rgba) * 255).astype(np.uint8), (len(mesh.faces), 1))
+        mesh.visual = trimesh.visual.ColorVisuals(mesh, face_colors=colours)
+        scene.add_geometry(mesh, node_name=name, geom_name=name)
     for name, mesh, colour in hand_meshes(assembly, parts):
         mesh = mesh.copy()
         rgba = np.array([*colour, 1.0]) * 255
@@ -38,3 +55,43 @@ def hand_scene(assembly: Assembly, parts: PartsResult | None = None) -> trimesh.
         )
         scene.add_geometry(mesh, node_name=name, geom_name=name)
     return scene
+
+
+def _cell_faces(
+    cells: list[tuple[int, tuple[int, ...]]], skip: set[frozenset[int]]
+) -> list[list[int]]:
+    """The faces of hexahedral cells (as triangles), leaving out shared and ``skip`` faces."""
+    from handloom.cage import CELL_FACES
+
+    counts: dict[frozenset[int], int] = {}
+    quads = []
+    for _, cell in cells:
+        for face in CELL_FACES.values():
+            quad = [cell[i] for i in face]
+            key = frozenset(quad)
+            counts[key] = counts.get(key, 0) + 1
+            quads.append(quad)
+    triangles = []
+    for quad in quads:
+        key = frozenset(quad)
+        if counts[key] > 1 or key in skip or len(key) < 3:
+            continue
+        triangles += [[quad[0], quad[1], quad[2]], [quad[0], quad[2], quad[3]]]
+    return triangles
+
+
+def cage_mesh(assembly: Assembly) -> trimesh.Trimesh:
+    """The hand's cage: every cell's faces on the shared control points (inner faces dropped)."""
+    faces = _cell_faces(list(assembly.cage.cells), set())
+    return trimesh.Trimesh(assembly.cage.points, faces, process=False)
+
+
+def knitting_mesh(assembly: Assembly) -> trimesh.Trimesh:
+    """The coarse knitting surface: the outer faces of every component's knitting cells, with
+    mating faces left open so the surface runs on from one component to the next."""
+    mating: set[frozenset[int]] = set()
+    for node_id, placed in assembly.placed.items():
+        for port in placed.model.ports.values():
+            mating.add(frozenset(int(assembly.knit.index[node_id][i]) for i in port.knit_face))
+    faces = _cell_faces(list(assembly.knit.cells), mating)
+    return trimesh.Trimesh(assembly.knit.points, faces, process=False)
