@@ -4,6 +4,7 @@ print mesh is built: two components that are not mated must not share cage volum
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import NDArray
 
 from handloom import solids
 from handloom.assembly import Assembly, assemble
@@ -14,7 +15,9 @@ CAGE_TOLERANCE = 1e-3  # mm³
 
 
 def cage_collisions(
-    assembly: Assembly, only: frozenset[int] | None = None
+    assembly: Assembly,
+    only: frozenset[int] | None = None,
+    points: NDArray[np.float64] | None = None,
 ) -> list[tuple[str, str, float]]:
     """(component, component, overlap volume in mm³) for cages of unmated components that
     overlap (with ``only``: pairs that involve one of these node ids). Palm cells on
@@ -22,12 +25,17 @@ def cage_collisions(
     hulls = {}
     boxes = {}
     for node_id, placed in assembly.placed.items():
-        cells = [
-            apply(placed.placement, placed.model.cage_vertices[c]) for c in placed.model.cage_cells
-        ]
+        if points is None:
+            cells = [
+                apply(placed.placement, placed.model.cage_vertices[c])
+                for c in placed.model.cage_cells
+            ]
+        else:  # a deformed cage, from its control points, cell by cell
+            index = assembly.cage.index[node_id]
+            cells = [points[index[c]] for c in placed.model.cage_cells]
         hulls[node_id] = solids.union(solids.hull(c) for c in cells)
-        points = np.vstack(cells)
-        boxes[node_id] = (points.min(axis=0), points.max(axis=0))
+        corners = np.vstack(cells)
+        boxes[node_id] = (corners.min(axis=0), corners.max(axis=0))
     found = []
     ids = list(assembly.placed)
     for i, a in enumerate(ids):
