@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +16,7 @@ from handloom.assembly_sheet import write_assembly_sheet
 from handloom.bom import BomRow, cable_rows, to_csv
 from handloom.cable_checks import blocked_cables
 from handloom.collisions import cage_collisions
+from handloom.deformed_parts import deform_parts
 from handloom.design import Design
 from handloom.dimensions import DEFAULT_PRINTER, DIMENSIONS, PRINTERS, Printer
 from handloom.errors import HandloomError
@@ -25,6 +26,7 @@ from handloom.joint_ranges import free_ranges
 from handloom.part_checks import PartReport, check_part, intersections
 from handloom.part_identity import group_identical
 from handloom.print_parts import PartsResult, print_parts
+from handloom.shape import Shape
 from handloom.slicer import SliceEstimate, slice_part
 
 Progress = Callable[[str, int, int], None]  # (what, done, total)
@@ -98,8 +100,10 @@ def build(
     pictures: bool = True,
     title: str = "hand",
     progress: Progress | None = None,
+    shape: Shape | None = None,
 ) -> BuildResult:
-    """Build the fabrication package of a complete design into ``directory``."""
+    """Build the fabrication package of a complete design into ``directory``; with ``shape``,
+    every part, pin, cable and joint goes through the cage map first."""
     require_complete(design)
     printer = printer or PRINTERS[DEFAULT_PRINTER]
     tell = progress or (lambda what, done, total: None)
@@ -107,6 +111,11 @@ def build(
     tell("assembling", 0, 1)
     assembly = assemble(design)
     parts = print_parts(assembly)
+    if shape is not None and shape.moved(assembly):
+        tell("deforming", 0, 1)
+        parts, joints = deform_parts(assembly, parts, shape)
+        assembly = replace(assembly, joints=joints)
+        tell("deforming", 1, 1)
     tell("assembling", 1, 1)
 
     reports = []
@@ -120,7 +129,7 @@ def build(
     tell("checking fit", 0, 1)
     overlaps = tuple(intersections(solids))
     blocked = tuple(blocked_cables(parts.routing.cables, solids))
-    collisions = tuple(cage_collisions(assembly))
+    collisions = tuple(cage_collisions(assembly, points=shape.points if shape else None))
     ranges = free_ranges(assembly, parts)
     tell("checking fit", 1, 1)
 

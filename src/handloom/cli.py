@@ -17,7 +17,13 @@ from rich.text import Text
 
 from handloom.derivation import Application, applicable_steps, apply_step, changed_parts, derive
 from handloom.design import Design, Step, empty_design, with_locks
-from handloom.design_file import format_record, load_design, record_from_design, save_design
+from handloom.design_file import (
+    ShapeRecord,
+    format_record,
+    load_design,
+    record_from_design,
+    save_design,
+)
 from handloom.design_space import count_design_space, finger_table
 from handloom.errors import HandloomError
 from handloom.files import write_text_atomic
@@ -59,17 +65,23 @@ def _fail(message: str, code: int = 1) -> NoReturn:
     raise typer.Exit(code)
 
 
+# The shape section of the file each command loaded, so a command that changes the derivation
+# keeps the shape of the components that remain (per path: one invocation, one design file).
+_loaded_shapes: dict[Path, ShapeRecord | None] = {}
+
+
 def _load(path: Path) -> tuple[Design, str]:
     try:
         design, record = load_design(path)
     except HandloomError as error:
         _fail(str(error))
+    _loaded_shapes[path] = record.shape
     return design, record.grammar
 
 
 def _save(path: Path, design: Design, grammar_ref: str) -> None:
     try:
-        save_design(path, design, grammar_ref)
+        save_design(path, design, grammar_ref, _loaded_shapes.get(path))
     except OSError as error:
         _fail(f"{path}: cannot write the design file: {error.strerror}")
 
@@ -404,8 +416,10 @@ def main() -> None:
 
 def _register_make_commands() -> None:
     from handloom.cli_make import register
+    from handloom.cli_shape import register as register_shape
 
     register(app)
+    register_shape(app)
 
 
 _register_make_commands()

@@ -67,7 +67,15 @@ def register(app: typer.Typer) -> None:
         if printer not in PRINTERS:
             _fail(err, f"unknown printer '{printer}': choose one of {', '.join(PRINTERS)}")
         try:
-            design, _ = load_design(path)
+            design, record = load_design(path)
+            from handloom.assembly import assemble
+            from handloom.shape_record import shape_from_record
+
+            shape = (
+                shape_from_record(assemble(design), record.shape, str(path))
+                if record.shape
+                else None
+            )
         except HandloomError as error:
             _fail(err, str(error))
         columns = (
@@ -93,6 +101,7 @@ def register(app: typer.Typer) -> None:
                     pictures=pictures,
                     title=path.stem,
                     progress=tell,
+                    shape=shape,
                 )
         except HandloomError as error:
             _fail(err, str(error))

@@ -12,6 +12,7 @@ from handloom.design import Design
 from handloom.frames import apply
 
 CAGE_TOLERANCE = 1e-3  # mm³
+MATED_TOLERANCE = 0.02  # of the smaller cage's volume, for two cages that share a face
 
 
 def cage_collisions(
@@ -19,9 +20,10 @@ def cage_collisions(
     only: frozenset[int] | None = None,
     points: NDArray[np.float64] | None = None,
 ) -> list[tuple[str, str, float]]:
-    """(component, component, overlap volume in mm³) for cages of unmated components that
-    overlap (with ``only``: pairs that involve one of these node ids). Palm cells on
-    neighbouring grid cells only touch, so they never count."""
+    """(component, component, overlap volume in mm³) for cages that overlap (with ``only``:
+    pairs that involve one of these node ids). Cages that only touch (neighbouring palm cells,
+    mated components, a fork's branches) do not count; mated ones may overlap by a sliver
+    where their shared face bends, but a child folding into its parent does count."""
     hulls = {}
     boxes = {}
     for node_id, placed in assembly.placed.items():
@@ -43,14 +45,15 @@ def cage_collisions(
             pa, pb = assembly.placed[a].node, assembly.placed[b].node
             if only is not None and a not in only and b not in only:
                 continue
-            if pa.parent == b or pb.parent == a:
-                continue
             lo = np.maximum(boxes[a][0], boxes[b][0])
             hi = np.minimum(boxes[a][1], boxes[b][1])
             if np.any(lo >= hi - 1e-9):
                 continue
             volume = float((hulls[a] ^ hulls[b]).volume())
-            if volume > CAGE_TOLERANCE:
+            mated = pa.parent == b or pb.parent == a
+            # Mated cages share a face; once it bends, their hulls overlap a little there.
+            allowed = MATED_TOLERANCE * min(hulls[a].volume(), hulls[b].volume()) if mated else 0.0
+            if volume > max(CAGE_TOLERANCE, allowed):
                 found.append((assembly.placed[a].name, assembly.placed[b].name, volume))
     return found
 

@@ -40,14 +40,34 @@ class ActuationRecord(_Strict):
     locked: tuple[str, ...] = ()
 
 
+class EditRecord(_Strict):
+    """A named edit that produced the shape (history; the cage positions are the truth)."""
+
+    op: str
+    finger: StrictInt | None = None
+    part: str | None = None
+    by: float | None = None
+    direction: Literal["across", "through"] | None = None
+    vertex: StrictInt | None = None
+    to: tuple[float, float, float] | None = None
+
+
+class ShapeRecord(_Strict):
+    """The hand's shape: the 8 cage vertices (mm, in the hand's frame) of each component whose
+    cage is not at rest, by node name, and the edits that made them."""
+
+    cage: dict[str, tuple[tuple[float, float, float], ...]] = {}
+    edits: tuple[EditRecord, ...] = ()
+
+
 class DesignRecord(_Strict):
-    """The JSON document. ``shape`` and ``sensors`` are reserved for later schema versions."""
+    """The JSON document. ``sensors`` is reserved for a later schema version."""
 
     schema_version: Literal[1]
     grammar: str = REFERENCE_GRAMMAR
     derivation: tuple[StepRecord, ...] = ()
     actuation: ActuationRecord = ActuationRecord()
-    shape: None = None
+    shape: ShapeRecord | None = None
     sensors: None = None
 
 
@@ -113,7 +133,9 @@ def design_from_record(record: DesignRecord, source: str, base: Path | None = No
     return replace(design, locked=frozenset(locked))
 
 
-def record_from_design(design: Design, grammar_ref: str = REFERENCE_GRAMMAR) -> DesignRecord:
+def record_from_design(
+    design: Design, grammar_ref: str = REFERENCE_GRAMMAR, shape: ShapeRecord | None = None
+) -> DesignRecord:
     steps = tuple(
         StepRecord.model_validate({"rule": s.rule, "at": s.at, **s.options()}) for s in design.steps
     )
@@ -123,6 +145,7 @@ def record_from_design(design: Design, grammar_ref: str = REFERENCE_GRAMMAR) -> 
         grammar=grammar_ref,
         derivation=steps,
         actuation=ActuationRecord(locked=locked),
+        shape=shape,
     )
 
 
@@ -143,10 +166,37 @@ def format_record(record: DesignRecord) -> str:
     else:
         lines.append('  "derivation": [],')
     lines.append(f'  "actuation": {json.dumps(data["actuation"], ensure_ascii=False)},')
-    lines.append(f'  "shape": {json.dumps(data["shape"])},')
+    lines += _format_shape(data["shape"])
     lines.append(f'  "sensors": {json.dumps(data["sensors"])}')
     lines.append("}")
     return "\n".join(lines) + "\n"
+
+
+def _format_shape(shape: dict[str, Any] | None) -> list[str]:
+    """The shape section, one component's cage a line, one edit a line (so shapes diff well)."""
+    if shape is None:
+        return ['  "shape": null,']
+    lines = ['  "shape": {']
+    cage = shape["cage"]
+    if cage:
+        lines.append('    "cage": {')
+        rows = [
+            f"      {json.dumps(name)}: {json.dumps([[round(c, 6) for c in v] for v in vertices])}"
+            for name, vertices in cage.items()
+        ]
+        lines += [r + "," for r in rows[:-1]] + [rows[-1]]
+        lines.append("    },")
+    else:
+        lines.append('    "cage": {},')
+    edits = [json.dumps({k: v for k, v in e.items() if v is not None}) for e in shape["edits"]]
+    if edits:
+        lines.append('    "edits": [')
+        lines += [f"      {e}," for e in edits[:-1]] + [f"      {edits[-1]}"]
+        lines.append("    ]")
+    else:
+        lines.append('    "edits": []')
+    lines.append("  },")
+    return lines
 
 
 def load_design(path: str | Path) -> tuple[Design, DesignRecord]:
@@ -157,6 +207,19 @@ def load_design(path: str | Path) -> tuple[Design, DesignRecord]:
     return design_from_record(record, str(path), base=path.parent), record
 
 
-def save_design(path: str | Path, design: Design, grammar_ref: str = REFERENCE_GRAMMAR) -> None:
-    """Write a design atomically: the old file stays whole until the new one is complete."""
-    write_text_atomic(Path(path), format_record(record_from_design(design, grammar_ref)))
+def save_design(
+    path: str | Path,
+    design: Design,
+    grammar_ref: str = REFERENCE_GRAMMAR,
+    shape: ShapeRecord | None = None,
+) -> None:
+    """Write a design atomically: the old file stays whole until the new one is complete.
+    ``shape`` keeps the cage of components that still exist (by node number)."""
+    if shape is not None:
+        kept = {}
+        for name, vertices in shape.cage.items():
+            number = int("".join(ch for ch in name if ch.isdigit()) or -1)
+            if number in design.nodes:
+                kept[design.nodes[number].name] = vertices
+        shape = ShapeRecord(cage=kept, edits=shape.edits) if kept or shape.edits else None
+    write_text_atomic(Path(path), format_record(record_from_design(design, grammar_ref, shape)))

@@ -26,9 +26,12 @@ class PrintPart:
     name: str
     solid: manifold3d.Manifold
     nodes: tuple[str, ...]
+    # A deformed part keeps its mapped mesh as it is: rebuilding a manifold from it lets
+    # manifold3d collapse short edges, which can fold a nearly flat surface.
+    surface: trimesh.Trimesh | None = None
 
     def mesh(self) -> trimesh.Trimesh:
-        return to_trimesh(self.solid)
+        return self.surface.copy() if self.surface is not None else to_trimesh(self.solid)
 
 
 @dataclass(frozen=True)

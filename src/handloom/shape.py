@@ -212,12 +212,21 @@ def _points_of(assembly: Assembly, nodes: Iterable[int]) -> NDArray[np.int64]:
     return np.unique(np.concatenate([assembly.cage.index[n] for n in nodes]))
 
 
+def _entry_points(assembly: Assembly, node_id: int) -> NDArray[np.int64]:
+    """The control points of the face a component mates with its parent by (edits keep them)."""
+    placed = assembly.placed[node_id]
+    if placed.entry is None or placed.entry not in placed.model.ports:
+        return np.array([], dtype=np.int64)
+    index = assembly.cage.index[node_id]
+    return np.asarray(index[list(placed.model.ports[placed.entry].cage_face)], dtype=np.int64)
+
+
 def lengthen(assembly: Assembly, points: Array, nodes: list[int], factor: float) -> Array:
     """Each component grows along itself by ``factor``; what comes after it moves with it."""
     points = points.copy()
     for node_id in nodes:
         origin, along, _, _, length = _frame(assembly, points, node_id)
-        own = assembly.cage.index[node_id]
+        own = np.setdiff1d(assembly.cage.index[node_id], _entry_points(assembly, node_id))
         beyond = np.setdiff1d(
             _points_of(assembly, _descendants(assembly, node_id))
             if _descendants(assembly, node_id)
@@ -300,7 +309,7 @@ def shear(
     for node_id, share in zip(nodes, shares, strict=True):
         origin, along, across, through, length = _frame(assembly, points, node_id)
         side = across if direction == "across" else through
-        own = assembly.cage.index[node_id]
+        own = np.setdiff1d(assembly.cage.index[node_id], _entry_points(assembly, node_id))
         descendants = _descendants(assembly, node_id)
         beyond = (
             np.setdiff1d(_points_of(assembly, descendants), own)

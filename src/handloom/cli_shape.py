@@ -1,0 +1,104 @@
+"""The ``shape`` command: reshape a design's cage, in place, keeping it manufacturable."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, NoReturn
+
+import typer
+from rich.console import Console
+from rich.text import Text
+
+from handloom.errors import HandloomError
+
+
+def _fail(err: Console, message: str) -> NoReturn:
+    err.print(Text.assemble(("error:", "bold red"), " ", message))
+    raise typer.Exit(1)
+
+
+def register(app: typer.Typer) -> None:
+    @app.command("shape")
+    def shape_command(
+        path: Annotated[Path, typer.Argument(help="The design file (JSON).", show_default=False)],
+        op: Annotated[
+            str,
+            typer.Argument(
+                help="lengthen, widen, thicken, taper, shear, bend, move, reset or show.",
+                show_default=False,
+            ),
+        ],
+        finger: Annotated[int | None, typer.Option(help="The finger: 1, 2, … by knuckle.")] = None,
+        part: Annotated[str | None, typer.Option(help="One component, e.g. l5.")] = None,
+        by: Annotated[
+            float | None,
+            typer.Option(
+                help="A factor (lengthen, widen, thicken, taper) or mm at the tip (shear, bend)."
+            ),
+        ] = None,
+        direction: Annotated[
+            str, typer.Option(help="shear and bend: across or through.")
+        ] = "across",
+        vertex: Annotated[int | None, typer.Option(help="move: the control point.")] = None,
+        to: Annotated[str | None, typer.Option(help="move: where, as x,y,z in mm.")] = None,
+    ) -> None:
+        """Reshape the hand by its cage; an edit that would not print changes nothing."""
+        from handloom.assembly import assemble
+        from handloom.design_file import load_design, save_design
+        from handloom.shape import Edit, apply_edit, rest_shape
+        from handloom.shape_record import edits_from_record, record_from_shape, shape_from_record
+
+        out = Console(highlight=False, soft_wrap=True, markup=False)
+        err = Console(stderr=True, highlight=False, soft_wrap=True, markup=False)
+        try:
+            design, record = load_design(path)
+            assembly = assemble(design)
+            shape = shape_from_record(assembly, record.shape, str(path))
+            edits = edits_from_record(record.shape)
+            if op == "show":
+                moved = [assembly.placed[n].name for n in shape.moved(assembly)]
+                names = ", ".join(moved) or "nothing"
+                out.print(f"{len(assembly.cage.points)} control points; reshaped: {names}")
+                for edit in edits:
+                    target = (
+                        f"finger {edit.finger}"
+                        if edit.finger
+                        else (edit.part or f"point {edit.vertex}")
+                    )
+                    out.print(
+                        f"  {edit.op} {target}"
+                        + (f" by {edit.by:g}" if edit.by is not None else "")
+                    )
+                return
+            new_edits: tuple[Edit, ...] = ()
+            if op == "reset":
+                new_shape = rest_shape(assembly)
+            else:
+                point = None
+                if to is not None:
+                    try:
+                        x, y, z = (float(v) for v in to.split(","))
+                    except ValueError:
+                        _fail(err, f"--to {to}: give x,y,z in mm, e.g. --to 0,120,5")
+                    point = (x, y, z)
+                edit = Edit(
+                    op=op,
+                    finger=finger,
+                    part=part,
+                    by=by,
+                    direction=direction,
+                    vertex=vertex,
+                    to=point,
+                )
+                new_shape = apply_edit(assembly, shape, edit)
+                new_edits = (*edits, edit)
+            shape_record = record_from_shape(assembly, new_shape, new_edits)
+            save_design(path, design, record.grammar, shape_record)
+        except HandloomError as error:
+            _fail(err, f"{error}; the design is unchanged" if op not in ("show",) else str(error))
+        except OSError as error:
+            _fail(err, f"{error.filename or path}: {error.strerror}")
+        moved = [assembly.placed[n].name for n in new_shape.moved(assembly)]
+        out.print(
+            f"{op}: reshaped {len(moved)} component(s)" + (f": {', '.join(moved)}" if moved else "")
+        )
