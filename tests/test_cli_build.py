@@ -151,3 +151,27 @@ def test_model_can_show_the_cage_and_the_knitting_mesh(tmp_path: Path) -> None:
     run("model", ROOT / "examples" / "egg.json", "-o", tmp_path / "hand.glb", "--cage", "--knit")
     scene = trimesh.load(tmp_path / "hand.glb")
     assert {"cage", "knitting mesh"} <= set(scene.geometry)
+
+
+def test_shape_edits_the_file_and_a_refused_edit_keeps_it(tmp_path: Path) -> None:
+    design = tmp_path / "egg.json"
+    run("example", "egg", "-o", design)
+    output = run("shape", design, "lengthen", "--finger", "1", "--by", "1.3")
+    assert "lengthen: reshaped 7 component(s)" in output
+    record = json.loads(design.read_text())
+    assert set(record["shape"]["cage"]) >= {"f6", "j7", "t9"}
+    assert record["shape"]["edits"] == [{"op": "lengthen", "finger": 1, "by": 1.3}]
+    before = design.read_bytes()
+    refused = run("shape", design, "widen", "--part", "a8", "--by", "0.5", code=1)
+    assert "squeezed" in refused and "the design is unchanged" in refused
+    assert design.read_bytes() == before
+    # A rule-level command keeps the shape: lock and unlock a joint.
+    run("lock", design, "j7")
+    run("lock", design, "j7", "--unlock")
+    assert json.loads(design.read_text())["shape"] == record["shape"]
+    assert "lengthen finger 1 by 1.3" in run("shape", design, "show")
+    run("build", design, "-o", tmp_path / "out", "--no-pictures")
+    report = json.loads((tmp_path / "out" / "report.json").read_text())
+    assert report["problems"] == []
+    run("shape", design, "reset")
+    assert json.loads(design.read_text())["shape"] is None

@@ -76,7 +76,11 @@ def _egg_document() -> dict:
             r"\$\.actuation\.locked\[0\]: there is no node k99",
         ),
         (lambda d: d.update(grammar="missing.toml"), r"\$\.grammar: .*missing\.toml: cannot read"),
-        (lambda d: d.update(shape={"cages": []}), r"\$\.shape: Input should be None"),
+        (
+            lambda d: d.update(shape={"cages": []}),
+            r"\$\.shape\.cages: Extra inputs are not permitted",
+        ),
+        (lambda d: d.update(shape={"cage": {"j7": [[0, 0]]}}), r"\$\.shape\.cage\.j7\[0\]"),
     ],
 )
 def test_a_bad_design_file_names_the_json_path_and_the_problem(tmp_path, edit, expected):

@@ -1,0 +1,138 @@
+"""Shape edits: what they do, joints that stay round, glued faces, refusals that change nothing,
+and reshaped hands that still build into printable parts."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from handloom.assembly import assemble
+from handloom.deformed_parts import deform_parts
+from handloom.dimensions import DEFAULT_PRINTER, DIMENSIONS, PRINTERS
+from handloom.paper_hands import PAPER_HANDS
+from handloom.part_checks import check_part, intersections
+from handloom.print_parts import print_parts
+from handloom.shape import Edit, ShapeRefused, apply_edit, finger_nodes, pin_roundness, rest_shape
+
+EGG = assemble(PAPER_HANDS["egg"].design())
+SCISSORS = assemble(PAPER_HANDS["scissors"].design())
+
+
+def _tip(assembly, points, finger):  # type: ignore[no-untyped-def]
+    nodes = finger_nodes(assembly, finger)
+    return points[assembly.cage.index[nodes[-1]]].mean(axis=0)
+
+
+def test_lengthening_a_finger_moves_its_tip_out_and_keeps_the_palm() -> None:
+    rest = rest_shape(SCISSORS)
+    longer = apply_edit(SCISSORS, rest, Edit("lengthen", finger=2, by=1.25))
+    base = SCISSORS.cage.points[SCISSORS.cage.index[finger_nodes(SCISSORS, 2)[0]]].mean(axis=0)
+    before = np.linalg.norm(_tip(SCISSORS, rest.points, 2) - base)
+    after = np.linalg.norm(_tip(SCISSORS, longer.points, 2) - base)
+    assert after > before * 1.1
+    palm = [n for n, p in SCISSORS.placed.items() if p.model.hollow]
+    for node_id in palm:
+        index = SCISSORS.cage.index[node_id]
+        assert np.allclose(longer.points[index], rest.points[index])
+
+
+def test_joints_stay_round_after_edits() -> None:
+    shape = rest_shape(EGG)
+    for edit in (
+        Edit("lengthen", finger=1, by=1.3),
+        Edit("bend", finger=1, by=12),
+        Edit("widen", finger=1, by=1.2),
+    ):
+        shape = apply_edit(EGG, shape, edit)
+    joints = [n for n, p in EGG.placed.items() if p.model.kinematics is not None]
+    assert max(pin_roundness(EGG, shape.points, n) for n in joints) < 1e-6
+    # and the edits did change the joints' neighbours
+    assert len(shape.moved(EGG)) > 5
+
+
+def test_a_joint_widened_on_its_own_scales_along_its_pin() -> None:
+    shape = apply_edit(EGG, rest_shape(EGG), Edit("widen", part="j7", by=1.2))
+    node = EGG.design.node("j7").id
+    assert pin_roundness(EGG, shape.points, node) < 1e-6
+
+
+@pytest.mark.parametrize(
+    ("edit", "reason"),
+    [
+        (Edit("widen", part="a8", by=0.5), "squeezed"),
+        (Edit("lengthen", part="t9", by=0.3), "squeezed"),
+        (Edit("shear", finger=1, by=-12), "t12 would overlap t16"),
+        (Edit("widen", finger=9, by=1.1), "no finger 9"),
+        (Edit("lengthen", finger=1, by=9), "between 0.2 and 5"),
+        (Edit("move", vertex=10_000, to=(0, 0, 0)), "no control point"),
+    ],
+)
+def test_illegal_edits_are_refused_with_the_reason_and_change_nothing(
+    edit: Edit, reason: str
+) -> None:
+    shape = rest_shape(EGG)
+    before = shape.points.copy()
+    with pytest.raises(ShapeRefused, match=reason):
+        apply_edit(EGG, shape, edit)
+    assert np.array_equal(shape.points, before)
+
+
+def test_moving_a_vertex_through_its_cell_is_a_fold() -> None:
+    node = EGG.design.node("a8")
+    index = EGG.cage.index[node.id]
+    corner, opposite = EGG.cage.points[index[0]], EGG.cage.points[index[7]]
+    through = opposite + (opposite - corner) * 0.2
+    with pytest.raises(ShapeRefused, match=r"fold|squeezed|overlap"):
+        apply_edit(EGG, rest_shape(EGG), Edit("move", vertex=int(index[0]), to=tuple(through)))
+
+
+def test_a_reshaped_hand_builds_into_printable_parts() -> None:
+    shape = rest_shape(EGG)
+    for edit in (Edit("lengthen", finger=1, by=1.3), Edit("taper", finger=2, by=1.2)):
+        shape = apply_edit(EGG, shape, edit)
+    parts, joints = deform_parts(EGG, print_parts(EGG), shape)
+    printer = PRINTERS[DEFAULT_PRINTER]
+    for part in parts.parts:
+        report = check_part(part.name, part.solid, part.mesh(), printer)
+        assert report.problems == [], part.name
+    solids = {p.name: p.solid for p in parts.parts} | {
+        f"pin {q.joint}": q.solid for q in parts.pins
+    }
+    assert intersections(solids) == []
+    assert all(np.isclose(np.linalg.norm(j.axis), 1) for j in joints)
+
+
+EDIT_KINDS = st.sampled_from(["lengthen", "widen", "thicken", "taper", "shear", "bend"])
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(EDIT_KINDS, st.integers(min_value=1, max_value=3), st.floats(min_value=0.85, max_value=1.3))
+def test_random_legal_edits_keep_parts_printable_and_faces_shared(
+    op: str, finger: int, amount: float
+) -> None:
+    assembly = SCISSORS
+    by = amount if op not in ("shear", "bend") else (amount - 1) * 40
+    try:
+        shape = apply_edit(assembly, rest_shape(assembly), Edit(op, finger=finger, by=by))
+    except ShapeRefused:
+        return  # refused edits are tested to change nothing above
+    parts, _ = deform_parts(assembly, print_parts(assembly), shape)
+    printer = PRINTERS[DEFAULT_PRINTER]
+    for part in parts.parts:
+        report = check_part(part.name, part.solid, part.mesh(), printer)
+        assert [p for p in report.problems if "fit" not in p] == [], (op, finger, by, part.name)
+        assert report.min_wall >= DIMENSIONS.min_wall
+    # Shared faces: each mated pair's face vertices are the same control points, moved once.
+    for node_id, placed in assembly.placed.items():
+        if placed.node.parent is None or placed.entry is None:
+            continue
+        parent = assembly.placed[placed.node.parent]
+        mine = assembly.cage.index[node_id][list(placed.model.ports[placed.entry].cage_face)]
+        theirs = assembly.cage.index[parent.node.id][
+            list(parent.model.ports[placed.node.parent_port].cage_face)
+        ]
+        assert np.allclose(
+            np.sort(shape.points[mine], axis=0), np.sort(shape.points[theirs], axis=0)
+        )
