@@ -44,6 +44,7 @@ unit: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_grammar.py
 	$(BIN)/python benchmarks/bench_build.py
+	$(BIN)/python benchmarks/bench_shape.py
 
 # Rewrite the shipped examples and the pictures in docs/ from the code that makes them.
 examples: $(STAMP)

@@ -72,3 +72,15 @@ def test_the_fold_check_sees_inside_the_cell_not_only_the_corners() -> None:
     )
     squeezed = CELL * np.array([1.0, 0.5, 1.0])
     assert np.isclose(jacobian_bounds(squeezed, CELL)[1], 0.5)
+
+
+def test_an_update_after_one_point_moves_equals_mapping_again() -> None:
+    rng = np.random.default_rng(4)
+    points = rng.uniform((0, 0, 0), (24, 30, 24), (300, 3))
+    cage_map = bind(points, CELL, np.arange(8)[None, :])
+    before = CELL.copy()
+    after = CELL.copy()
+    after[5] += (3.0, -2.0, 1.0)
+    updated = cage_map.update(cage_map.apply(before), before, after, np.array([5]))
+    assert np.allclose(updated, cage_map.apply(after))
+    assert len(cage_map.rows_touched_by(np.array([5]))) == 300  # one cell: every point depends on it

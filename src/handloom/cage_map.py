@@ -65,6 +65,34 @@ class CageMap:
     def apply(self, control: Array) -> Array:
         return np.asarray(self.matrix @ control)
 
+    def rows_touched_by(self, changed: NDArray[np.int64]) -> NDArray[np.int64]:
+        """The points that depend on any of the ``changed`` control points."""
+        columns = self.by_column
+        parts = [columns.indices[columns.indptr[j] : columns.indptr[j + 1]] for j in changed]
+        return np.unique(np.concatenate(parts)) if parts else np.array([], dtype=np.int64)
+
+    def update(
+        self, previous: Array, previous_control: Array, control: Array, changed: NDArray[np.int64]
+    ) -> Array:
+        """The mapped points for ``control``, from those for ``previous_control``, which differs
+        only at ``changed``: the map is linear, so only the points that depend on a changed
+        control point move, by its move times their weight."""
+        columns = self.by_column
+        out = previous.copy()
+        for j in changed:
+            start, end = columns.indptr[j], columns.indptr[j + 1]
+            rows, weights = columns.indices[start:end], columns.data[start:end]
+            out[rows] += weights[:, None] * (control[j] - previous_control[j])
+        return out
+
+    @property
+    def by_column(self) -> scipy.sparse.csc_matrix:
+        cached = self.__dict__.get("_by_column")
+        if cached is None:
+            cached = self.matrix.tocsc()
+            object.__setattr__(self, "_by_column", cached)
+        return cached
+
 
 def bind(
     points: Array, rest_control: Array, cells: NDArray[np.int64], tolerance: float = 1e-6
