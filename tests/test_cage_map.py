@@ -83,4 +83,6 @@ def test_an_update_after_one_point_moves_equals_mapping_again() -> None:
     after[5] += (3.0, -2.0, 1.0)
     updated = cage_map.update(cage_map.apply(before), before, after, np.array([5]))
     assert np.allclose(updated, cage_map.apply(after))
-    assert len(cage_map.rows_touched_by(np.array([5]))) == 300  # one cell: every point depends on it
+    assert (
+        len(cage_map.rows_touched_by(np.array([5]))) == 300
+    )  # one cell: every point depends on it

@@ -155,7 +155,7 @@ def test_model_can_show_the_cage_and_the_knitting_mesh(tmp_path: Path) -> None:
 
 def test_shape_edits_the_file_and_a_refused_edit_keeps_it(tmp_path: Path) -> None:
     design = tmp_path / "egg.json"
-    run("example", "egg", "-o", design)
+    run("example", "egg", "-o", design, "--rest")
     output = run("shape", design, "lengthen", "--finger", "1", "--by", "1.3")
     assert "lengthen: reshaped 7 component(s)" in output
     record = json.loads(design.read_text())

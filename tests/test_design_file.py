@@ -18,12 +18,15 @@ EXAMPLES = ROOT / "examples"
 
 @pytest.mark.parametrize("name", list(PAPER_HANDS))
 def test_shipped_examples_are_the_recipes_and_round_trip_byte_for_byte(name, tmp_path):
+    from handloom.paper_shapes import paper_shape_record
+
     shipped = EXAMPLES / f"{name}.json"
-    design, _ = load_design(shipped)
+    design, record = load_design(shipped)
     assert design.key() == PAPER_HANDS[name].design().key()
     assert design.locked == PAPER_HANDS[name].design().locked
+    assert record.shape == paper_shape_record(name, design), "the paper's shape"
     copy = tmp_path / shipped.name
-    save_design(copy, design)
+    save_design(copy, design, shape=record.shape)
     assert copy.read_bytes() == shipped.read_bytes()
 
 

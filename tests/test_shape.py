@@ -62,7 +62,7 @@ def test_a_joint_widened_on_its_own_scales_along_its_pin() -> None:
     ("edit", "reason"),
     [
         (Edit("widen", part="a8", by=0.5), "squeezed"),
-        (Edit("lengthen", part="t9", by=0.3), "squeezed"),
+        (Edit("lengthen", part="f6", by=0.5), "squeezed"),
         (Edit("shear", finger=1, by=-12), "t12 would overlap t16"),
         (Edit("widen", finger=9, by=1.1), "no finger 9"),
         (Edit("lengthen", finger=1, by=9), "between 0.2 and 5"),

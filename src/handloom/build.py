@@ -158,7 +158,9 @@ def build(
         for i, part in enumerate(parts.parts):
             tell("slicing", i, len(parts.parts))
             slices[part.name] = slice_part(
-                parts_dir / f"{part.name}.stl", gcode_dir / f"{part.name}.gcode"
+                parts_dir / f"{part.name}.stl",
+                gcode_dir / f"{part.name}.gcode",
+                bed=printer.build_volume,
             )
         tell("slicing", len(parts.parts), len(parts.parts))
 

@@ -119,8 +119,11 @@ def example(
         Path | None,
         typer.Option("-o", "--output", help="Where to write it ('-': standard output)."),
     ] = None,
+    rest: Annotated[
+        bool, typer.Option("--rest", help="Leave out the paper's shape: the topology only.")
+    ] = False,
 ) -> None:
-    """Write one of the four hands of the paper as a design file."""
+    """Write one of the four hands of the paper as a design file, with the paper's shape."""
     if name is None:
         for hand in PAPER_HANDS.values():
             out.print(f"{hand.name:14} {hand.title}")
@@ -130,12 +133,20 @@ def example(
         _fail(f"no example '{name}'; the examples are {', '.join(PAPER_HANDS)}")
     hand = found
     design = hand.design()
+    shape = None if rest else _paper_shape_record(hand.name, design)
     if str(output) == "-":
-        sys.stdout.write(format_record(record_from_design(design)))
+        sys.stdout.write(format_record(record_from_design(design, shape=shape)))
         return
     path = output or Path(f"{hand.name}.json")
+    _loaded_shapes[path] = shape
     _save(path, design, REFERENCE_GRAMMAR)
     out.print(f"wrote {path}: {hand.title} ({len(design.steps)} rule applications)")
+
+
+def _paper_shape_record(name: str, design: Design) -> ShapeRecord | None:
+    from handloom.paper_shapes import paper_shape_record  # geometry: imported only when needed
+
+    return paper_shape_record(name, design)
 
 
 @app.command()

@@ -30,6 +30,9 @@ CHANNEL_R = D.channel_diameter / 2
 START = -D.mating_overlap  # where a finger piece begins: just inside the part before it
 PIN_HOLE_R = D.pin_hole_diameter / 2
 PIN_R = D.pin_diameter / 2
+# The designed walls around cable lanes: from a lane's channel to the surface, and to a pin hole.
+WALL_AT_LANES = HALF - D.lane_offsets[1] - CHANNEL_R
+WALL_AT_PIN = D.lane_offsets[0] - CHANNEL_R - PIN_HOLE_R
 
 
 def _face(cell: int, name: str, cells: NDArray[np.int64]) -> tuple[int, int, int, int]:
@@ -131,6 +134,7 @@ def shaft(component: str, length: float, tip: str | None = None) -> ComponentMod
         ports=_finger_ports(length, cells, distal=tip is None),
         build_pieces=pieces,
         route=_lane_route(length),
+        thinnest_wall=(HALF, WALL_AT_LANES),
     )
 
 
@@ -199,6 +203,7 @@ def finger_joint(locked: bool) -> ComponentModel:
         ports=_finger_ports(length, cells, distal=True),
         build_pieces=_clevis(length, pivot, "x", locked),
         route=_lane_route(length, anchor_at=length - D.anchor_depth),
+        thinnest_wall=(HALF if locked else D.clevis_plate, WALL_AT_PIN),
         kinematics=None
         if locked
         else Kinematics(
@@ -357,6 +362,7 @@ def finger_fork(branches: int) -> ComponentModel:
         build_pieces=pieces,
         route=route,
         branch_order={f"branch{i}": i for i in range(branches)},
+        thinnest_wall=(D.fork_skin, D.fork_skin),
     )
 
 
@@ -444,6 +450,7 @@ def palm_cell(component: str, mount: bool) -> ComponentModel:
         build_pieces=pieces,
         route=_hollow_route(walls),
         hollow=True,
+        thinnest_wall=(D.palm_skin, D.palm_skin),
     )
 
 
@@ -550,6 +557,7 @@ def knuckle(component: str, adduction: bool, locked: bool) -> ComponentModel:
         ports=ports,
         build_pieces=pieces,
         route=route,
+        thinnest_wall=(D.knuckle_skin, WALL_AT_PIN if moving else D.knuckle_skin),
         kinematics=Kinematics(
             "knuckle adduction",
             np.array([0.0, pivot, 0.0]),

@@ -90,6 +90,9 @@ class ComponentModel:
     route: RouteFn
     kinematics: Kinematics | None = None
     hollow: bool = False  # cables cross it between bushing holes, not in lanes
+    # The thinnest wall of its print mesh (mm): without cable channels, and with every lane cut.
+    # Shape checks bound how far a wall may thin from these; a test measures that they hold.
+    thinnest_wall: tuple[float, float] = (1.0, 0.95)
     branch_order: dict[str, int] = field(default_factory=dict)
 
     def pieces(self, channels: tuple[Channel, ...] = ()) -> list[Piece]:

@@ -75,13 +75,15 @@ def check_part(
 
 
 THIN_AREA = 3.0  # mm²: a wall counts once it is thin over at least this much surface
+OPPOSED = np.cos(np.radians(45))  # a wall's two faces are within 45° of facing apart
 
 
 def wall_thickness(mesh: trimesh.Trimesh, density: float = 0.5, seed: int = 0) -> float:
     """The thinnest wall of the part, in mm, that covers at least ``THIN_AREA`` of its surface.
 
     Points are sampled evenly over the surface (``density`` per mm², at least 2,000); from each,
-    a ray goes inward along the normal to where it leaves the material. The wedge-shaped rim
+    a ray goes inward along the normal to where it leaves the material, through a face turned
+    within 45° of the opposite way (else it crossed a corner, not a wall). The wedge-shaped rim
     where a hole meets a surface at a slant is thin only along a narrow band; a wall is thin
     over an area, so the reported value is the thickness below which ``THIN_AREA`` of surface
     lies.
@@ -93,9 +95,13 @@ def wall_thickness(mesh: trimesh.Trimesh, density: float = 0.5, seed: int = 0) -
     intersector = trimesh.ray.ray_triangle.RayMeshIntersector(mesh)
     # Degenerate sliver triangles make trimesh divide by zero; those rays just miss them.
     with np.errstate(divide="ignore", invalid="ignore"):
-        locations, ray_index, _ = intersector.intersects_location(
+        locations, ray_index, hit = intersector.intersects_location(
             origins, -normals, multiple_hits=False
         )
+    # A wall has two faces that face away from each other; a ray that leaves through a face at
+    # a steep angle has crossed a corner (an acute one, after a bend), not a wall.
+    opposed = np.einsum("ij,ij->i", normals[ray_index], mesh.face_normals[hit]) < -OPPOSED
+    locations, ray_index = locations[opposed], ray_index[opposed]
     if len(ray_index) == 0:
         return float("inf")
     distances = np.sort(np.linalg.norm(locations - points[ray_index], axis=1))

@@ -17,11 +17,11 @@ from numpy.typing import NDArray
 
 from handloom.assembly import Assembly
 from handloom.cage_map import jacobian_bounds
+from handloom.dimensions import DIMENSIONS
 from handloom.errors import HandloomError
 from handloom.frames import apply_direction
 
 Array = NDArray[np.float64]
-MIN_STRETCH = 0.8  # no length may shrink below 0.8 × rest: the designed 1.0 mm walls stay ≥ 0.8 mm
 MIN_VOLUME = 0.05  # nowhere may a cell keep less than 5% of its rest volume (flattened)
 
 
@@ -117,10 +117,25 @@ def pin_roundness(assembly: Assembly, points: Array, node_id: int) -> float:
 # -- the checks -----------------------------------------------------------------------------------
 
 
+def _least_stretch(assembly: Assembly) -> dict[int, float]:
+    """How far each component may be squeezed in any direction: a wall w mm thick at rest becomes
+    at least σ_min × w, so σ_min must stay ≥ min_wall / (its thinnest wall, channels included)."""
+    from handloom.cables import route_cables
+
+    channels = route_cables(assembly).channels
+    out = {}
+    for node_id, placed in assembly.placed.items():
+        plain, with_lanes = placed.model.thinnest_wall
+        thinnest = with_lanes if channels.get(node_id) else plain
+        out[node_id] = DIMENSIONS.min_wall / thinnest
+    return out
+
+
 def check_shape(assembly: Assembly, points: Array) -> None:
     """Refuse a shape that folds or flattens a cell, thins walls, or makes parts collide."""
     rest = assembly.cage.points
     names = {node_id: p.name for node_id, p in assembly.placed.items()}
+    least = _least_stretch(assembly)
     for node_id, cell in assembly.cage.cells:
         index = list(cell)
         volume, stretch = jacobian_bounds(points[index], rest[index])
@@ -132,10 +147,11 @@ def check_shape(assembly: Assembly, points: Array) -> None:
             raise ShapeRefused(
                 f"{names[node_id]}'s cage would be flattened to {volume:.0%} of its volume"
             )
-        if stretch < MIN_STRETCH - 1e-9:
+        if stretch < least[node_id] - 1e-9:
             raise ShapeRefused(
                 f"{names[node_id]} would be squeezed to {stretch:.2f} × its size in one direction: "
-                f"walls would thin below the printable minimum (at most {MIN_STRETCH:g} ×)"
+                f"its walls would thin below the printable {DIMENSIONS.min_wall:g} mm "
+                f"(it may shrink to {least[node_id]:.2f} ×)"
             )
     from handloom.collisions import cage_collisions
 

@@ -53,14 +53,26 @@ def parse_gcode_estimates(gcode: str, source: str = "G-code") -> SliceEstimate:
     )
 
 
-def slice_part(stl: Path, gcode: Path, slicer: str | None = None) -> SliceEstimate:
+def slice_part(
+    stl: Path, gcode: Path, slicer: str | None = None, bed: tuple[float, float, float] | None = None
+) -> SliceEstimate:
     executable = slicer or find_slicer()
     if executable is None:
         raise SlicerError(
             "--slice needs PrusaSlicer: install it (Debian: apt install prusa-slicer)"
         )
+    command = [executable, "--export-gcode", str(stl), "--output", str(gcode)]
+    if bed is not None:  # the printer profile's bed, not PrusaSlicer's default one
+        x, y, z = bed
+        command += [
+            "--bed-shape",
+            f"0x0,{x:g}x0,{x:g}x{y:g},0x{y:g}",
+            "--max-print-height",
+            f"{z:g}",
+        ]
+        command += ["--center", f"{x / 2:g},{y / 2:g}"]
     result = subprocess.run(
-        [executable, "--export-gcode", str(stl), "--output", str(gcode)],
+        command,
         capture_output=True,
         text=True,
         timeout=600,
