@@ -25,7 +25,7 @@ from handloom.hand_model import hand_scene
 from handloom.joint_ranges import free_ranges
 from handloom.part_checks import PartReport, check_part, intersections
 from handloom.part_identity import group_identical
-from handloom.print_parts import PartsResult, print_parts
+from handloom.print_parts import PartsResult, StockPin, print_parts, to_trimesh
 from handloom.shape import Shape
 from handloom.slicer import SliceEstimate, slice_part
 
@@ -220,15 +220,24 @@ def _bom(
                 notes="; ".join(n for n in notes if n),
             )
         )
-    if parts.pins:
+    by_size: dict[tuple[float, float], list[str]] = {}
+    for pin in parts.pins:
+        by_size.setdefault(_pin_size(pin), []).append(pin.joint)
+    for (diameter, length), joints in sorted(by_size.items()):
+        scaled = not np.isclose(diameter, DIMENSIONS.pin_diameter, atol=0.05)
         rows.append(
             BomRow(
-                item=f"dowel pin ISO 2338 {DIMENSIONS.pin_diameter:g} m6 × "
-                f"{DIMENSIONS.finger_width:g} mm, steel",
+                item=f"dowel pin ISO 2338 {diameter:g} m6 × {length:g} mm, steel",
                 kind="pin",
-                quantity=len(parts.pins),
-                length_mm=DIMENSIONS.finger_width,
-                notes="joints: " + " ".join(p.joint for p in parts.pins),
+                quantity=len(joints),
+                length_mm=length,
+                notes=(
+                    "its joint was scaled: ream the holes to the nearest stock size; "
+                    if scaled
+                    else ""
+                )
+                + "joints: "
+                + " ".join(joints),
             )
         )
     if parts.routing.bushings:
@@ -260,6 +269,12 @@ def _bom(
         )
     rows.extend(cable_rows(parts.routing.cables))
     return rows
+
+
+def _pin_size(pin: StockPin) -> tuple[float, float]:
+    """A pin's (diameter, length) as built, to 0.1 and 1 mm: a scaled joint scales its pin."""
+    extents = np.sort(to_trimesh(pin.solid).bounding_box_oriented.primitive.extents)
+    return round(float(extents[:2].mean()), 1), float(round(float(extents[2])))
 
 
 def _report(result: BuildResult, printer: Printer) -> dict[str, object]:

@@ -150,16 +150,19 @@ def register(app: typer.Typer) -> None:
         if kind not in ("glb", "stl", "obj", "ply"):
             _fail(err, f"{output}: write a .glb, .stl, .obj or .ply file")
         try:
-            design, _ = load_design(path)
+            from handloom.shape_record import shape_from_record
+
+            design, record = load_design(path)
             assembly = assemble(design)
-            scene = hand_scene(assembly, cage=cage, knit=knit)
+            shape = shape_from_record(assembly, record.shape, str(path)) if record.shape else None
+            scene = hand_scene(assembly, cage=cage, knit=knit, shape=shape)
             if kind in ("glb", "obj"):
                 data = scene.export(file_type=kind)
             else:
                 data = trimesh.util.concatenate(list(scene.dump())).export(None, file_type=kind)
             write_bytes_atomic(output, data if isinstance(data, bytes) else str(data).encode())
             if picture is not None:
-                render_png([(m, c) for _, m, c in hand_meshes(assembly)], picture)
+                render_png([(m, c) for _, m, c in hand_meshes(assembly, shape=shape)], picture)
         except HandloomError as error:
             _fail(err, str(error))
         except OSError as error:

@@ -9,12 +9,14 @@ import trimesh
 from handloom.assembly import Assembly
 from handloom.print_parts import PartsResult, placed_pieces, to_trimesh
 from handloom.render import GREEN, GREY, YELLOW, Colour
+from handloom.shape import Shape
 
 
 def hand_meshes(
-    assembly: Assembly, parts: PartsResult | None = None
+    assembly: Assembly, parts: PartsResult | None = None, shape: Shape | None = None
 ) -> list[tuple[str, trimesh.Trimesh, Colour]]:
-    """Named, coloured meshes: the printed parts and pins if given, else every component."""
+    """Named, coloured meshes: the printed parts and pins if given, else every component (in
+    ``shape``, if given: each piece through the cage map of its own component)."""
     if parts is not None:
         named = [(p.name, p.mesh(), YELLOW) for p in parts.parts]
         named += [(f"pin {q.joint}", to_trimesh(q.solid), GREY) for q in parts.pins]
@@ -24,8 +26,23 @@ def hand_meshes(
     for (node_id, label), solid in pieces.items():
         placed = assembly.placed[node_id]
         colour = GREY if label == "pin" else (YELLOW if placed.terminal else GREEN)
-        out.append((f"{placed.name} {label}", to_trimesh(solid), colour))
+        mesh = to_trimesh(solid)
+        if shape is not None and shape.moved(assembly):
+            mesh = _through_cage(assembly, shape, node_id, mesh)
+        out.append((f"{placed.name} {label}", mesh, colour))
     return out
+
+
+def _through_cage(
+    assembly: Assembly, shape: Shape, node_id: int, mesh: trimesh.Trimesh
+) -> trimesh.Trimesh:
+    from handloom.cage_map import bind
+
+    cells = np.array([cell for n, cell in assembly.cage.cells if n == node_id], dtype=np.int64)
+    fine = mesh.subdivide_to_size(3.0)
+    assert isinstance(fine, trimesh.Trimesh)
+    cage_map = bind(np.asarray(fine.vertices), assembly.cage.points, cells)
+    return trimesh.Trimesh(cage_map.apply(shape.points), fine.faces, process=False)
 
 
 def hand_scene(
@@ -34,20 +51,21 @@ def hand_scene(
     *,
     cage: bool = False,
     knit: bool = False,
+    shape: Shape | None = None,
 ) -> trimesh.Scene:
     """The hand as a scene; with ``cage`` and ``knit``, also its cage (translucent blue) and its
     knitting mesh (translucent red)."""
     scene = trimesh.Scene()
     overlays = []
     if cage:
-        overlays.append(("cage", cage_mesh(assembly), (0.25, 0.45, 0.95, 0.25)))
+        overlays.append(("cage", cage_mesh(assembly, shape), (0.25, 0.45, 0.95, 0.25)))
     if knit:
-        overlays.append(("knitting mesh", knitting_mesh(assembly), (0.9, 0.3, 0.3, 0.45)))
+        overlays.append(("knitting mesh", knitting_mesh(assembly, shape), (0.9, 0.3, 0.3, 0.45)))
     for name, mesh, overlay_rgba in overlays:
         colours = np.tile((np.array(overlay_rgba) * 255).astype(np.uint8), (len(mesh.faces), 1))
         mesh.visual = trimesh.visual.ColorVisuals(mesh, face_colors=colours)
         scene.add_geometry(mesh, node_name=name, geom_name=name)
-    for name, mesh, colour in hand_meshes(assembly, parts):
+    for name, mesh, colour in hand_meshes(assembly, parts, shape):
         mesh = mesh.copy()
         rgba = np.array([*colour, 1.0]) * 255
         mesh.visual = trimesh.visual.ColorVisuals(
@@ -80,18 +98,26 @@ def _cell_faces(
     return triangles
 
 
-def cage_mesh(assembly: Assembly) -> trimesh.Trimesh:
+def cage_mesh(assembly: Assembly, shape: Shape | None = None) -> trimesh.Trimesh:
     """The hand's cage: every cell's faces on the shared control points (inner faces dropped)."""
     faces = _cell_faces(list(assembly.cage.cells), set())
-    return trimesh.Trimesh(assembly.cage.points, faces, process=False)
+    points = shape.points if shape is not None else assembly.cage.points
+    return trimesh.Trimesh(points, faces, process=False)
 
 
-def knitting_mesh(assembly: Assembly) -> trimesh.Trimesh:
+def knitting_mesh(assembly: Assembly, shape: Shape | None = None) -> trimesh.Trimesh:
     """The coarse knitting surface: the outer faces of every component's knitting cells, with
-    mating faces left open so the surface runs on from one component to the next."""
+    mating faces left open so the surface runs on from one component to the next; in ``shape``,
+    its vertices go through the cage map like everything else."""
     mating: set[frozenset[int]] = set()
     for node_id, placed in assembly.placed.items():
         for port in placed.model.ports.values():
             mating.add(frozenset(int(assembly.knit.index[node_id][i]) for i in port.knit_face))
     faces = _cell_faces(list(assembly.knit.cells), mating)
-    return trimesh.Trimesh(assembly.knit.points, faces, process=False)
+    points = assembly.knit.points
+    if shape is not None:
+        from handloom.cage_map import bind
+
+        cells = np.array([cell for _, cell in assembly.cage.cells], dtype=np.int64)
+        points = bind(points, assembly.cage.points, cells).apply(shape.points)
+    return trimesh.Trimesh(points, faces, process=False)

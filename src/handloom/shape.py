@@ -161,6 +161,31 @@ def check_shape(assembly: Assembly, points: Array) -> None:
         raise ShapeRefused(
             f"{a} would overlap {b} by {volume:.0f} mm³ of cage: the hand would collide"
         )
+    _check_printer(assembly, points)
+
+
+def _check_printer(assembly: Assembly, points: Array) -> None:
+    """Refuse a shape that makes a part too big for the printer (its cage, which encloses it,
+    no longer fits in any flat pose) when it fitted at rest."""
+    import trimesh
+
+    from handloom.dimensions import DEFAULT_PRINTER, PRINTERS
+    from handloom.part_checks import lay_flat
+
+    printer = PRINTERS[DEFAULT_PRINTER]
+    for body in assembly.bodies:
+        nodes = {node_id for node_id, _ in body.pieces}
+        index = np.unique(np.concatenate([assembly.cage.index[n] for n in nodes]))
+        if np.allclose(points[index], assembly.cage.points[index]):
+            continue
+        now = trimesh.convex.convex_hull(points[index])
+        if lay_flat(now, printer) is None:
+            before = trimesh.convex.convex_hull(assembly.cage.points[index])
+            if lay_flat(before, printer) is not None:
+                size = " × ".join(f"{v:g}" for v in printer.build_volume)
+                raise ShapeRefused(
+                    f"the part {body.name} would no longer fit the {printer.name} ({size} mm)"
+                )
 
 
 # -- edits a designer thinks in -------------------------------------------------------------------
