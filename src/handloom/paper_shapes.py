@@ -14,8 +14,7 @@ PAPER_SHAPES: dict[str, tuple[Edit, ...]] = {
     "wing_screw": (Edit("lengthen", finger=1, by=1.5), Edit("shear", finger=1, by=15)),
     # The lower fingers' solids are lengthened and bent toward the palm around a 65 mm bottle.
     "water_bottle": (
-        Edit("lengthen", finger=1, by=1.3),
-        Edit("lengthen", finger=2, by=1.3),
+        *(Edit("lengthen", part=f"s{n}", by=1.3) for n in (14, 15, 16, 17, 20, 21, 22, 23)),
         Edit("bend", finger=1, by=25, direction="through"),
         Edit("bend", finger=2, by=25, direction="through"),
     ),
