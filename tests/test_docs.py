@@ -93,6 +93,7 @@ def test_readme_opens_with_the_two_commands():
 
 @pytest.mark.parametrize("name", list(PAPER_HANDS))
 def test_paper_hand_build_pictures_are_what_the_build_renders(tmp_path, name):
+    """The paper's hands, shaped as in the paper, built into parts."""
     import numpy as np
     from PIL import Image
 
@@ -101,9 +102,14 @@ def test_paper_hand_build_pictures_are_what_the_build_renders(tmp_path, name):
     from handloom.print_parts import print_parts
     from handloom.render import render_png
 
-    assembly = assemble(PAPER_HANDS[name].design())
+    from handloom.deformed_parts import deform_parts
+    from handloom.paper_shapes import paper_shape
+
+    design = PAPER_HANDS[name].design()
+    assembly = assemble(design)
+    shaped, _ = deform_parts(assembly, print_parts(assembly), paper_shape(name, design))
     made = tmp_path / f"{name}-built.png"
-    meshes = hand_meshes(assembly, print_parts(assembly))
+    meshes = hand_meshes(assembly, shaped)
     render_png([(m, c) for _, m, c in meshes], made, size=(720, 520))
     if UPDATE:
         shutil.copyfile(made, IMAGES / made.name)
