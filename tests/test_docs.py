@@ -98,12 +98,11 @@ def test_paper_hand_build_pictures_are_what_the_build_renders(tmp_path, name):
     from PIL import Image
 
     from handloom.assembly import assemble
+    from handloom.deformed_parts import deform_parts
     from handloom.hand_model import hand_meshes
+    from handloom.paper_shapes import paper_shape
     from handloom.print_parts import print_parts
     from handloom.render import render_png
-
-    from handloom.deformed_parts import deform_parts
-    from handloom.paper_shapes import paper_shape
 
     design = PAPER_HANDS[name].design()
     assembly = assemble(design)
