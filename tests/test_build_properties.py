@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 
 from geometry_helpers import check_design
 from handloom.collisions import cage_collisions, change_collides
+from handloom.derivation import changed_parts
 from handloom.design import Design
 from handloom.dimensions import DEFAULT_PRINTER, DIMENSIONS, PRINTERS
 from handloom.grammar import reference_grammar
@@ -22,7 +23,9 @@ GRAMMAR = reference_grammar()
 def collision_free_designs(draw: st.DrawFn) -> Design:
     seed = draw(st.integers(min_value=0, max_value=2**32 - 1))
     size = draw(st.integers(min_value=4, max_value=24))
-    return random_design(GRAMMAR, seed, size=size, veto=lambda d, c: change_collides(d, c.added))
+    return random_design(
+        GRAMMAR, seed, size=size, veto=lambda d, c: change_collides(d, changed_parts(c))
+    )
 
 
 @settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])

@@ -23,6 +23,49 @@ from handloom.frames import apply_direction
 
 Array = NDArray[np.float64]
 MIN_VOLUME = 0.05  # nowhere may a cell keep less than 5% of its rest volume (flattened)
+MIN_CORNER = 60.0  # degrees: a sharper cage corner makes a knife-edged part (and its two faces
+# would face apart by more than the wall check counts as a wall)
+
+
+def _face_normal(points: Array) -> Array:
+    """The outward-ish normal of a (possibly bent) quad: the cross product of its diagonals."""
+    normal = np.cross(points[2] - points[0], points[3] - points[1])
+    return np.asarray(normal / np.linalg.norm(normal), dtype=np.float64)
+
+
+def _sharpest_exposed_edge(assembly: Assembly, points: Array) -> tuple[float, str]:
+    """The smallest angle (degrees) between two outer cage faces that meet at an edge, and the
+    component it is on. Faces mated with another component, or shared by two cells, are inside
+    the part, so their edges make no knife edge."""
+    from handloom.cage import CELL_FACES
+
+    count: dict[frozenset[int], int] = {}
+    for _, cell in assembly.cage.cells:
+        for face in CELL_FACES.values():
+            key = frozenset(int(cell[i]) for i in face)
+            count[key] = count.get(key, 0) + 1
+    sharpest, where = 180.0, ""
+    for node_id, cell in assembly.cage.cells:
+        centre = points[list(cell)].mean(axis=0)
+        outer = {}
+        for name, face in CELL_FACES.items():
+            ids = [int(cell[i]) for i in face]
+            if count[frozenset(ids)] == 1:
+                normal = _face_normal(points[ids])
+                if np.dot(normal, points[ids].mean(axis=0) - centre) < 0:
+                    normal = -normal
+                outer[name] = (set(ids), normal)
+        names = list(outer)
+        for a in range(len(names)):
+            for b in range(a + 1, len(names)):
+                ids_a, n_a = outer[names[a]]
+                ids_b, n_b = outer[names[b]]
+                if len(ids_a & ids_b) != 2:
+                    continue  # opposite faces
+                angle = 180.0 - float(np.degrees(np.arccos(np.clip(np.dot(n_a, n_b), -1, 1))))
+                if angle < sharpest:
+                    sharpest, where = angle, assembly.placed[node_id].name
+    return sharpest, where
 
 
 class ShapeRefused(HandloomError):
@@ -152,6 +195,14 @@ def check_shape(assembly: Assembly, points: Array) -> None:
                 f"{names[node_id]} would be squeezed to {stretch:.2f} × its size in one direction: "
                 f"its walls would thin below the printable {DIMENSIONS.min_wall:g} mm "
                 f"(it may shrink to {least[node_id]:.2f} ×)"
+            )
+    sharpest, where = _sharpest_exposed_edge(assembly, points)
+    if sharpest < MIN_CORNER - 1e-9:
+        rest_sharpest, _ = _sharpest_exposed_edge(assembly, rest)
+        if sharpest < rest_sharpest - 1e-9:
+            raise ShapeRefused(
+                f"{where} would be sheared too far: two of its outer faces would meet at "
+                f"{sharpest:.0f}°, a knife edge (at least {MIN_CORNER:g}°)"
             )
     from handloom.collisions import cage_collisions
 
