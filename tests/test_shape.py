@@ -136,3 +136,15 @@ def test_random_legal_edits_keep_parts_printable_and_faces_shared(
         assert np.allclose(
             np.sort(shape.points[mine], axis=0), np.sort(shape.points[theirs], axis=0)
         )
+
+
+@pytest.mark.parametrize("hand", list(PAPER_HANDS))
+def test_the_shaped_paper_hands_build_into_printable_parts(hand: str, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from handloom.build import build
+    from handloom.paper_shapes import paper_shape
+
+    design = PAPER_HANDS[hand].design()
+    shape = paper_shape(hand, design)
+    assert shape.moved(assemble(design))
+    result = build(design, tmp_path, pictures=False, shape=shape)
+    assert result.problems == []
