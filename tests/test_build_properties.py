@@ -28,7 +28,9 @@ def collision_free_designs(draw: st.DrawFn) -> Design:
     )
 
 
-@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(
+    max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True
+)
 @given(collision_free_designs())
 def test_random_designs_build_into_printable_parts(design: Design) -> None:
     checked = check_design(design)

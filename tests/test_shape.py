@@ -107,7 +107,9 @@ def test_a_reshaped_hand_builds_into_printable_parts() -> None:
 EDIT_KINDS = st.sampled_from(["lengthen", "widen", "thicken", "taper", "shear", "bend"])
 
 
-@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(
+    max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True
+)
 @given(EDIT_KINDS, st.integers(min_value=1, max_value=3), st.floats(min_value=0.85, max_value=1.3))
 def test_random_legal_edits_keep_parts_printable_and_faces_shared(
     op: str, finger: int, amount: float

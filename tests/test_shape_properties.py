@@ -20,7 +20,11 @@ from handloom.random_derivation import random_design
 from handloom.shape import Edit, ShapeRefused, apply_edit, finger_nodes, rest_shape
 
 GRAMMAR = reference_grammar()
-SETTINGS = settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# Derandomized: CI sees the same examples every run (these build real parts, so few run);
+# raise max_examples locally to explore further.
+SETTINGS = settings(
+    max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True
+)
 
 
 @st.composite
@@ -112,8 +116,19 @@ def test_illegal_edits_on_random_designs_are_refused_and_change_nothing(
         node_id = data.draw(st.sampled_from(thin))
         edit = Edit("thicken", part=assembly.placed[node_id].name, by=0.25)
     elif kind == "fold":  # a corner pushed through the opposite one
-        corner, opposite = shape.points[index[0]], shape.points[index[7]]
-        edit = Edit("move", vertex=int(index[0]), to=tuple(opposite + (opposite - corner) * 0.3))
+        # Not a corner a joint shares: joints are projected back to a round pin, which would
+        # turn the fold into a legal (different) shape.
+        in_joints = {
+            int(i)
+            for n, p in assembly.placed.items()
+            if p.model.kinematics is not None
+            for i in assembly.cage.index[n]
+        }
+        free = [k for k in range(8) if int(index[k]) not in in_joints]
+        assume(free)
+        k = free[0]
+        corner, opposite = shape.points[index[k]], shape.points[index[7 - k]]
+        edit = Edit("move", vertex=int(index[k]), to=tuple(opposite + (opposite - corner) * 0.3))
     else:  # a corner dragged a metre away
         edit = Edit("move", vertex=int(index[0]), to=tuple(shape.points[index[0]] + 1000.0))
     try:
