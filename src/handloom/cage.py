@@ -47,10 +47,6 @@ def trilinear(corners: NDArray[np.float64], uvw: NDArray[np.float64]) -> NDArray
     return weights @ corners
 
 
-def face_points(corners: NDArray[np.float64], face: str) -> NDArray[np.float64]:
-    return corners[list(CELL_FACES[face])]
-
-
 def inside_cell(
     corners: NDArray[np.float64], points: NDArray[np.float64], tolerance: float = 1e-6
 ) -> NDArray[np.bool_]:

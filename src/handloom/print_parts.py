@@ -11,11 +11,11 @@ from dataclasses import dataclass
 import manifold3d
 import numpy as np
 import trimesh
-from numpy.typing import NDArray
 
 from handloom import solids
 from handloom.assembly import Assembly
 from handloom.cables import Routing, route_cables
+from handloom.dimensions import DIMENSIONS
 from handloom.frames import Matrix
 
 
@@ -85,16 +85,9 @@ def print_parts(assembly: Assembly) -> PartsResult:
         nodes = tuple(dict.fromkeys(names[node_id] for node_id, _ in body.pieces))
         parts.append(PrintPart(body.name, solid, nodes))
     pins = []
-    from handloom.dimensions import DIMENSIONS
-
     for (node_id, label), solid in pieces.items():
         if label == "pin":
             pins.append(
                 StockPin(names[node_id], solid, DIMENSIONS.finger_width, DIMENSIONS.pin_diameter)
             )
     return PartsResult(tuple(parts), tuple(pins), routing)
-
-
-def bounds(solid: manifold3d.Manifold) -> NDArray[np.float64]:
-    box = solid.bounding_box()
-    return np.array([box[:3], box[3:]])
