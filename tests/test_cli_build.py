@@ -170,6 +170,8 @@ def test_shape_edits_the_file_and_a_refused_edit_keeps_it(tmp_path: Path) -> Non
     run("lock", design, "j7", "--unlock")
     assert json.loads(design.read_text())["shape"] == record["shape"]
     assert "lengthen finger 1 by 1.3" in run("shape", design, "show")
+    points = run("shape", design, "show", "--part", "t9")
+    assert "t9's cage" in points and len(points.strip().splitlines()) == 9
     run("build", design, "-o", tmp_path / "out", "--no-pictures")
     report = json.loads((tmp_path / "out" / "report.json").read_text())
     assert report["problems"] == []

@@ -55,6 +55,13 @@ def register(app: typer.Typer) -> None:
             assembly = assemble(design)
             shape = shape_from_record(assembly, record.shape, str(path))
             edits = edits_from_record(record.shape)
+            if op == "show" and part is not None:
+                node = design.node(part)
+                out.print(f"{node.name}'s cage: control point (x, y, z) mm, for move --vertex N")
+                for i in assembly.cage.index[node.id]:
+                    x, y, z = shape.points[i]
+                    out.print(f"  {int(i):4d}  ({x:.2f}, {y:.2f}, {z:.2f})")
+                return
             if op == "show":
                 moved = [assembly.placed[n].name for n in shape.moved(assembly)]
                 names = ", ".join(moved) or "nothing"
