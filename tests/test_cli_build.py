@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import shutil
 from pathlib import Path
 
 import pytest
@@ -177,3 +178,19 @@ def test_shape_edits_the_file_and_a_refused_edit_keeps_it(tmp_path: Path) -> Non
     assert report["problems"] == []
     run("shape", design, "reset")
     assert json.loads(design.read_text())["shape"] is None
+
+
+def test_undo_and_apply_on_a_shaped_design_keep_a_file_that_loads(tmp_path: Path) -> None:
+    shaped = tmp_path / "egg.json"
+    shutil.copy(ROOT / "examples" / "egg.json", shaped)
+    run("undo", shaped, "--steps", "3")
+    assert "reshaped" in run("shape", shaped, "show")
+    design = tmp_path / "o.json"
+    run("example", "egg", "-o", design, "--rest")
+    run("undo", design, "--steps", "16")
+    run("shape", design, "lengthen", "--finger", "1", "--by", "1.3")
+    run("apply", design, "Rf9", "--at", "B7", "--branches", "2")  # B7 becomes a fork: new cage
+    assert "reshaped" in run("shape", design, "show")
+    before = design.read_bytes()
+    assert "finite" in run("shape", design, "shear", "--finger", "1", "--by", "nan", code=1)
+    assert design.read_bytes() == before

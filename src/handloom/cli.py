@@ -80,10 +80,31 @@ def _load(path: Path) -> tuple[Design, str]:
 
 
 def _save(path: Path, design: Design, grammar_ref: str) -> None:
+    shape = _loaded_shapes.get(path)
+    if shape is not None and shape.cage:
+        _check_shape_still_fits(path, design, shape)
     try:
-        save_design(path, design, grammar_ref, _loaded_shapes.get(path))
+        save_design(path, design, grammar_ref, shape)
     except OSError as error:
         _fail(f"{path}: cannot write the design file: {error.strerror}")
+
+
+def _check_shape_still_fits(path: Path, design: Design, shape: ShapeRecord) -> None:
+    """Refuse (before writing) a derivation change that the design's shape cannot follow."""
+    from handloom.assembly import assemble
+    from handloom.shape_record import shape_from_record
+
+    kept = {n.name for n in design.nodes.values()}
+    trimmed = ShapeRecord(
+        cage={k: v for k, v in shape.cage.items() if k in kept}, edits=shape.edits
+    )
+    try:
+        shape_from_record(assemble(design), trimmed, str(path))
+    except HandloomError as error:
+        _fail(
+            f"{error}\n  the design's shape does not fit the new derivation; the file is "
+            f"unchanged. Reset the shape first: handloom shape {path} reset"
+        )
 
 
 def _write(path: Path, text: str) -> None:

@@ -53,7 +53,12 @@ def register(app: typer.Typer) -> None:
         try:
             design, record = load_design(path)
             assembly = assemble(design)
-            shape = shape_from_record(assembly, record.shape, str(path))
+            # reset must work even on a shape that no longer loads
+            shape = (
+                rest_shape(assembly)
+                if op == "reset"
+                else shape_from_record(assembly, record.shape, str(path))
+            )
             edits = edits_from_record(record.shape)
             if op == "show" and part is not None:
                 node = design.node(part)

@@ -214,12 +214,10 @@ def save_design(
     shape: ShapeRecord | None = None,
 ) -> None:
     """Write a design atomically: the old file stays whole until the new one is complete.
-    ``shape`` keeps the cage of components that still exist (by node number)."""
+    ``shape`` keeps the cage of components that are still there as they were (same node, same
+    symbol: a relabelled node may be a different component, with a different cage)."""
     if shape is not None:
-        kept = {}
-        for name, vertices in shape.cage.items():
-            number = int("".join(ch for ch in name if ch.isdigit()) or -1)
-            if number in design.nodes:
-                kept[design.nodes[number].name] = vertices
+        current = {n.name for n in design.nodes.values()}
+        kept = {name: vertices for name, vertices in shape.cage.items() if name in current}
         shape = ShapeRecord(cage=kept, edits=shape.edits) if kept or shape.edits else None
     write_text_atomic(Path(path), format_record(record_from_design(design, grammar_ref, shape)))

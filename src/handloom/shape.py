@@ -447,6 +447,10 @@ def edit_targets(assembly: Assembly, edit: Edit) -> list[int]:
 
 def propose(assembly: Assembly, points: Array, edit: Edit) -> Array:
     """The control points an edit asks for, before joints settle and checks run."""
+    if edit.by is not None and not np.isfinite(edit.by):
+        raise ShapeRefused(f"{edit.op}: --by must be a finite number, not {edit.by}")
+    if edit.to is not None and not np.all(np.isfinite(edit.to)):
+        raise ShapeRefused(f"{edit.op}: --to must be finite numbers (mm)")
     if edit.op not in EDITS:
         raise ShapeRefused(f"unknown edit '{edit.op}': one of {', '.join(EDITS)}")
     if edit.op == "move":

@@ -39,6 +39,8 @@ def shape_from_record(assembly: Assembly, record: ShapeRecord | None, source: st
         node = design.nodes.get(int(digits)) if digits else None
         if node is None or node.name.lower() != name.lower():
             raise DesignFileError(f"{where}: the design has no node {name}")
+        if not np.all(np.isfinite(np.array(vertices, dtype=float))):
+            raise DesignFileError(f"{where}: vertices must be finite numbers (mm)")
         expected = len(assembly.cage.index[node.id])
         if len(vertices) != expected:
             raise DesignFileError(
