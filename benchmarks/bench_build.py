@@ -10,10 +10,7 @@ pictures; the triangle count of the printed parts. Each time is the median of ``
 from __future__ import annotations
 
 import json
-import statistics
 import tempfile
-import time
-from collections.abc import Callable
 from pathlib import Path
 
 from handloom.assembly import Assembly, assemble
@@ -24,17 +21,9 @@ from handloom.dimensions import DEFAULT_PRINTER, PRINTERS
 from handloom.paper_hands import PAPER_HANDS
 from handloom.part_checks import check_part, intersections
 from handloom.print_parts import print_parts
+from timing import median_seconds
 
 REPEATS = 3
-
-
-def median_seconds(action: Callable[[], object]) -> float:
-    times = []
-    for _ in range(REPEATS):
-        start = time.perf_counter()
-        action()
-        times.append(time.perf_counter() - start)
-    return round(statistics.median(times), 4)
 
 
 def fuse(assembly: Assembly) -> int:
@@ -57,7 +46,7 @@ def bench_hand(name: str) -> dict[str, object]:
         blocked_cables(parts.routing.cables, solids)
 
     with tempfile.TemporaryDirectory() as folder:
-        whole = median_seconds(lambda: build(design, Path(folder), title=name))
+        whole = round(median_seconds(lambda: build(design, Path(folder), title=name), REPEATS), 4)
     return {
         "components": len(assembly.placed),
         "parts": len(parts.parts),
@@ -66,9 +55,11 @@ def bench_hand(name: str) -> dict[str, object]:
         "triangles_per_part": {
             p.name: len(m.faces) for p, m in zip(parts.parts, meshes, strict=True)
         },
-        "assemble_and_route_s": median_seconds(lambda: route_cables(assemble(design))),
-        "fuse_parts_s": median_seconds(lambda: fuse(assembly)),
-        "check_parts_s": median_seconds(check),
+        "assemble_and_route_s": round(
+            median_seconds(lambda: route_cables(assemble(design)), REPEATS), 4
+        ),
+        "fuse_parts_s": round(median_seconds(lambda: fuse(assembly), REPEATS), 4),
+        "check_parts_s": round(median_seconds(check, REPEATS), 4),
         "build_with_pictures_s": whole,
     }
 

@@ -15,8 +15,6 @@ import json
 import statistics
 import subprocess
 import sys
-import time
-from collections.abc import Callable
 from functools import partial
 from pathlib import Path
 
@@ -24,15 +22,7 @@ from handloom.derivation import applicable_steps, apply_step, derive
 from handloom.design_space import count_design_space
 from handloom.grammar import reference_grammar
 from handloom.paper_hands import PAPER_HANDS
-
-
-def median_seconds(action: Callable[[], object], repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        action()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+from timing import median_seconds
 
 
 def bench_hand(name: str, repeats: int = 21) -> dict[str, float | int]:

@@ -13,9 +13,6 @@ whole edit (joints settled, every check run) through ``apply_edit``.
 from __future__ import annotations
 
 import json
-import statistics
-import time
-from collections.abc import Callable
 
 import numpy as np
 
@@ -25,17 +22,9 @@ from handloom.deformed_parts import REFINE, _cells_of
 from handloom.paper_hands import PAPER_HANDS
 from handloom.print_parts import print_parts, to_trimesh
 from handloom.shape import Edit, apply_edit, rest_shape
+from timing import median_seconds
 
 REPEATS = 41
-
-
-def median_seconds(action: Callable[[], object], repeats: int = REPEATS) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        action()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
 
 
 def main() -> None:
@@ -60,8 +49,8 @@ def main() -> None:
     control[moved_point] += (0.0, 0.5, 0.0)
     same_size = np.vstack([m.vertices for m in meshes]).astype(np.float64)
 
-    deform_all = median_seconds(lambda: [m.apply(control) for m in maps])
-    copy = median_seconds(lambda: np.copy(same_size))
+    deform_all = median_seconds(lambda: [m.apply(control) for m in maps], REPEATS)
+    copy = median_seconds(lambda: np.copy(same_size), REPEATS)
     affected = [i for i, m in enumerate(maps) if m.matrix[:, moved_point].nnz]
     rest_positions = [m.apply(assembly.cage.points) for m in maps]
     changed = np.array([moved_point])
@@ -75,7 +64,7 @@ def main() -> None:
             for m, prev in zip(maps, rest_positions, strict=True)
         ]
 
-    update = median_seconds(update_all)
+    update = median_seconds(update_all, REPEATS)
     for m, prev in zip(maps, rest_positions, strict=True):
         assert np.allclose(m.update(prev, assembly.cage.points, control, changed), m.apply(control))
     shape = rest_shape(assembly)
