@@ -114,10 +114,6 @@ def knitting_mesh(assembly: Assembly, shape: Shape | None = None) -> trimesh.Tri
         for port in placed.model.ports.values():
             mating.add(frozenset(int(assembly.knit.index[node_id][i]) for i in port.knit_face))
     faces = _cell_faces(list(assembly.knit.cells), mating)
-    points = assembly.knit.points
-    if shape is not None:
-        from handloom.cage_map import bind
+    from handloom.cover import knit_points
 
-        cells = np.array([cell for _, cell in assembly.cage.cells], dtype=np.int64)
-        points = bind(points, assembly.cage.points, cells).apply(shape.points)
-    return trimesh.Trimesh(points, faces, process=False)
+    return trimesh.Trimesh(knit_points(assembly, shape), faces, process=False)

@@ -1,0 +1,168 @@
+"""Knitout for one layer of a sensor cover: the stitch mesh as single jersey on the front bed,
+with the sensing fibre inlaid by its own carriers.
+
+Yarn (carrier 1): inserted with the hook, alternating-tuck cast-on, courses back and forth with
+the edges shaped as the stitch mesh says (transfers through the back bed for decreases, a tuck on
+a new needle for increases, a chain bind-off for steep drops), a chain bind-off at the top, out.
+
+Sensing fibre, ``rows`` layer: after the course of each row, carrier 2 comes in on the hook,
+tucks every ``inlay_interval`` needles across the row's span (leftward, as the hook requires;
+both ends always), and goes out: each row is its own length of fibre, cut at both ends. The next
+course's knits hold the tucks. ``columns`` layer: each column has its own carrier (2, 3, …) that
+tucks on its needle every ``inlay_interval`` courses of its span, back and forth, so the fibre
+runs up the wale.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Final, Literal
+
+from handloom.sensor_matrix import SensorMatrix
+from handloom.stitch_mesh import StitchMesh
+
+Layer = Literal["rows", "columns"]
+YARN: Final = 1
+TAIL_STITCHES: Final = 2  # knits on the last bind-off loop, so it can be knotted
+
+
+@dataclass(frozen=True)
+class KnitSettings:
+    """Machine settings: the fibre is tucked every ``inlay_interval`` needles (rows) or courses
+    (columns); stitch numbers are the SWG's loop-length settings."""
+
+    inlay_interval: int = 2
+    stitch_number: int = 5
+    machine: str = "SWG091N2"
+    gauge: int = 15
+
+
+class _Program:
+    def __init__(self) -> None:
+        self.lines: list[str] = []
+        self.rack_now = 0
+
+    def op(self, line: str) -> None:
+        self.lines.append(line)
+
+    def rack(self, r: int) -> None:
+        if r != self.rack_now:
+            self.lines.append(f"rack {r}")
+            self.rack_now = r
+
+    def move_loop(self, src: int, dst: int) -> None:
+        """Front needle ``src``'s loops onto front needle ``dst`` (next to it), via the back."""
+        self.rack(0)
+        self.op(f"xfer f{src} b{src}")
+        self.rack(dst - src)
+        self.op(f"xfer b{src} f{dst}")
+        self.rack(0)
+
+
+def _bind_off(p: _Program, needles: list[int], direction: str, carrier: int) -> None:
+    """Chain bind-off along ``needles`` (in knitting order): knit one, move it onto the next."""
+    for here, there in zip(needles, needles[1:], strict=False):
+        p.op(f"knit {direction} f{here} {carrier}")
+        p.move_loop(here, there)
+
+
+def knitout(
+    mesh: StitchMesh,
+    matrix: SensorMatrix,
+    layer: Layer,
+    settings: KnitSettings | None = None,
+    title: str = "",
+) -> str:
+    settings = settings or KnitSettings()
+    p = _Program()
+    cover = mesh.pattern.cover.name
+    p.op(";!knitout-2")
+    p.op(f";;Machine: {settings.machine}")
+    p.op(f";;Gauge: {settings.gauge}")
+    p.op(";;Carriers: 1 2 3 4 5 6 7 8 9 10")
+    p.op(f";{title or 'handloom'}: cover {cover}, {layer} layer")
+    p.op(f";{len(mesh.courses)} courses, {mesh.loop_count} stitches; carrier 1: yarn")
+    if layer == "rows":
+        p.op(f";carrier 2: sensing fibre, {len(matrix.rows)} rows")
+    else:
+        for j, col in enumerate(matrix.columns):
+            p.op(f";carrier {j + 2}: sensing fibre, column {j} (needle {col.needle})")
+    courses = mesh.courses
+    first = courses[0]
+    p.op(f"inhook {YARN}")
+    needles = list(range(first.right, first.left - 1, -1))
+    for n in needles[0::2]:
+        p.op(f"tuck - f{n} {YARN}")
+    p.op(f"releasehook {YARN}")
+    for n in reversed(needles[1::2]):
+        p.op(f"tuck + f{n} {YARN}")
+    rows = {row.course: row for row in matrix.rows}
+    for k, course in enumerate(courses):
+        d = course.direction
+        if k:
+            prev = courses[k - 1]
+            if course.right_change == -1:
+                p.move_loop(prev.right, prev.right - 1)
+            if course.left_change == -1:
+                p.move_loop(prev.left, prev.left + 1)
+            if course.right_change <= -2:  # this course starts on the right: bind off there
+                _bind_off(p, list(range(prev.right, course.right - 1, -1)), "-", YARN)
+            if course.left_change <= -2:
+                _bind_off(p, list(range(prev.left, course.left + 1)), "+", YARN)
+        order = range(course.left, course.right + 1)
+        for n in order if d == "+" else reversed(order):
+            is_new = (course.right_change == 1 and n == course.right) or (
+                course.left_change == 1 and n == course.left
+            )
+            p.op(f"{'tuck' if is_new else 'knit'} {d} f{n} {YARN}")
+        if layer == "rows" and k in rows:
+            _inlay_row(p, rows[k], settings.inlay_interval)
+        if layer == "columns":
+            _inlay_columns(p, matrix, k, settings.inlay_interval)
+    last = courses[-1]
+    d = "-" if last.direction == "+" else "+"
+    order = list(range(last.left, last.right + 1))
+    chain = order if d == "+" else order[::-1]
+    _bind_off(p, chain, d, YARN)
+    for i in range(TAIL_STITCHES + 1):
+        tail_dir = d if i % 2 == 0 else ("-" if d == "+" else "+")
+        p.op(f"knit {tail_dir} f{chain[-1]} {YARN}")
+    p.op(f"outhook {YARN}")
+    p.op(f"drop f{chain[-1]}")
+    return "\n".join(p.lines) + "\n"
+
+
+def _inlay_row(p: _Program, row: object, interval: int) -> None:
+    from handloom.sensor_matrix import Row
+
+    assert isinstance(row, Row)
+    lo, hi = row.span
+    tucks = list(range(hi, lo - 1, -interval))
+    if tucks[-1] != lo:
+        tucks.append(lo)
+    p.op("inhook 2")
+    for n in tucks:
+        p.op(f"tuck - f{n} 2")
+    p.op("releasehook 2")
+    p.op("outhook 2")
+
+
+def _inlay_columns(p: _Program, matrix: SensorMatrix, course: int, interval: int) -> None:
+    for j, col in enumerate(matrix.columns):
+        lo, hi = col.span
+        if not lo <= course <= hi:
+            continue
+        step = course - lo
+        if step % interval and course != hi:
+            continue
+        carrier = j + 2
+        visit = step // interval + (1 if step % interval else 0)
+        if course == lo:
+            p.op(f"inhook {carrier}")
+            p.op(f"tuck - f{col.needle} {carrier}")
+            p.op(f"releasehook {carrier}")
+        else:
+            d = "+" if visit % 2 else "-"
+            p.op(f"tuck {d} f{col.needle} {carrier}")
+        if course == hi:
+            p.op(f"outhook {carrier}")

@@ -1,0 +1,136 @@
+"""The sensing matrix that realises a selection of stitches.
+
+One knitted layer carries the sensing fibre along courses (rows), the other along wales
+(columns); a sensing point is where a row crosses a column. Each selected stitch puts a row in
+its course and a column on its needle. A line must reach the fabric's edge to be wired out, so
+a row runs from its exit edge (left or right) to the farthest selected stitch it serves, and a
+column from its exit edge (the cast-on below or the bind-off above, or where its wale starts or
+ends at a shaped edge) to the farthest selected stitch. The exits are chosen to make as few
+crossings that nobody asked for as possible (exactly: every choice of column exits is tried, and
+each row then takes its better side); those that remain are reported.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import product
+from typing import Final, Literal
+
+from handloom.cover import CoverError
+from handloom.stitch_mesh import StitchMesh
+
+MAX_COLUMNS: Final = 9  # each column's fibre has its own carrier: 10 carriers, one for the yarn
+
+
+@dataclass(frozen=True)
+class Row:
+    """A fibre inlaid along ``course`` over needles ``span`` (inclusive), wired out ``exit``."""
+
+    course: int
+    span: tuple[int, int]
+    exit: Literal["left", "right"]
+
+
+@dataclass(frozen=True)
+class Column:
+    """A fibre inlaid along the wale of ``needle`` over courses ``span``, wired out ``exit``."""
+
+    needle: int
+    span: tuple[int, int]
+    exit: Literal["bottom", "top"]
+
+
+@dataclass(frozen=True)
+class SensorMatrix:
+    rows: tuple[Row, ...]
+    columns: tuple[Column, ...]
+    points: tuple[tuple[int, int], ...]  # (row index, column index) of every crossing
+    asked: frozenset[tuple[int, int]]  # (course, needle) the designer selected
+
+    def crossing_stitch(self, row: int, column: int) -> tuple[int, int]:
+        return (self.rows[row].course, self.columns[column].needle)
+
+    @property
+    def unasked(self) -> tuple[tuple[int, int], ...]:
+        return tuple(p for p in self.points if self.crossing_stitch(*p) not in self.asked)
+
+
+def _wale_run(mesh: StitchMesh, needle: int, courses: list[int]) -> tuple[int, int]:
+    """The run of consecutive courses holding ``needle`` that contains all of ``courses``."""
+    has = [c.left <= needle <= c.right for c in mesh.courses]
+    lo, hi = min(courses), max(courses)
+    if not all(has[lo : hi + 1]):
+        raise CoverError(
+            f"cover {mesh.pattern.cover.name}: needle {needle} leaves the fabric between courses "
+            f"{lo} and {hi}, so one column cannot reach both selected stitches"
+        )
+    while lo > 0 and has[lo - 1]:
+        lo -= 1
+    while hi + 1 < len(has) and has[hi + 1]:
+        hi += 1
+    return lo, hi
+
+
+def sensor_matrix(mesh: StitchMesh, selected: list[tuple[int, int]]) -> SensorMatrix:
+    """Rows, columns and crossings for the selected (course, needle) stitches."""
+    name = mesh.pattern.cover.name
+    for course, needle in selected:
+        if mesh.stitch_at(course, needle) is None:
+            raise CoverError(
+                f"cover {name}: there is no stitch at course {course}, needle {needle} "
+                f"(the pattern has courses 0–{len(mesh.courses) - 1})"
+            )
+    chosen = sorted(set(selected))
+    row_courses = sorted({c for c, _ in chosen})
+    col_needles = sorted({n for _, n in chosen})
+    if len(col_needles) > MAX_COLUMNS:
+        raise CoverError(
+            f"cover {name}: the selection needs {len(col_needles)} columns; each column's fibre "
+            f"needs its own yarn carrier, so one cover can have at most {MAX_COLUMNS}"
+        )
+    in_row = {c: [n for cc, n in chosen if cc == c] for c in row_courses}
+    in_col = {n: [c for c, nn in chosen if nn == n] for n in col_needles}
+    runs = {n: _wale_run(mesh, n, in_col[n]) for n in col_needles}
+
+    def row_span(course: int, exit: str) -> tuple[int, int]:
+        c = mesh.courses[course]
+        return (c.left, max(in_row[course])) if exit == "left" else (min(in_row[course]), c.right)
+
+    def col_span(needle: int, exit: str) -> tuple[int, int]:
+        lo, hi = runs[needle]
+        return (lo, max(in_col[needle])) if exit == "bottom" else (min(in_col[needle]), hi)
+
+    asked = frozenset(chosen)
+    best: tuple[tuple[int, int], list[Row], list[Column]] | None = None
+    for exits in product(("bottom", "top"), repeat=len(col_needles)):
+        columns = [
+            Column(n, col_span(n, e), e)  # type: ignore[arg-type]
+            for n, e in zip(col_needles, exits, strict=True)
+        ]
+        rows, extra, length = [], 0, 0
+        for course in row_courses:
+            options = []
+            for exit in ("left", "right"):
+                span = row_span(course, exit)
+                crossed = [
+                    col for col in columns
+                    if span[0] <= col.needle <= span[1] and col.span[0] <= course <= col.span[1]
+                ]  # fmt: skip
+                unasked = sum((course, col.needle) not in asked for col in crossed)
+                options.append((unasked, span[1] - span[0], exit, span))
+            unasked, size, exit, span = min(options)
+            rows.append(Row(course, span, exit))  # type: ignore[arg-type]
+            extra += unasked
+            length += size
+        length += sum(col.span[1] - col.span[0] for col in columns)
+        if best is None or (extra, length) < best[0]:
+            best = ((extra, length), rows, columns)
+    assert best is not None
+    _, rows, columns = best
+    points = tuple(
+        (i, j)
+        for i, row in enumerate(rows)
+        for j, col in enumerate(columns)
+        if row.span[0] <= col.needle <= row.span[1] and col.span[0] <= row.course <= col.span[1]
+    )
+    return SensorMatrix(tuple(rows), tuple(columns), points, asked)
