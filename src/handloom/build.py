@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -18,11 +18,14 @@ from handloom.cable_checks import blocked_cables
 from handloom.collisions import cage_collisions
 from handloom.deformed_parts import deform_parts
 from handloom.design import Design
+from handloom.design_file import SensorsRecord
 from handloom.dimensions import DEFAULT_PRINTER, DIMENSIONS, PRINTERS, Printer
 from handloom.errors import HandloomError
 from handloom.files import write_bytes_atomic, write_text_atomic
 from handloom.hand_model import hand_scene
 from handloom.joint_ranges import free_ranges
+from handloom.knit_files import LAYERS, CoverKnit, check_on_machine, knit_covers
+from handloom.knit_machine import KnittingProgramError, MachineRun
 from handloom.part_checks import PartReport, check_part, intersections
 from handloom.part_identity import group_identical
 from handloom.print_parts import PartsResult, StockPin, print_parts, to_trimesh
@@ -48,6 +51,9 @@ class BuildResult:
     free_ranges: dict[str, tuple[float, float]]
     bom: tuple[BomRow, ...]
     slices: dict[str, SliceEstimate]
+    knitting: tuple[CoverKnit, ...] = ()
+    knit_problems: tuple[str, ...] = ()
+    machine_runs: dict[str, dict[str, MachineRun]] = field(default_factory=dict)
 
     def design_counts(self) -> str:
         counts = self.assembly.design.counts()
@@ -78,6 +84,7 @@ class BuildResult:
             f"the {side} cable of {joint} runs through {part} ({v:.3g} mm³)"
             for joint, side, part, v in self.blocked
         ]
+        found += list(self.knit_problems)
         return found
 
 
@@ -101,9 +108,13 @@ def build(
     title: str = "hand",
     progress: Progress | None = None,
     shape: Shape | None = None,
+    sensors: SensorsRecord | None = None,
+    check_knitting: bool = True,
 ) -> BuildResult:
     """Build the fabrication package of a complete design into ``directory``; with ``shape``,
-    every part, pin, cable and joint goes through the cage map first."""
+    every part, pin, cable and joint goes through the cage map first; with ``sensors``, each
+    cover's knitting programs (run on the virtual machine unless ``check_knitting`` is off), its
+    pattern and the sensor map are written too."""
     require_complete(design)
     printer = printer or PRINTERS[DEFAULT_PRINTER]
     tell = progress or (lambda what, done, total: None)
@@ -117,6 +128,7 @@ def build(
         assembly = replace(assembly, joints=joints)
         tell("deforming", 1, 1)
     tell("assembling", 1, 1)
+    covers = knit_covers(assembly, shape, sensors, title=title)  # bad covers fail before writing
 
     reports = []
     for i, part in enumerate(parts.parts):
@@ -164,7 +176,8 @@ def build(
             )
         tell("slicing", len(parts.parts), len(parts.parts))
 
-    bom = tuple(_bom(parts, reports, slices, design))
+    knit_problems, runs = _write_knitting(directory, assembly, covers, sensors, check_knitting, tell)
+    bom = tuple(_bom(parts, reports, slices, design)) + tuple(_cover_rows(covers))
     write_text_atomic(directory / "bom.csv", to_csv(list(bom)))
     result = BuildResult(
         directory,
@@ -177,12 +190,77 @@ def build(
         ranges,
         bom,
         slices,
+        tuple(covers),
+        tuple(knit_problems),
+        runs,
     )
     write_text_atomic(
         directory / "report.json", json.dumps(_report(result, printer), indent=2) + "\n"
     )
     write_assembly_sheet(result, title=title, pictures=pictures, progress=tell)
     return result
+
+
+def _write_knitting(
+    directory: Path,
+    assembly: Assembly,
+    covers: list[CoverKnit],
+    sensors: SensorsRecord | None,
+    check: bool,
+    tell: Progress,
+) -> tuple[list[str], dict[str, dict[str, MachineRun]]]:
+    """knit/*.k, *.dat and *.svg for every cover, and sensor_map.json; each program run on the
+    virtual machine. Returns the programs the machine refused, and what it made of the rest."""
+    from handloom.pattern_svg import pattern_svg
+    from handloom.sensor_map import sensor_map
+
+    knit_dir = directory / "knit"
+    problems: list[str] = []
+    runs: dict[str, dict[str, MachineRun]] = {}
+    stems = {k.file_stem(layer) for k in covers for layer in LAYERS} | {
+        k.record.name for k in covers
+    }
+    if knit_dir.is_dir():
+        for stale in knit_dir.iterdir():
+            if stale.suffix in (".k", ".dat", ".svg") and stale.stem not in stems:
+                stale.unlink()
+    if not covers:
+        (directory / "sensor_map.json").unlink(missing_ok=True)
+        return problems, runs
+    knit_dir.mkdir(parents=True, exist_ok=True)
+    for i, knit in enumerate(covers):
+        tell("knitting covers", i, len(covers))
+        for layer in LAYERS:
+            write_text_atomic(knit_dir / f"{knit.file_stem(layer)}.k", knit.programs[layer])
+            write_bytes_atomic(knit_dir / f"{knit.file_stem(layer)}.dat", knit.dat[layer])
+        write_text_atomic(knit_dir / f"{knit.record.name}.svg", pattern_svg(knit))
+        if check:
+            try:
+                runs[knit.record.name] = dict(check_on_machine(knit))
+            except (KnittingProgramError, HandloomError) as error:
+                problems.append(f"knitting: {error}")
+    tell("knitting covers", len(covers), len(covers))
+    assert sensors is not None
+    mapping = sensor_map(assembly, covers, sensors.readout)
+    write_text_atomic(directory / "sensor_map.json", json.dumps(mapping, indent=1) + "\n")
+    return problems, runs
+
+
+def _cover_rows(covers: list[CoverKnit]) -> list[BomRow]:
+    return [
+        BomRow(
+            f"sensor cover {k.record.name}",
+            "knitted",
+            1,
+            file=f"knit/{k.file_stem('rows')}.dat; knit/{k.file_stem('columns')}.dat",
+            notes=(
+                f"two layers, {len(k.mesh.courses)} courses, {k.mesh.loop_count} stitches each; "
+                f"{len(k.matrix.rows)} rows × {len(k.matrix.columns)} columns of sensing fibre, "
+                f"{len(k.matrix.points)} sensing points"
+            ),
+        )
+        for k in covers
+    ]
 
 
 def _bom(
@@ -323,6 +401,29 @@ def _report(result: BuildResult, printer: Printer) -> dict[str, object]:
         "blocked_cables": [
             {"joint": j, "side": s, "part": p, "volume_mm3": v} for j, s, p, v in result.blocked
         ],
+        "knitting": [_knit_report(k, result.machine_runs.get(k.record.name)) for k in result.knitting],
         "problems": result.problems,
         "warnings": result.warnings,
+    }
+
+
+def _knit_report(knit: CoverKnit, runs: dict[str, MachineRun] | None) -> dict[str, object]:
+    counts = knit.mesh.counts()
+    return {
+        "cover": knit.record.name,
+        "nodes": list(knit.pattern.nodes),
+        "sides": list(knit.record.sides),
+        "courses": len(knit.mesh.courses),
+        "stitches": knit.mesh.loop_count,
+        "faces": counts,
+        "rows": len(knit.matrix.rows),
+        "columns": len(knit.matrix.columns),
+        "sensing_points": len(knit.matrix.points),
+        "unasked_points": len(knit.matrix.unasked),
+        "virtual_machine": None
+        if runs is None
+        else {
+            layer: {"yarn_loops": r.yarn_loops, "loops_by_carrier": r.loops_by_carrier}
+            for layer, r in runs.items()
+        },
     }

@@ -18,6 +18,7 @@ from rich.text import Text
 from handloom.derivation import Application, applicable_steps, apply_step, changed_parts, derive
 from handloom.design import Design, Step, empty_design, with_locks
 from handloom.design_file import (
+    SensorsRecord,
     ShapeRecord,
     format_record,
     load_design,
@@ -68,6 +69,7 @@ def _fail(message: str, code: int = 1) -> NoReturn:
 # The shape section of the file each command loaded, so a command that changes the derivation
 # keeps the shape of the components that remain (per path: one invocation, one design file).
 _loaded_shapes: dict[Path, ShapeRecord | None] = {}
+_loaded_sensors: dict[Path, SensorsRecord | None] = {}  # kept through rule commands
 
 
 def _load(path: Path) -> tuple[Design, str]:
@@ -76,6 +78,7 @@ def _load(path: Path) -> tuple[Design, str]:
     except HandloomError as error:
         _fail(str(error))
     _loaded_shapes[path] = record.shape
+    _loaded_sensors[path] = record.sensors
     return design, record.grammar
 
 
@@ -84,7 +87,7 @@ def _save(path: Path, design: Design, grammar_ref: str) -> None:
     if shape is not None and shape.cage:
         _check_shape_still_fits(path, design, shape)
     try:
-        save_design(path, design, grammar_ref, shape)
+        save_design(path, design, grammar_ref, shape, _loaded_sensors.get(path))
     except OSError as error:
         _fail(f"{path}: cannot write the design file: {error.strerror}")
 
@@ -141,7 +144,7 @@ def example(
         typer.Option("-o", "--output", help="Where to write it ('-': standard output)."),
     ] = None,
     rest: Annotated[
-        bool, typer.Option("--rest", help="Leave out the paper's shape: the topology only.")
+        bool, typer.Option("--rest", help="Leave out the paper's shape and sensors: the topology only.")
     ] = False,
 ) -> None:
     """Write one of the four hands of the paper as a design file, with the paper's shape."""
@@ -155,13 +158,23 @@ def example(
     hand = found
     design = hand.design()
     shape = None if rest else _paper_shape_record(hand.name, design)
+    sensors = None if rest else _paper_sensors_record(hand.name, design, shape)
     if str(output) == "-":
-        sys.stdout.write(format_record(record_from_design(design, shape=shape)))
+        sys.stdout.write(format_record(record_from_design(design, shape=shape, sensors=sensors)))
         return
     path = output or Path(f"{hand.name}.json")
     _loaded_shapes[path] = shape
+    _loaded_sensors[path] = sensors
     _save(path, design, REFERENCE_GRAMMAR)
     out.print(f"wrote {path}: {hand.title} ({len(design.steps)} rule applications)")
+
+
+def _paper_sensors_record(
+    name: str, design: Design, shape: ShapeRecord | None
+) -> SensorsRecord | None:
+    from handloom.paper_sensors import paper_sensors_record
+
+    return paper_sensors_record(name, design, shape)
 
 
 def _paper_shape_record(name: str, design: Design) -> ShapeRecord | None:

@@ -57,8 +57,16 @@ def register(app: typer.Typer) -> None:
         as_json: Annotated[
             bool, typer.Option("--json", help="Print the build report as JSON.")
         ] = False,
+        check_knitting: Annotated[
+            bool,
+            typer.Option(
+                "--check-knitting/--no-check-knitting",
+                help="Run every knitting program on the virtual knitting machine.",
+            ),
+        ] = True,
     ) -> None:
-        """Build a complete design: parts/*.stl, hand.glb, bom.csv, assembly.md, report.json."""
+        """Build a complete design: parts/*.stl, hand.glb, bom.csv, assembly.md, report.json;
+        with sensor covers, knit/*.k, knit/*.dat, knit/*.svg and sensor_map.json."""
         from handloom.build import build
 
         out, err = _consoles()
@@ -102,6 +110,8 @@ def register(app: typer.Typer) -> None:
                     title=path.stem,
                     progress=tell,
                     shape=shape,
+                    sensors=record.sensors,
+                    check_knitting=check_knitting,
                 )
         except HandloomError as error:
             _fail(err, str(error))

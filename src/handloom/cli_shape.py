@@ -105,7 +105,7 @@ def register(app: typer.Typer) -> None:
                 new_shape = apply_edit(assembly, shape, edit)
                 new_edits = (*edits, edit)
             shape_record = record_from_shape(assembly, new_shape, new_edits)
-            save_design(path, design, record.grammar, shape_record)
+            save_design(path, design, record.grammar, shape_record, record.sensors)
         except HandloomError as error:
             _fail(err, f"{error}; the design is unchanged" if op not in ("show",) else str(error))
         except OSError as error:

@@ -1,7 +1,7 @@
 """Design files: JSON that stores a derivation, validated on load and written atomically.
 
 The file holds the ordered rule applications (the truth a design replays from), the joints a
-designer locked, and room for the later shape and sensor sections. Formatting is fixed (one rule
+designer locked, the shape (cage vertices that moved) and the sensor covers. Formatting is fixed (one rule
 application a line) so files diff well; load then save gives back the same bytes.
 """
 
@@ -60,15 +60,41 @@ class ShapeRecord(_Strict):
     edits: tuple[EditRecord, ...] = ()
 
 
+class CoverRecord(_Strict):
+    """A knitted sensor cover: the chain it runs along (``start`` down to ``end``, or ``palm``
+    cells), the sides it wraps, the yarn gauge (stitches and courses per 10 cm), and the
+    stitches chosen as sensing points, as (course, needle) of its stitch mesh."""
+
+    name: str = Field(min_length=1, max_length=40, pattern=r"^[A-Za-z0-9][A-Za-z0-9_-]*$")
+    start: str | None = None
+    end: str | None = None
+    palm: tuple[str, ...] = ()
+    sides: tuple[Literal["left", "palmar", "right", "dorsal", "tip"], ...] = Field(min_length=1)
+    gauge: tuple[float, float] = (55.0, 80.0)
+    sensing: tuple[tuple[StrictInt, StrictInt], ...] = ()
+
+
+class ReadoutRecord(_Strict):
+    """The read-out board's matrix: row and column channels (the authors' board: 32 × 32)."""
+
+    rows: StrictInt = Field(32, ge=1, le=256)
+    columns: StrictInt = Field(32, ge=1, le=256)
+
+
+class SensorsRecord(_Strict):
+    readout: ReadoutRecord = ReadoutRecord()
+    covers: tuple[CoverRecord, ...] = ()
+
+
 class DesignRecord(_Strict):
-    """The JSON document. ``sensors`` is reserved for a later schema version."""
+    """The JSON document."""
 
     schema_version: Literal[1]
     grammar: str = REFERENCE_GRAMMAR
     derivation: tuple[StepRecord, ...] = ()
     actuation: ActuationRecord = ActuationRecord()
     shape: ShapeRecord | None = None
-    sensors: None = None
+    sensors: SensorsRecord | None = None
 
 
 def _json_path(loc: tuple[int | str, ...]) -> str:
@@ -134,7 +160,10 @@ def design_from_record(record: DesignRecord, source: str, base: Path | None = No
 
 
 def record_from_design(
-    design: Design, grammar_ref: str = REFERENCE_GRAMMAR, shape: ShapeRecord | None = None
+    design: Design,
+    grammar_ref: str = REFERENCE_GRAMMAR,
+    shape: ShapeRecord | None = None,
+    sensors: SensorsRecord | None = None,
 ) -> DesignRecord:
     steps = tuple(
         StepRecord.model_validate({"rule": s.rule, "at": s.at, **s.options()}) for s in design.steps
@@ -146,6 +175,7 @@ def record_from_design(
         derivation=steps,
         actuation=ActuationRecord(locked=locked),
         shape=shape,
+        sensors=sensors,
     )
 
 
@@ -167,7 +197,7 @@ def format_record(record: DesignRecord) -> str:
         lines.append('  "derivation": [],')
     lines.append(f'  "actuation": {json.dumps(data["actuation"], ensure_ascii=False)},')
     lines += _format_shape(data["shape"])
-    lines.append(f'  "sensors": {json.dumps(data["sensors"])}')
+    lines += _format_sensors(data["sensors"])
     lines.append("}")
     return "\n".join(lines) + "\n"
 
@@ -199,6 +229,40 @@ def _format_shape(shape: dict[str, Any] | None) -> list[str]:
     return lines
 
 
+def _format_sensors(sensors: dict[str, Any] | None) -> list[str]:
+    """The sensors section, one cover a line."""
+    if sensors is None:
+        return ['  "sensors": null']
+    lines = ['  "sensors": {', f'    "readout": {json.dumps(sensors["readout"])},']
+    covers = [
+        json.dumps({k: v for k, v in c.items() if v is not None and v != []}, ensure_ascii=False)
+        for c in sensors["covers"]
+    ]
+    if covers:
+        lines.append('    "covers": [')
+        lines += [f"      {c}," for c in covers[:-1]] + [f"      {covers[-1]}"]
+        lines.append("    ]")
+    else:
+        lines.append('    "covers": []')
+    lines.append("  }")
+    return lines
+
+
+def kept_sensors(design: Design, sensors: SensorsRecord | None) -> SensorsRecord | None:
+    """The covers whose components are all still in the design (an undo may remove some)."""
+    if sensors is None:
+        return None
+    names = {n.name.lower() for n in design.nodes.values()}
+
+    def present(cover: CoverRecord) -> bool:
+        used = [cover.start, cover.end, *cover.palm]
+        return all(name is None or name.lower() in names for name in used)
+
+    return SensorsRecord(
+        readout=sensors.readout, covers=tuple(c for c in sensors.covers if present(c))
+    )
+
+
 def load_design(path: str | Path) -> tuple[Design, DesignRecord]:
     """Read, validate and replay a design file."""
     path = Path(path)
@@ -212,6 +276,7 @@ def save_design(
     design: Design,
     grammar_ref: str = REFERENCE_GRAMMAR,
     shape: ShapeRecord | None = None,
+    sensors: SensorsRecord | None = None,
 ) -> None:
     """Write a design atomically: the old file stays whole until the new one is complete.
     ``shape`` keeps the cage of components that are still there as they were (same node, same
@@ -220,4 +285,5 @@ def save_design(
         current = {n.name for n in design.nodes.values()}
         kept = {name: vertices for name, vertices in shape.cage.items() if name in current}
         shape = ShapeRecord(cage=kept, edits=shape.edits) if kept or shape.edits else None
-    write_text_atomic(Path(path), format_record(record_from_design(design, grammar_ref, shape)))
+    record = record_from_design(design, grammar_ref, shape, kept_sensors(design, sensors))
+    write_text_atomic(Path(path), format_record(record))

@@ -1,0 +1,118 @@
+"""The knitting stage: a design's sensor covers → stitch meshes, sensing matrices, and the
+machine programs (knitout and DAT) of both layers of each cover."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from handloom.assembly import Assembly
+from handloom.cover import CoverError, CoverSpec, Pattern, knit_points, unfold
+from handloom.dat_file import encode
+from handloom.design_file import CoverRecord, SensorsRecord
+from handloom.knit_machine import MachineRun, run_on_machine
+from handloom.knitout_passes import passes
+from handloom.knitout_writer import TAIL_STITCHES, KnitSettings, Layer, knitout
+from handloom.sensor_matrix import SensorMatrix, sensor_matrix
+from handloom.shape import Shape
+from handloom.stitch_mesh import Gauge, StitchMesh, stitch_mesh
+
+LAYERS: tuple[Layer, Layer] = ("rows", "columns")
+
+
+@dataclass(frozen=True)
+class CoverKnit:
+    record: CoverRecord
+    pattern: Pattern
+    mesh: StitchMesh
+    matrix: SensorMatrix
+    programs: dict[Layer, str]
+    dat: dict[Layer, bytes]
+
+    def file_stem(self, layer: Layer) -> str:
+        return f"{self.record.name}-{layer}"
+
+
+def cover_spec(record: CoverRecord) -> CoverSpec:
+    if record.palm and (record.start or record.end):
+        raise CoverError(f"cover {record.name}: give either palm cells or a finger chain")
+    if not record.palm and not record.start:
+        raise CoverError(f"cover {record.name}: say where it starts (a node, e.g. j7)")
+    return CoverSpec(record.name, record.sides, record.start, record.end, record.palm)
+
+
+def cover_mesh(assembly: Assembly, points: object, record: CoverRecord) -> StitchMesh:
+    stitches, courses = record.gauge
+    if not (5 <= stitches <= 200 and 5 <= courses <= 300):
+        raise CoverError(
+            f"cover {record.name}: a gauge of {stitches:g} stitches and {courses:g} courses per "
+            "10 cm is outside what a knitting machine makes (5–200 and 5–300)"
+        )
+    pattern = unfold(assembly, points, cover_spec(record))  # type: ignore[arg-type]
+    return stitch_mesh(pattern, Gauge(stitches, courses))
+
+
+def knit_cover(
+    assembly: Assembly,
+    points: object,
+    record: CoverRecord,
+    settings: KnitSettings | None = None,
+    title: str = "",
+) -> CoverKnit:
+    mesh = cover_mesh(assembly, points, record)
+    matrix = sensor_matrix(mesh, [tuple(s) for s in record.sensing])  # type: ignore[misc]
+    programs = {layer: knitout(mesh, matrix, layer, settings, title) for layer in LAYERS}
+    dat = {layer: encode(passes(programs[layer])) for layer in LAYERS}
+    return CoverKnit(record, mesh.pattern, mesh, matrix, programs, dat)
+
+
+def knit_covers(
+    assembly: Assembly,
+    shape: Shape | None,
+    sensors: SensorsRecord | None,
+    settings: KnitSettings | None = None,
+    title: str = "",
+) -> list[CoverKnit]:
+    if sensors is None or not sensors.covers:
+        return []
+    names = [c.name.lower() for c in sensors.covers]
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise CoverError(f"two covers are named {twice[0]}: cover names must differ")
+    points = knit_points(assembly, shape)
+    return [knit_cover(assembly, points, c, settings, title) for c in sensors.covers]
+
+
+def expected_run(mesh: StitchMesh) -> tuple[int, int, int]:
+    """What the machine must make with the yarn for this mesh: loops in all, loops from nothing
+    (cast-on and increases) and loops pulled through two or more (decreases and bind-offs)."""
+    courses = mesh.courses
+    increases = mesh.counts()["increase"]
+    decreases = mesh.counts()["decrease"]
+    bound_mid = sum(-c.left_change for c in courses if c.left_change <= -2) + sum(
+        -c.right_change for c in courses if c.right_change <= -2
+    )
+    mid_merges = bound_mid - sum(
+        1 for c in courses for change in (c.left_change, c.right_change) if change <= -2
+    )
+    last = courses[-1].count
+    loops = courses[0].count + mesh.loop_count + bound_mid + (last - 1) + TAIL_STITCHES + 1
+    return loops, courses[0].count + increases, decreases + mid_merges + (last - 1)
+
+
+def check_on_machine(knit: CoverKnit) -> dict[Layer, MachineRun]:
+    """Run both layers on the virtual machine; raise if it refuses one or if what it knits is
+    not the stitch mesh (loop counts, shaping, a live loop left, loops left on needles)."""
+    runs = {}
+    for layer in LAYERS:
+        name = f"{knit.file_stem(layer)}.k"
+        run = run_on_machine(knit.programs[layer], name)
+        loops, from_nothing, merged = expected_run(knit.mesh)
+        made = (run.yarn_loops, run.from_nothing, run.merged)
+        if made != (loops, from_nothing, merged) or run.unsecured != 1 or run.left_on_needles:
+            raise CoverError(
+                f"{name}: the machine knits {made[0]} loops ({made[1]} from nothing, {made[2]} "
+                f"merged, {run.unsecured} unsecured, {run.left_on_needles} left on needles); "
+                f"the stitch mesh needs {loops} ({from_nothing}, {merged}, 1, 0)"
+            )
+        runs[layer] = run
+    return runs
