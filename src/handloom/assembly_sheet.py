@@ -6,9 +6,11 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
+import trimesh
+
 from handloom.files import write_text_atomic
 from handloom.hand_model import hand_meshes
-from handloom.render import GREY, YELLOW, render_png
+from handloom.render import GREY, YELLOW, Colour, render_png
 
 if TYPE_CHECKING:
     from handloom.build import BuildResult
@@ -22,19 +24,76 @@ def write_assembly_sheet(
     parts = result.parts.parts
     if pictures:
         images.mkdir(exist_ok=True)
+        covers = result.knitting
         wanted = {"hand.png", *(f"{p.name}.png" for p in parts)}
+        wanted |= {f"cover-{k.record.name}.png" for k in covers}
+        wanted |= {"sensors.png"} if covers else set()
         for stale in images.glob("*.png"):
             if stale.name not in wanted:
                 stale.unlink()
-        total = len(parts) + 1
+        total = len(parts) + 1 + (len(covers) + 1 if covers else 0)
         progress("rendering pictures", 0, total)
         meshes = [(m, c) for _, m, c in hand_meshes(result.assembly, result.parts)]
         render_png(meshes, images / "hand.png")
         for i, part in enumerate(parts):
             progress("rendering pictures", i + 1, total)
             render_png([(part.mesh(), YELLOW)], images / f"{part.name}.png", size=(480, 360))
+        if covers:
+            from handloom.pattern_picture import pattern_png
+
+            render_png(meshes + _sensing_marks(result), images / "sensors.png",
+                       view=(20.0, -100.0))  # fmt: skip
+            for i, knit in enumerate(covers):
+                progress("rendering pictures", len(parts) + 2 + i, total)
+                pattern_png(knit, images / f"cover-{knit.record.name}.png")
         progress("rendering pictures", total, total)
     write_text_atomic(directory / "assembly.md", _sheet(result, title, pictures))
+
+
+def _sensing_marks(result: BuildResult) -> list[tuple[trimesh.Trimesh, Colour]]:
+    """A small red ball on the hand at every sensing point."""
+    marks = []
+    for knit in result.knitting:
+        for i, j in knit.matrix.points:
+            stitch = knit.mesh.stitch_at(*knit.matrix.crossing_stitch(i, j))
+            assert stitch is not None
+            ball = trimesh.creation.icosphere(subdivisions=1, radius=1.6)
+            ball.apply_translation(stitch.position + 0.8 * stitch.normal)
+            marks.append((ball, (0.85, 0.05, 0.05)))
+    return marks
+
+
+def _cover_section(result: BuildResult, pictures: bool) -> list[str]:
+    covers = result.knitting
+    if not covers:
+        return []
+    lines = ["", "## Sensor covers", ""]
+    if pictures:
+        lines += ["![the sensing points on the hand](images/sensors.png)", ""]
+    lines += [
+        "Each cover is knitted twice: the rows layer carries the sensing fibre along courses, "
+        "the columns layer along wales; laid one on the other, every crossing is a sensing "
+        "point. Pull both on, then stitch the open edges closed. `sensor_map.json` maps each "
+        "read-out channel pair to its stitch and place on the hand.",
+        "",
+        "| cover | along | wraps | courses | stitches | rows × columns | sensing points | files |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for k in covers:
+        extra = len(k.matrix.unasked)
+        points = f"{len(k.matrix.points)}" + (f" ({extra} not asked for)" if extra else "")
+        lines.append(
+            f"| {k.record.name} | {' '.join(k.pattern.nodes)} | {', '.join(k.record.sides)} "
+            f"| {len(k.mesh.courses)} | {k.mesh.loop_count} "
+            f"| {len(k.matrix.rows)} × {len(k.matrix.columns)} | {points} "
+            f"| `knit/{k.record.name}-rows.dat`, `knit/{k.record.name}-columns.dat` (and `.k`) |"
+        )
+    if pictures:
+        lines.append("")
+        lines += [
+            f"![flat pattern of {k.record.name}](images/cover-{k.record.name}.png)" for k in covers
+        ]
+    return lines
 
 
 def _sheet(result: BuildResult, title: str, pictures: bool) -> str:
@@ -119,7 +178,15 @@ def _sheet(result: BuildResult, title: str, pictures: bool) -> str:
         "Slide each motor down its track until its cable is tight (about 20-30 N), then "
         "tighten the motor."
     )
+    if result.knitting:
+        steps.append(
+            "Knit both layers of each cover (`knit/*.dat` on the SWG091N2, or `knit/*.k` through "
+            "another knitout back end), wire each fibre's end at its exit to the read-out board "
+            "(channels in `sensor_map.json`), lay the columns layer under the rows layer, pull "
+            "them on and stitch the open edges closed."
+        )
     lines += [f"{i}. {s}" for i, s in enumerate(steps, 1)]
+    lines += _cover_section(result, pictures)
     return "\n".join(lines) + "\n"
 
 

@@ -176,7 +176,9 @@ def build(
             )
         tell("slicing", len(parts.parts), len(parts.parts))
 
-    knit_problems, runs = _write_knitting(directory, assembly, covers, sensors, check_knitting, tell)
+    knit_problems, runs = _write_knitting(
+        directory, assembly, covers, sensors, check_knitting, tell
+    )
     bom = tuple(_bom(parts, reports, slices, design)) + tuple(_cover_rows(covers))
     write_text_atomic(directory / "bom.csv", to_csv(list(bom)))
     result = BuildResult(
@@ -236,7 +238,7 @@ def _write_knitting(
         write_text_atomic(knit_dir / f"{knit.record.name}.svg", pattern_svg(knit))
         if check:
             try:
-                runs[knit.record.name] = dict(check_on_machine(knit))
+                runs[knit.record.name] = {str(k): v for k, v in check_on_machine(knit).items()}
             except (KnittingProgramError, HandloomError) as error:
                 problems.append(f"knitting: {error}")
     tell("knitting covers", len(covers), len(covers))
@@ -401,7 +403,9 @@ def _report(result: BuildResult, printer: Printer) -> dict[str, object]:
         "blocked_cables": [
             {"joint": j, "side": s, "part": p, "volume_mm3": v} for j, s, p, v in result.blocked
         ],
-        "knitting": [_knit_report(k, result.machine_runs.get(k.record.name)) for k in result.knitting],
+        "knitting": [
+            _knit_report(k, result.machine_runs.get(k.record.name)) for k in result.knitting
+        ],
         "problems": result.problems,
         "warnings": result.warnings,
     }

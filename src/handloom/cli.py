@@ -144,7 +144,8 @@ def example(
         typer.Option("-o", "--output", help="Where to write it ('-': standard output)."),
     ] = None,
     rest: Annotated[
-        bool, typer.Option("--rest", help="Leave out the paper's shape and sensors: the topology only.")
+        bool,
+        typer.Option("--rest", help="Leave out the paper's shape and sensors: the topology only."),
     ] = False,
 ) -> None:
     """Write one of the four hands of the paper as a design file, with the paper's shape."""
@@ -461,10 +462,12 @@ def main() -> None:
 
 def _register_make_commands() -> None:
     from handloom.cli_make import register
+    from handloom.cli_sensors import register as register_sensors
     from handloom.cli_shape import register as register_shape
 
     register(app)
     register_shape(app)
+    register_sensors(app)
 
 
 _register_make_commands()

@@ -3,8 +3,9 @@
 The layout is the one CMU's knitout-to-dat.js writes (documented in docs/knitting.md):
 
 * header (0x000–0x1FF, little-endian uint16): x-min 0, y-min 0, x-max, y-max, and 1000 at bytes
-  8 and 16; a 768-byte palette at 0x200 (256 reds, 256 greens, 256 blues), zeros to 0x600; from there the pixels
-  as (colour, run length) byte pairs, bottom row first, runs within a row and at most 255 long.
+  8 and 16; a 768-byte palette at 0x200 (256 reds, 256 greens, 256 blues), zeros to 0x600;
+  from there the pixels as (colour, run length) byte pairs, bottom row first, runs within a
+  row and at most 255 long.
 * width 55 + slots + 55; height 8 + passes + 5 + 6. From the bottom: 5 empty rows, three fixed
   start courses, one row per pass, three fixed end courses, then a top band (a row of colour 1
   over the slots and 5 beyond, and the needle position in column 48).
@@ -170,8 +171,10 @@ def read_image(data: bytes) -> DatImage:
     if len(data) < PIXELS_AT:
         raise DatFormatError(f"{len(data)} bytes: shorter than the 0x600-byte header and palette")
     x0, y0, x1, y1 = struct.unpack_from("<4H", data, 0)
-    if (x0, y0) != (0, 0) or struct.unpack_from("<H", data, 8)[0] != 1000 or (
-        struct.unpack_from("<H", data, 16)[0] != 1000
+    if (
+        (x0, y0) != (0, 0)
+        or struct.unpack_from("<H", data, 8)[0] != 1000
+        or (struct.unpack_from("<H", data, 16)[0] != 1000)
     ):
         raise DatFormatError("the header's origin or its two 1000 marks are wrong")
     width, height = x1 + 1, y1 + 1
@@ -204,7 +207,7 @@ def decode(data: bytes) -> list[Pass]:
     px = image.pixels
     first = int(px[band, 48]) + 100 * int(px[band + 1, 48])
     by_code = {v: k for k, v in DIRECTION_CODE.items()}
-    hooks = {v: k for k, v in HOOK_CODE.items()}
+    hooks: dict[int, Literal["in", "release", "out"]] = {10: "in", 90: "release", 20: "out"}
     result = []
     for i in range(passes_count):
         y = BOTTOM_ROWS + FIXED + i
@@ -219,9 +222,7 @@ def decode(data: bytes) -> list[Pass]:
         direction: Literal["+", "-"] | None = by_code[code]  # type: ignore[assignment]
         racking = options["L2"] + 1 if options["L4"] == 11 else -options["L2"]
         stitches = tuple(
-            (first + x, int(row[LEFT + x]))
-            for x in range(slots)
-            if row[LEFT + x] not in (0, STOP)
+            (first + x, int(row[LEFT + x])) for x in range(slots) if row[LEFT + x] not in (0, STOP)
         )
         carrier = options["R3"]
         carriers = () if carrier in (0, NO_CARRIER) else (carrier,)

@@ -1,8 +1,8 @@
 """Design files: JSON that stores a derivation, validated on load and written atomically.
 
 The file holds the ordered rule applications (the truth a design replays from), the joints a
-designer locked, the shape (cage vertices that moved) and the sensor covers. Formatting is fixed (one rule
-application a line) so files diff well; load then save gives back the same bytes.
+designer locked, the shape (cage vertices that moved) and the sensor covers. Formatting is
+fixed (one rule application a line) so files diff well; load then save gives back the same bytes.
 """
 
 from __future__ import annotations
@@ -82,7 +82,7 @@ class ReadoutRecord(_Strict):
 
 
 class SensorsRecord(_Strict):
-    readout: ReadoutRecord = ReadoutRecord()
+    readout: ReadoutRecord = ReadoutRecord(rows=32, columns=32)
     covers: tuple[CoverRecord, ...] = ()
 
 

@@ -48,7 +48,9 @@ def run_on_machine(program: str, name: str = "program.k") -> MachineRun:
                 _, machine, graph = run_knitout(str(path))
         except Exception as error:  # the interpreter's errors and warnings share no base class
             reason = str(error).strip().replace("\n", " ")
-            raise KnittingProgramError(f"{name}: the virtual machine refused it: {reason}") from error
+            raise KnittingProgramError(
+                f"{name}: the virtual machine refused it: {reason}"
+            ) from error
     return _read_graph(machine, graph)
 
 

@@ -105,8 +105,9 @@ def passes(text: str) -> list[Pass]:
         if op in ("in", "out", "pause") or op.startswith("x-"):
             continue
         if op in ("knit", "tuck", "miss", "drop"):
+            carriers: tuple[int, ...] = ()
             if op == "drop":
-                direction, needle, carriers = None, words[1], ()
+                direction, needle = None, words[1]
             else:
                 direction, needle = words[1], words[2]
                 carriers = tuple(int(c) for c in words[3:])

@@ -15,6 +15,7 @@ runs up the wale.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 from typing import Final, Literal
 
@@ -61,7 +62,7 @@ class _Program:
 
 def _bind_off(p: _Program, needles: list[int], direction: str, carrier: int) -> None:
     """Chain bind-off along ``needles`` (in knitting order): knit one, move it onto the next."""
-    for here, there in zip(needles, needles[1:], strict=False):
+    for here, there in itertools.pairwise(needles):
         p.op(f"knit {direction} f{here} {carrier}")
         p.move_loop(here, there)
 
@@ -109,8 +110,8 @@ def knitout(
                 _bind_off(p, list(range(prev.right, course.right - 1, -1)), "-", YARN)
             if course.left_change <= -2:
                 _bind_off(p, list(range(prev.left, course.left + 1)), "+", YARN)
-        order = range(course.left, course.right + 1)
-        for n in order if d == "+" else reversed(order):
+        across = range(course.left, course.right + 1)
+        for n in across if d == "+" else reversed(across):
             is_new = (course.right_change == 1 and n == course.right) or (
                 course.left_change == 1 and n == course.left
             )

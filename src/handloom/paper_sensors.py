@@ -34,8 +34,10 @@ class PaperCover:
 
 
 PAPER_COVERS: Final[dict[str, tuple[PaperCover, ...]]] = {
-    "egg": tuple(PaperCover(f"finger{i + 1}", start, (3, 2))
-                 for i, start in enumerate(("j7", "j10", "j14", "j17"))),  # fmt: skip
+    "egg": tuple(
+        PaperCover(f"finger{i + 1}", start, (3, 2))
+        for i, start in enumerate(("j7", "j10", "j14", "j17"))
+    ),
     "wing_screw": (PaperCover("finger", "s2", (3, 3), on=("s4",)),),
     "water_bottle": (
         PaperCover("upper", "s8", (3, 2)),

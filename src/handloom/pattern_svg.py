@@ -23,10 +23,20 @@ def pattern_svg(knit: CoverKnit) -> str:
     width = (hi[0] - lo[0]) * SCALE + 2 * MARGIN + 160
     height = (hi[1] - lo[1]) * SCALE + 2 * MARGIN + 30
 
-    def xy(point: np.ndarray) -> str:
+    def at(point: np.ndarray) -> tuple[float, float]:
         x = (point[0] - lo[0]) * SCALE + MARGIN
-        y = height - 30 - ((point[1] - lo[1]) * SCALE + MARGIN)
+        return float(x), float(height - 30 - ((point[1] - lo[1]) * SCALE + MARGIN))
+
+    def xy(point: np.ndarray) -> str:
+        x, y = at(point)
         return f"{x:.2f},{y:.2f}"
+
+    def dot(point: np.ndarray, r: float, fill: str, note: str, stroke: str = "none") -> str:
+        x, y = at(point)
+        return (
+            f'<circle cx="{x:.2f}" cy="{y:.2f}" r="{r}" fill="{fill}" stroke="{stroke}" '
+            f'stroke-width="0.5"><title>{escape(note)}</title></circle>'
+        )
 
     out = [
         f'<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0f}" height="{height:.0f}" '
@@ -47,10 +57,10 @@ def pattern_svg(knit: CoverKnit) -> str:
     for patch in knit.pattern.patches:
         points = " ".join(xy(p) for p in patch.flat)
         out.append(f'<polygon points="{points}" fill="none" stroke="#555555" stroke-width="1"/>')
-        centre = patch.flat.mean(axis=0)
+        cx, cy = at(patch.flat.mean(axis=0))
         out.append(
-            f'<text x="{xy(centre).split(",")[0]}" y="{xy(centre).split(",")[1]}" '
-            f'fill="#555555" text-anchor="middle">{escape(patch.node)} {patch.side}</text>'
+            f'<text x="{cx:.1f}" y="{cy:.1f}" fill="#555555" text-anchor="middle">'
+            f"{escape(patch.node)} {patch.side}</text>"
         )
 
     def centre_of(course: int, needle: int) -> np.ndarray:
@@ -62,25 +72,17 @@ def pattern_svg(knit: CoverKnit) -> str:
         a, b = centre_of(row.course, row.span[0]), centre_of(row.course, row.span[1])
         out.append(f'<polyline points="{xy(a)} {xy(b)}" stroke="{ROW_FIBRE}" stroke-width="2"/>')
         end = a if row.exit == "left" else b
-        out.append(f'<circle cx="{xy(end).split(",")[0]}" cy="{xy(end).split(",")[1]}" r="4" '
-                   f'fill="{ROW_FIBRE}"><title>row wire exit ({row.exit})</title></circle>')  # fmt: skip
+        out.append(dot(end, 4, ROW_FIBRE, f"row wire exit ({row.exit})"))
     for col in matrix.columns:
         a, b = centre_of(col.span[0], col.needle), centre_of(col.span[1], col.needle)
-        out.append(
-            f'<polyline points="{xy(a)} {xy(b)}" stroke="{COLUMN_FIBRE}" stroke-width="2"/>'
-        )
+        out.append(f'<polyline points="{xy(a)} {xy(b)}" stroke="{COLUMN_FIBRE}" stroke-width="2"/>')
         end = a if col.exit == "bottom" else b
-        out.append(f'<circle cx="{xy(end).split(",")[0]}" cy="{xy(end).split(",")[1]}" r="4" '
-                   f'fill="{COLUMN_FIBRE}"><title>column wire exit ({col.exit})</title></circle>')  # fmt: skip
+        out.append(dot(end, 4, COLUMN_FIBRE, f"column wire exit ({col.exit})"))
     for i, j in matrix.points:
         course, needle = matrix.crossing_stitch(i, j)
         asked = (course, needle) in matrix.asked
-        x, y = xy(centre_of(course, needle)).split(",")
-        out.append(
-            f'<circle cx="{x}" cy="{y}" r="5" fill="{ASKED if asked else UNASKED}" '
-            f'stroke="black" stroke-width="0.5"><title>sensing point: row {i}, column {j}'
-            f"{'' if asked else ' (not asked for)'}</title></circle>"
-        )
+        note = f"sensing point: row {i}, column {j}" + ("" if asked else " (not asked for)")
+        out.append(dot(centre_of(course, needle), 5, ASKED if asked else UNASKED, note, "black"))
     legend = [
         (COLOURS["knit"], "knit"), (COLOURS["increase"], "increase"),
         (COLOURS["decrease"], "decrease / bind-off"), (ASKED, "sensing point"),
@@ -89,10 +91,10 @@ def pattern_svg(knit: CoverKnit) -> str:
     ]  # fmt: skip
     x0 = width - 150
     for k, (colour, label) in enumerate(legend):
-        y = MARGIN + 18 * k
-        out.append(f'<rect x="{x0:.0f}" y="{y:.0f}" width="12" height="12" fill="{colour}" '
+        ly = MARGIN + 18 * k
+        out.append(f'<rect x="{x0:.0f}" y="{ly:.0f}" width="12" height="12" fill="{colour}" '
                    'stroke="#555555" stroke-width="0.5"/>')  # fmt: skip
-        out.append(f'<text x="{x0 + 18:.0f}" y="{y + 10:.0f}">{escape(label)}</text>')
+        out.append(f'<text x="{x0 + 18:.0f}" y="{ly + 10:.0f}">{escape(label)}</text>')
     counts = mesh.counts()
     out.append(
         f'<text x="{MARGIN:.0f}" y="{height - 10:.0f}">cover {escape(knit.record.name)}: '

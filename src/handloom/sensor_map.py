@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+
 from handloom.assembly import Assembly
 from handloom.cover import CoverError, pattern_point_to_hand
 from handloom.design_file import ReadoutRecord
@@ -35,7 +37,23 @@ def _round(values: Any) -> list[float]:
     return [round(float(v), 3) for v in values]
 
 
-def sensor_map(assembly: Assembly, covers: list[CoverKnit], readout: ReadoutRecord) -> dict[str, Any]:
+def _edge_point(knit: CoverKnit, course: int, needle: int, side: str) -> list[float]:
+    """Where on the hand a fibre leaves the fabric: the middle of its end stitch's outer edge."""
+    stitch = knit.mesh.stitch_at(course, needle)
+    assert stitch is not None
+    (x0, y0), (x1, y1) = stitch.polygon.min(axis=0), stitch.polygon.max(axis=0)
+    middle = {
+        "left": (x0, (y0 + y1) / 2),
+        "right": (x1, (y0 + y1) / 2),
+        "bottom": ((x0 + x1) / 2, y0),
+        "top": ((x0 + x1) / 2, y1),
+    }[side]
+    return _round(pattern_point_to_hand(knit.pattern, np.array(middle))[1])
+
+
+def sensor_map(
+    assembly: Assembly, covers: list[CoverKnit], readout: ReadoutRecord
+) -> dict[str, Any]:
     need_rows = sum(len(k.matrix.rows) for k in covers)
     need_cols = sum(len(k.matrix.columns) for k in covers)
     if need_rows > readout.rows or need_cols > readout.columns:
@@ -49,29 +67,19 @@ def sensor_map(assembly: Assembly, covers: list[CoverKnit], readout: ReadoutReco
     for knit in covers:
         mesh, matrix = knit.mesh, knit.matrix
 
-        def edge_point(course: int, needle: int, side: str) -> list[float]:
-            stitch = mesh.stitch_at(course, needle)
-            assert stitch is not None
-            (x0, y0), (x1, y1) = stitch.polygon.min(axis=0), stitch.polygon.max(axis=0)
-            flat = {"left": (x0, (y0 + y1) / 2), "right": (x1, (y0 + y1) / 2),
-                    "bottom": ((x0 + x1) / 2, y0), "top": ((x0 + x1) / 2, y1)}[side]  # fmt: skip
-            import numpy as np
-
-            return _round(pattern_point_to_hand(knit.pattern, np.array(flat))[1])
-
         rows = []
         for i, row in enumerate(matrix.rows):
             at = row.span[0] if row.exit == "left" else row.span[1]
             rows.append({
                 "row": i, "channel": row0 + i, "course": row.course, "needles": list(row.span),
-                "exit": row.exit, "exit_position": edge_point(row.course, at, row.exit),
+                "exit": row.exit, "exit_position": _edge_point(knit, row.course, at, row.exit),
             })  # fmt: skip
         columns = []
         for j, col in enumerate(matrix.columns):
             at = col.span[0] if col.exit == "bottom" else col.span[1]
             columns.append({
                 "column": j, "channel": col0 + j, "needle": col.needle, "courses": list(col.span),
-                "exit": col.exit, "exit_position": edge_point(at, col.needle, col.exit),
+                "exit": col.exit, "exit_position": _edge_point(knit, at, col.needle, col.exit),
                 "carrier": j + 2,
             })  # fmt: skip
         for i, j in matrix.points:

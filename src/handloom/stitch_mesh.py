@@ -18,6 +18,7 @@ hand (position and outward normal) through the pattern's patches.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Final, Literal
 
@@ -174,7 +175,7 @@ def stitch_mesh(pattern: Pattern, gauge: Gauge | None = None) -> StitchMesh:
     targets = []
     for k in range(count):
         left, right = _course_span(pattern, (k + 0.5) * h)
-        targets.append((round(left / w), round(right / w) - 1))
+        targets.append((math.floor(left / w + 0.5), math.floor(right / w + 0.5) - 1))
     offset = NEEDLE_MARGIN - min(t[0] for t in targets)
     courses = _shape_edges([(a + offset, b + offset) for a, b in targets])
     widest = max(c.right for c in courses) + NEEDLE_MARGIN

@@ -1,0 +1,237 @@
+"""The ``sensors`` command: knitted sensor covers and their sensing stitches, in the design file."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated, NoReturn
+
+import typer
+from rich.console import Console
+from rich.text import Text
+
+from handloom.errors import HandloomError
+
+OPS = ("cover", "select", "deselect", "remove", "readout", "show")
+
+
+def _fail(err: Console, message: str) -> NoReturn:
+    err.print(Text.assemble(("error:", "bold red"), " ", message))
+    raise typer.Exit(1)
+
+
+def _pair(text: str, what: str, sep: str) -> tuple[int, int]:
+    parts = text.lower().replace(" ", "").split(sep)
+    if len(parts) != 2 or not all(p.isdigit() for p in parts):
+        raise HandloomError(f"{what} must look like 12{sep}30, not {text!r}")
+    return int(parts[0]), int(parts[1])
+
+
+def _gauge(text: str) -> tuple[float, float]:
+    parts = text.lower().replace(" ", "").split("x")
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        values = ()
+    if len(values) != 2 or not all(v == v and 0 < v < 1e6 for v in values):
+        raise HandloomError(
+            f"--gauge must be stitches x courses per 10 cm, like 55x80, not {text!r}"
+        )
+    return values[0], values[1]
+
+
+def register(app: typer.Typer) -> None:
+    @app.command("sensors")
+    def sensors_command(
+        path: Annotated[Path, typer.Argument(help="The design file (JSON).", show_default=False)],
+        op: Annotated[
+            str,
+            typer.Argument(
+                help="cover, select, deselect, remove, readout or show.", show_default=False
+            ),
+        ],
+        name: Annotated[
+            str | None, typer.Argument(help="The cover, e.g. finger1.", show_default=False)
+        ] = None,
+        start: Annotated[
+            str | None, typer.Option("--from", help="cover: the first component, e.g. j7.")
+        ] = None,
+        end: Annotated[
+            str | None,
+            typer.Option("--to", help="cover: the last component (default: the tip below)."),
+        ] = None,
+        palm: Annotated[
+            str | None, typer.Option(help="cover: palm cells instead, e.g. c1,c2.")
+        ] = None,
+        sides: Annotated[
+            str, typer.Option(help="cover: the sides it wraps: left, palmar, right, dorsal, tip.")
+        ] = "left,palmar,right,tip",
+        gauge: Annotated[
+            str, typer.Option(help="cover: stitches x courses per 10 cm of the knitted fabric.")
+        ] = "55x80",
+        stitch: Annotated[
+            list[str] | None,
+            typer.Option(help="select/deselect: a stitch as course,needle (repeatable)."),
+        ] = None,
+        grid: Annotated[
+            str | None, typer.Option(help="select: an even grid, rows x columns, e.g. 3x2.")
+        ] = None,
+        side: Annotated[str, typer.Option(help="select --grid: on which side.")] = "palmar",
+        on: Annotated[
+            str | None, typer.Option(help="select --grid: only on these components, e.g. t9.")
+        ] = None,
+        toggle: Annotated[
+            bool, typer.Option(help="select: a stitch already chosen is dropped instead.")
+        ] = False,
+        every: Annotated[bool, typer.Option("--all", help="deselect: every stitch.")] = False,
+        rows: Annotated[int, typer.Option(help="readout: row channels of the board.")] = 32,
+        columns: Annotated[int, typer.Option(help="readout: column channels.")] = 32,
+        as_json: Annotated[
+            bool, typer.Option("--json", help="show: the sensor map as JSON.")
+        ] = False,
+        svg: Annotated[
+            Path | None, typer.Option(help="show NAME: write the flat pattern as SVG here.")
+        ] = None,
+    ) -> None:
+        """Wrap fingers in knitted sensor covers and choose their sensing stitches."""
+        from handloom import sensor_edits as edits
+        from handloom.assembly import assemble
+        from handloom.design_file import CoverRecord, load_design, save_design
+        from handloom.shape_record import shape_from_record
+
+        out = Console(highlight=False, soft_wrap=True, markup=False)
+        err = Console(stderr=True, highlight=False, soft_wrap=True, markup=False)
+        if op not in OPS:
+            _fail(err, f"unknown operation '{op}': use one of {', '.join(OPS)}")
+        if op in ("cover", "select", "deselect", "remove") and not name:
+            _fail(err, f"sensors {op} needs the cover's name, e.g. finger1")
+        try:
+            design, record = load_design(path)
+            assembly = assemble(design)
+            shape = shape_from_record(assembly, record.shape, str(path)) if record.shape else None
+            sensors = record.sensors
+            assert name is not None or op in ("readout", "show")
+            if op == "show":
+                _show(out, assembly, shape, sensors, name, as_json, svg)
+                return
+            if op == "cover":
+                assert name is not None
+                cover = CoverRecord.model_validate(
+                    {
+                        "name": name,
+                        "start": start,
+                        "end": end,
+                        "palm": tuple(p.strip() for p in palm.split(",")) if palm else (),
+                        "sides": tuple(s.strip() for s in sides.split(",") if s.strip()),
+                        "gauge": _gauge(gauge),
+                    }
+                )
+                updated = edits.add_cover(assembly, shape, sensors, cover)
+            elif op == "readout":
+                updated = edits.set_readout(assembly, shape, sensors, rows, columns)
+            elif sensors is None:
+                raise HandloomError(f"{path} has no sensor covers yet: add one with 'cover'")
+            elif op == "remove":
+                assert name is not None
+                updated = edits.remove_cover(sensors, name)
+            elif op == "deselect":
+                assert name is not None
+                chosen = None if every else [_pair(s, "--stitch", ",") for s in stitch or []]
+                if chosen == []:
+                    raise HandloomError("deselect needs --stitch course,needle or --all")
+                updated = edits.deselect(sensors, name, chosen)
+            else:
+                assert name is not None
+                chosen = [_pair(s, "--stitch", ",") for s in stitch or []]
+                if grid:
+                    r, c = _pair(grid, "--grid", "x")
+                    where = tuple(n.strip() for n in on.split(",")) if on else ()
+                    chosen += edits.grid(assembly, shape, sensors, name, r, c, side, where)
+                if not chosen:
+                    raise HandloomError("select needs --stitch course,needle or --grid RxC")
+                updated = edits.select(assembly, shape, sensors, name, chosen, toggle)
+            save_design(path, design, record.grammar, record.shape, updated)
+        except HandloomError as error:
+            _fail(err, str(error))
+        except ValueError as error:  # pydantic: a cover name or side that the schema refuses
+            _fail(err, str(error).splitlines()[-1] if str(error) else "invalid value")
+        except OSError as error:
+            _fail(err, f"{path}: cannot write the design file: {error.strerror}")
+        _summary(out, path, updated, op, name)
+
+
+def _summary(out: Console, path: Path, sensors: object, op: str, name: str | None) -> None:
+    from handloom.design_file import SensorsRecord
+
+    assert isinstance(sensors, SensorsRecord)
+    if op == "readout":
+        out.print(f"{path}: read-out {sensors.readout.rows} × {sensors.readout.columns}")
+        return
+    if op == "remove":
+        out.print(f"{path}: removed cover {name}")
+        return
+    cover = next(c for c in sensors.covers if c.name.lower() == str(name).lower())
+    out.print(f"{path}: cover {cover.name}: {len(cover.sensing)} sensing stitch(es)")
+
+
+def _show(
+    out: Console,
+    assembly: object,
+    shape: object,
+    sensors: object,
+    name: str | None,
+    as_json: bool,
+    svg: Path | None,
+) -> None:
+    from handloom.design_file import SensorsRecord
+    from handloom.files import write_text_atomic
+    from handloom.pattern_svg import pattern_svg
+    from handloom.sensor_edits import checked
+    from handloom.sensor_map import sensor_map
+
+    if not isinstance(sensors, SensorsRecord) or not sensors.covers:
+        out.print("no sensor covers: add one with `handloom sensors DESIGN cover NAME --from NODE`")
+        return
+    covers = checked(assembly, shape, sensors)  # type: ignore[arg-type]
+    if name is not None:
+        covers = [k for k in covers if k.record.name.lower() == name.lower()]
+        if not covers:
+            raise HandloomError(f"there is no cover {name}")
+    if svg is not None:
+        if len(covers) != 1:
+            raise HandloomError("--svg draws one cover: name it")
+        write_text_atomic(svg, pattern_svg(covers[0]))
+    mapping = sensor_map(assembly, covers, sensors.readout)  # type: ignore[arg-type]
+    if as_json:
+        sys.stdout.write(json.dumps(mapping, indent=1) + "\n")
+        return
+    out.print(f"read-out {sensors.readout.rows} × {sensors.readout.columns}")
+    for knit, cover in zip(covers, mapping["covers"], strict=True):
+        counts = knit.mesh.counts()
+        extra = len(knit.matrix.unasked)
+        out.print(
+            f"{knit.record.name:12} {' '.join(knit.pattern.nodes)}  wraps "
+            f"{', '.join(knit.record.sides)}  gauge {knit.mesh.gauge.stitches_per_10cm:g}x"
+            f"{knit.mesh.gauge.courses_per_10cm:g}"
+        )
+        out.print(
+            f"{'':12} {len(knit.mesh.courses)} courses, {knit.mesh.loop_count} stitches "
+            f"({counts['increase']} increases, {counts['decrease']} decreases)"
+        )
+        out.print(
+            f"{'':12} {len(knit.matrix.rows)} rows × {len(knit.matrix.columns)} columns → "
+            f"{len(knit.matrix.points)} sensing points"
+            + (f", {extra} of them not asked for" if extra else "")
+        )
+        for row in cover["rows"]:
+            out.print(
+                f"{'':14}row {row['row']} (channel {row['channel']}): course {row['course']}, "
+                f"needles {row['needles'][0]}–{row['needles'][1]}, wired out {row['exit']}"
+            )
+        for col in cover["columns"]:
+            out.print(
+                f"{'':14}column {col['column']} (channel {col['channel']}): needle "
+                f"{col['needle']}, courses {col['courses'][0]}–{col['courses'][1]}, wired out "
+                f"{col['exit']}"
+            )

@@ -1,0 +1,122 @@
+"""Edits of a design's sensor section: pure functions from one SensorsRecord to the next.
+
+Every edit is checked the way a build would use it (each cover laid out, its stitch mesh made,
+its sensing matrix realised, all covers fitted to the read-out) before it is returned, so a
+refused edit raises with the reason and the caller keeps the old record.
+"""
+
+from __future__ import annotations
+
+from handloom.assembly import Assembly
+from handloom.cover import CoverError, knit_points
+from handloom.design_file import CoverRecord, ReadoutRecord, SensorsRecord
+from handloom.knit_files import CoverKnit, cover_mesh, knit_covers
+from handloom.sensor_map import sensor_map
+from handloom.sensor_selection import grid_selection
+from handloom.shape import Shape
+
+Stitch = tuple[int, int]
+
+
+def _find(sensors: SensorsRecord, name: str) -> int:
+    for i, cover in enumerate(sensors.covers):
+        if cover.name.lower() == name.lower():
+            return i
+    known = ", ".join(c.name for c in sensors.covers) or "none yet"
+    raise CoverError(f"there is no cover {name} (covers: {known})")
+
+
+def _replace(sensors: SensorsRecord, index: int, cover: CoverRecord) -> SensorsRecord:
+    covers = list(sensors.covers)
+    covers[index] = cover
+    return sensors.model_copy(update={"covers": tuple(covers)})
+
+
+def checked(assembly: Assembly, shape: Shape | None, sensors: SensorsRecord) -> list[CoverKnit]:
+    """Every cover made as a build makes it; raises if one cannot be."""
+    covers = knit_covers(assembly, shape, sensors)
+    sensor_map(assembly, covers, sensors.readout)  # the read-out must hold them all
+    return covers
+
+
+def add_cover(
+    assembly: Assembly, shape: Shape | None, sensors: SensorsRecord | None, cover: CoverRecord
+) -> SensorsRecord:
+    sensors = sensors or SensorsRecord()
+    if any(c.name.lower() == cover.name.lower() for c in sensors.covers):
+        raise CoverError(f"there is a cover {cover.name} already: remove it or pick another name")
+    updated = sensors.model_copy(update={"covers": (*sensors.covers, cover)})
+    checked(assembly, shape, updated)
+    return updated
+
+
+def remove_cover(sensors: SensorsRecord, name: str) -> SensorsRecord:
+    index = _find(sensors, name)
+    covers = sensors.covers[:index] + sensors.covers[index + 1 :]
+    return sensors.model_copy(update={"covers": covers})
+
+
+def select(
+    assembly: Assembly,
+    shape: Shape | None,
+    sensors: SensorsRecord,
+    name: str,
+    stitches: list[Stitch],
+    toggle: bool = False,
+) -> SensorsRecord:
+    """Add ``stitches`` to the cover's sensing points (with ``toggle``, a chosen one is dropped
+    instead)."""
+    index = _find(sensors, name)
+    cover = sensors.covers[index]
+    chosen = list(cover.sensing)
+    for stitch in stitches:
+        if stitch in chosen:
+            if toggle:
+                chosen.remove(stitch)
+        else:
+            chosen.append(stitch)
+    updated = _replace(sensors, index, cover.model_copy(update={"sensing": tuple(sorted(chosen))}))
+    checked(assembly, shape, updated)
+    return updated
+
+
+def deselect(sensors: SensorsRecord, name: str, stitches: list[Stitch] | None) -> SensorsRecord:
+    """Drop ``stitches`` (all of them, with None) from the cover's sensing points."""
+    index = _find(sensors, name)
+    cover = sensors.covers[index]
+    if stitches is None:
+        kept: tuple[Stitch, ...] = ()
+    else:
+        missing = [s for s in stitches if s not in cover.sensing]
+        if missing:
+            raise CoverError(
+                f"cover {name}: course {missing[0][0]}, needle {missing[0][1]} is not a sensing "
+                "point"
+            )
+        kept = tuple(s for s in cover.sensing if s not in stitches)
+    return _replace(sensors, index, cover.model_copy(update={"sensing": kept}))
+
+
+def grid(
+    assembly: Assembly,
+    shape: Shape | None,
+    sensors: SensorsRecord,
+    name: str,
+    rows: int,
+    columns: int,
+    side: str,
+    on: tuple[str, ...],
+) -> list[Stitch]:
+    """The stitches of an even rows × columns grid on one side of a cover."""
+    cover = sensors.covers[_find(sensors, name)]
+    mesh = cover_mesh(assembly, knit_points(assembly, shape), cover)
+    return grid_selection(mesh, rows, columns, side, on)
+
+
+def set_readout(
+    assembly: Assembly, shape: Shape | None, sensors: SensorsRecord | None, rows: int, columns: int
+) -> SensorsRecord:
+    sensors = sensors or SensorsRecord()
+    updated = sensors.model_copy(update={"readout": ReadoutRecord(rows=rows, columns=columns)})
+    checked(assembly, shape, updated)
+    return updated
