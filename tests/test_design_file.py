@@ -18,6 +18,7 @@ EXAMPLES = ROOT / "examples"
 
 @pytest.mark.parametrize("name", list(PAPER_HANDS))
 def test_shipped_examples_are_the_recipes_and_round_trip_byte_for_byte(name, tmp_path):
+    from handloom.paper_sensors import paper_sensors_record
     from handloom.paper_shapes import paper_shape_record
 
     shipped = EXAMPLES / f"{name}.json"
@@ -25,8 +26,9 @@ def test_shipped_examples_are_the_recipes_and_round_trip_byte_for_byte(name, tmp
     assert design.key() == PAPER_HANDS[name].design().key()
     assert design.locked == PAPER_HANDS[name].design().locked
     assert record.shape == paper_shape_record(name, design), "the paper's shape"
+    assert record.sensors == paper_sensors_record(name, design, record.shape), "its sensors"
     copy = tmp_path / shipped.name
-    save_design(copy, design, shape=record.shape)
+    save_design(copy, design, shape=record.shape, sensors=record.sensors)
     assert copy.read_bytes() == shipped.read_bytes()
 
 
