@@ -125,6 +125,13 @@ def register(app: typer.Typer) -> None:
                 f"{sum(1 for j in result.assembly.joints if j.driven)} motors → {output}/"
             )
             out.print("  parts/*.stl  hand.glb  bom.csv  assembly.md  report.json")
+            if result.knitting:
+                points = sum(len(k.matrix.points) for k in result.knitting)
+                checked = "run on the virtual machine" if check_knitting else "not run"
+                out.print(
+                    f"{len(result.knitting)} sensor cover(s), {points} sensing points ({checked})"
+                )
+                out.print("  knit/*.k  knit/*.dat  knit/*.svg  sensor_map.json")
         for warning in result.warnings:
             err.print(Text.assemble(("warning:", "bold yellow"), " ", warning))
         if result.problems:

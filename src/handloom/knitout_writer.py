@@ -7,7 +7,7 @@ a new needle for increases, a chain bind-off for steep drops), a chain bind-off 
 
 Sensing fibre, ``rows`` layer: after the course of each row, carrier 2 comes in on the hook,
 tucks every ``inlay_interval`` needles across the row's span (leftward, as the hook requires;
-both ends always), and goes out: each row is its own length of fibre, cut at both ends. The next
+both ends always, short of the selvedge needles), and goes out: each row is its own length of fibre, cut at both ends. The next
 course's knits hold the tucks. ``columns`` layer: each column has its own carrier (2, 3, …) that
 tucks on its needle every ``inlay_interval`` courses of its span, back and forth, so the fibre
 runs up the wale.
@@ -19,8 +19,8 @@ import itertools
 from dataclasses import dataclass
 from typing import Final, Literal
 
-from handloom.sensor_matrix import SensorMatrix
-from handloom.stitch_mesh import StitchMesh
+from handloom.sensor_matrix import Row, SensorMatrix
+from handloom.stitch_mesh import Course, StitchMesh
 
 Layer = Literal["rows", "columns"]
 YARN: Final = 1
@@ -42,6 +42,7 @@ class _Program:
     def __init__(self) -> None:
         self.lines: list[str] = []
         self.rack_now = 0
+        self.last_direction: dict[int, str] = {}
 
     def op(self, line: str) -> None:
         self.lines.append(line)
@@ -116,10 +117,13 @@ def knitout(
                 course.left_change == 1 and n == course.left
             )
             p.op(f"{'tuck' if is_new else 'knit'} {d} f{n} {YARN}")
+        # the next course's shaping moves loops off these needles or onto them: a tuck riding
+        # along would stack more loops on one needle than it holds
+        busy = _shaped(course, courses[k + 1]) if k + 1 < len(courses) else set()
         if layer == "rows" and k in rows:
-            _inlay_row(p, rows[k], settings.inlay_interval)
+            _inlay_row(p, rows[k], course, busy, settings.inlay_interval)
         if layer == "columns":
-            _inlay_columns(p, matrix, k, settings.inlay_interval)
+            _inlay_columns(p, matrix, k, busy, settings.inlay_interval)
     last = courses[-1]
     d = "-" if last.direction == "+" else "+"
     order = list(range(last.left, last.right + 1))
@@ -133,14 +137,28 @@ def knitout(
     return "\n".join(p.lines) + "\n"
 
 
-def _inlay_row(p: _Program, row: object, interval: int) -> None:
-    from handloom.sensor_matrix import Row
+def _shaped(course: Course, following: Course) -> set[int]:
+    """The needles whose loops ``following``'s shaping moves, or moves loops onto."""
+    out: set[int] = set()
+    if following.right_change < 0:
+        out |= set(range(following.right, course.right + 1))
+    if following.left_change < 0:
+        out |= set(range(course.left, following.left + 1))
+    return out
 
-    assert isinstance(row, Row)
+
+def _inlay_row(p: _Program, row: Row, course: Course, busy: set[int], interval: int) -> None:
+    """The row's fibre, tucked every ``interval`` needles of its span (both ends; off the
+    needles the next course shapes, where it floats instead)."""
     lo, hi = row.span
     tucks = list(range(hi, lo - 1, -interval))
     if tucks[-1] != lo:
         tucks.append(lo)
+    held = [n for n in tucks if n not in busy]
+    if not held:  # the whole span is being shaped: hold it on the nearest quiet needle
+        quiet = [n for n in range(course.left, course.right + 1) if n not in busy]
+        held = [min(quiet, key=lambda n: abs(n - (lo + hi) / 2))] if quiet else tucks[:1]
+    tucks = held
     p.op("inhook 2")
     for n in tucks:
         p.op(f"tuck - f{n} 2")
@@ -148,22 +166,26 @@ def _inlay_row(p: _Program, row: object, interval: int) -> None:
     p.op("outhook 2")
 
 
-def _inlay_columns(p: _Program, matrix: SensorMatrix, course: int, interval: int) -> None:
+def _inlay_columns(
+    p: _Program, matrix: SensorMatrix, course: int, busy: set[int], interval: int
+) -> None:
+    """Each column's carrier tucks on its needle every ``interval`` courses of its span, back and
+    forth (skipping a course whose next course shapes that needle)."""
     for j, col in enumerate(matrix.columns):
         lo, hi = col.span
         if not lo <= course <= hi:
             continue
-        step = course - lo
-        if step % interval and course != hi:
-            continue
         carrier = j + 2
-        visit = step // interval + (1 if step % interval else 0)
+        due = (course - lo) % interval == 0 or course == hi
+        quiet = col.needle not in busy
         if course == lo:
             p.op(f"inhook {carrier}")
             p.op(f"tuck - f{col.needle} {carrier}")
             p.op(f"releasehook {carrier}")
-        else:
-            d = "+" if visit % 2 else "-"
+            p.last_direction[carrier] = "-"
+        elif due and quiet:
+            d = "+" if p.last_direction[carrier] == "-" else "-"
             p.op(f"tuck {d} f{col.needle} {carrier}")
+            p.last_direction[carrier] = d
         if course == hi:
             p.op(f"outhook {carrier}")

@@ -1,0 +1,104 @@
+"""Properties of covers on random designs: whatever chain, sides, gauge and stitches are chosen,
+both programs run clean on the virtual machine and knit the stitch mesh, the DAT files decode to
+the same passes, and the sensor map agrees with the matrix and the hand."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+from handloom.assembly import Assembly, assemble
+from handloom.collisions import change_collides
+from handloom.cover import CoverError, knit_points
+from handloom.dat_file import decode
+from handloom.derivation import changed_parts
+from handloom.design_file import CoverRecord, ReadoutRecord
+from handloom.grammar import reference_grammar
+from handloom.knit_files import LAYERS, check_on_machine, cover_mesh, knit_cover
+from handloom.knitout_passes import passes
+from handloom.random_derivation import random_design
+from handloom.sensor_map import sensor_map
+
+GRAMMAR = reference_grammar()
+# Derandomized so CI sees the same examples each run; each runs real programs on the machine.
+SETTINGS = settings(
+    max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True
+)
+AROUND = ("left", "palmar", "right", "dorsal")
+
+
+def _chain_starts(assembly: Assembly) -> list[str]:
+    """Finger components from which one unbranched chain of single-cell parts runs to a tip."""
+    design = assembly.design
+    starts = []
+    for node_id, placed in assembly.placed.items():
+        node, ok = design.nodes[node_id], True
+        while ok:
+            model = assembly.placed[node.id].model
+            ok = not model.hollow and len(model.knit_cells) == 1
+            children = [c for _, c in design.ordered_children(node)]
+            if len(children) != 1:
+                ok = ok and not children
+                break
+            node = children[0]
+        if ok and design.nodes[node_id].parent is not None:
+            starts.append(placed.name)
+    return sorted(starts)
+
+
+@st.composite
+def covers(draw: st.DrawFn) -> tuple[Assembly, CoverRecord]:
+    seed = draw(st.integers(min_value=0, max_value=2**32 - 1))
+    design = random_design(
+        GRAMMAR, seed, size=draw(st.integers(6, 18)),
+        veto=lambda d, c: change_collides(d, changed_parts(c)),
+    )  # fmt: skip
+    assembly = assemble(design)
+    starts = _chain_starts(assembly)
+    assume(starts)
+    first = draw(st.integers(0, 3))
+    count = draw(st.integers(1, 4))
+    sides = tuple(AROUND[(first + k) % 4] for k in range(count))
+    if draw(st.booleans()):
+        sides += ("tip",)
+    record = CoverRecord(
+        name="c",
+        start=draw(st.sampled_from(starts)),
+        sides=sides,  # type: ignore[arg-type]
+        gauge=(draw(st.integers(20, 45)), draw(st.integers(25, 60))),
+    )
+    try:
+        mesh = cover_mesh(assembly, knit_points(assembly), record)
+    except CoverError:
+        assume(False)
+        raise
+    stitches = draw(
+        st.lists(st.sampled_from([(s.course, s.needle) for s in mesh.stitches]), max_size=6)
+    )
+    needles = sorted({n for _, n in stitches})[:4]
+    chosen = tuple(sorted({(c, n) for c, n in stitches if n in needles}))
+    return assembly, record.model_copy(update={"sensing": chosen})
+
+
+@SETTINGS
+@given(covers())
+def test_any_cover_knits_clean_and_maps_consistently(case):
+    assembly, record = case
+    knit = knit_cover(assembly, knit_points(assembly), record)
+    check_on_machine(knit)  # no error, no warning, and the loops the mesh says
+    for layer in LAYERS:
+        assert decode(knit.dat[layer]) == passes(knit.programs[layer])
+    mapping = sensor_map(assembly, [knit], ReadoutRecord(rows=32, columns=32))
+    realised = {(p["stitch"]["course"], p["stitch"]["needle"]) for p in mapping["points"]}
+    assert realised >= set(record.sensing)
+    assert {p["asked"] for p in mapping["points"] if (p["stitch"]["course"],
+            p["stitch"]["needle"]) in set(record.sensing)} <= {True}  # fmt: skip
+    for point in mapping["points"]:
+        stitch = knit.mesh.stitch_at(point["stitch"]["course"], point["stitch"]["needle"])
+        assert stitch is not None and stitch.node == point["node"]
+        assert np.allclose(point["position"], stitch.position, atol=1e-3)
+        assert abs(np.linalg.norm(point["normal"]) - 1) < 1e-2
+    assert len({(p["row_channel"], p["column_channel"]) for p in mapping["points"]}) == len(
+        mapping["points"]
+    )
