@@ -7,13 +7,13 @@ import numpy as np
 import pytest
 import trimesh
 
+from conftest import ROOT
 from handloom.assembly import assemble
 from handloom.cover import CoverError, CoverSpec, knit_points, unfold
 from handloom.design_file import load_design
 from handloom.hand_model import knitting_mesh
 from handloom.shape_record import shape_from_record
 from handloom.stitch_mesh import Gauge, stitch_mesh
-from conftest import ROOT
 
 ALL_AROUND = ("left", "palmar", "right", "tip")
 

@@ -8,6 +8,7 @@ import struct
 
 import pytest
 
+from conftest import ROOT
 from handloom.assembly import assemble
 from handloom.cover import knit_points
 from handloom.dat_file import (
@@ -26,7 +27,6 @@ from handloom.knit_files import LAYERS, check_on_machine, expected_run, knit_cov
 from handloom.knit_machine import KnittingProgramError, run_on_machine
 from handloom.knitout_passes import OP_COLOURS, operations, passes
 from handloom.shape_record import shape_from_record
-from conftest import ROOT
 
 
 def _knit(hand: str, **cover):
@@ -47,14 +47,46 @@ def egg_finger():
 
 # Coarse gauges keep these quick; the paper hands' own covers run at full gauge in test_cli_knit.
 COVERS = [
-    ("wing_screw", {"name": "palm-only", "start": "s2", "sides": ("palmar",), "gauge": (30, 40),
-                    "sensing": ((10, 14), (30, 14), (30, 11))}),  # fmt: skip
-    ("scissors", {"name": "turned", "start": "j6", "sides": ("right", "dorsal"), "gauge": (30, 40),
-                  "sensing": ((5, 15),)}),  # fmt: skip
-    ("water_bottle", {"name": "palm", "palm": ("c1", "c4"), "sides": ("dorsal",),
-                      "gauge": (25, 30), "sensing": ((3, 12), (12, 12), (12, 15))}),  # fmt: skip
-    ("egg", {"name": "around", "start": "j10", "sides": ("left", "palmar", "right", "dorsal", "tip"),
-             "gauge": (30, 40), "sensing": ((8, 20), (8, 24), (20, 20))}),  # fmt: skip
+    (
+        "wing_screw",
+        {
+            "name": "palm-only",
+            "start": "s2",
+            "sides": ("palmar",),
+            "gauge": (30, 40),
+            "sensing": ((10, 14), (30, 14), (30, 11)),
+        },
+    ),
+    (
+        "scissors",
+        {
+            "name": "turned",
+            "start": "j6",
+            "sides": ("right", "dorsal"),
+            "gauge": (30, 40),
+            "sensing": ((5, 15),),
+        },
+    ),
+    (
+        "water_bottle",
+        {
+            "name": "palm",
+            "palm": ("c1", "c4"),
+            "sides": ("dorsal",),
+            "gauge": (25, 30),
+            "sensing": ((3, 12), (12, 12), (12, 15)),
+        },
+    ),
+    (
+        "egg",
+        {
+            "name": "around",
+            "start": "j10",
+            "sides": ("left", "palmar", "right", "dorsal", "tip"),
+            "gauge": (30, 40),
+            "sensing": ((8, 20), (8, 24), (20, 20)),
+        },
+    ),
 ]
 
 
@@ -86,7 +118,7 @@ def test_the_machine_refuses_broken_programs(egg_finger):
     first_knit = next(i for i, line in enumerate(lines) if line.startswith("knit "))
     needle = int(lines[first_knit].split()[2][1:])
     on_empty = "\n".join([*lines[:first_knit], f"knit - f{needle + 40} 1", *lines[first_knit:]])
-    with pytest.raises(KnittingProgramError, match="(?i)empty"):
+    with pytest.raises(KnittingProgramError, match=r"(?i)empty"):
         run_on_machine(on_empty + "\n", "on-empty.k")
 
 

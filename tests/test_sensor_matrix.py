@@ -9,12 +9,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from conftest import ROOT
 from handloom.assembly import assemble
 from handloom.cover import CoverError, CoverSpec, knit_points, unfold
 from handloom.design_file import load_design
 from handloom.sensor_matrix import MAX_COLUMNS, sensor_matrix
 from handloom.stitch_mesh import StitchMesh, stitch_mesh
-from conftest import ROOT
 
 
 def _mesh() -> StitchMesh:

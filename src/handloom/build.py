@@ -24,8 +24,8 @@ from handloom.errors import HandloomError
 from handloom.files import write_bytes_atomic, write_text_atomic
 from handloom.hand_model import hand_scene
 from handloom.joint_ranges import free_ranges
-from handloom.knit_files import LAYERS, CoverKnit, check_on_machine, knit_covers
-from handloom.knit_machine import KnittingProgramError, MachineRun
+from handloom.knit_files import LAYERS, CoverKnit, check_all_on_machine, knit_covers
+from handloom.knit_machine import MachineRun
 from handloom.part_checks import PartReport, check_part, intersections
 from handloom.part_identity import group_identical
 from handloom.print_parts import PartsResult, StockPin, print_parts, to_trimesh
@@ -236,11 +236,13 @@ def _write_knitting(
             write_text_atomic(knit_dir / f"{knit.file_stem(layer)}.k", knit.programs[layer])
             write_bytes_atomic(knit_dir / f"{knit.file_stem(layer)}.dat", knit.dat[layer])
         write_text_atomic(knit_dir / f"{knit.record.name}.svg", pattern_svg(knit))
-        if check:
-            try:
-                runs[knit.record.name] = {str(k): v for k, v in check_on_machine(knit).items()}
-            except (KnittingProgramError, HandloomError) as error:
-                problems.append(f"knitting: {error}")
+    if check:
+        tell("knitting covers", len(covers) - 1, len(covers))
+        for name, outcome in check_all_on_machine(covers).items():
+            if isinstance(outcome, HandloomError):
+                problems.append(f"knitting: {outcome}")
+            else:
+                runs[name] = {str(layer): run for layer, run in outcome.items()}
     tell("knitting covers", len(covers), len(covers))
     assert sensors is not None
     mapping = sensor_map(assembly, covers, sensors.readout)

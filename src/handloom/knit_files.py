@@ -3,12 +3,15 @@ machine programs (knitout and DAT) of both layers of each cover."""
 
 from __future__ import annotations
 
+import os
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
 from handloom.assembly import Assembly
 from handloom.cover import CoverError, CoverSpec, Pattern, knit_points, unfold
 from handloom.dat_file import encode
 from handloom.design_file import CoverRecord, SensorsRecord
+from handloom.errors import HandloomError
 from handloom.knit_machine import MachineRun, run_on_machine
 from handloom.knitout_passes import passes
 from handloom.knitout_writer import TAIL_STITCHES, KnitSettings, Layer, knitout
@@ -99,13 +102,16 @@ def expected_run(mesh: StitchMesh) -> tuple[int, int, int]:
     return loops, courses[0].count + increases, decreases + mid_merges + (last - 1)
 
 
-def check_on_machine(knit: CoverKnit) -> dict[Layer, MachineRun]:
-    """Run both layers on the virtual machine; raise if it refuses one or if what it knits is
-    not the stitch mesh (loop counts, shaping, a live loop left, loops left on needles)."""
-    runs = {}
+def check_on_machine(
+    knit: CoverKnit, runs: dict[Layer, MachineRun] | None = None
+) -> dict[Layer, MachineRun]:
+    """Run both layers on the virtual machine (or take ``runs`` already made); raise if it
+    refuses one or if what it knits is not the stitch mesh (loop counts, shaping, a live loop
+    left, loops left on needles)."""
+    runs = dict(runs or {})
     for layer in LAYERS:
         name = f"{knit.file_stem(layer)}.k"
-        run = run_on_machine(knit.programs[layer], name)
+        run = runs.get(layer) or run_on_machine(knit.programs[layer], name)
         loops, from_nothing, merged = expected_run(knit.mesh)
         made = (run.yarn_loops, run.from_nothing, run.merged)
         if made != (loops, from_nothing, merged) or run.unsecured != 1 or run.left_on_needles:
@@ -116,3 +122,35 @@ def check_on_machine(knit: CoverKnit) -> dict[Layer, MachineRun]:
             )
         runs[layer] = run
     return runs
+
+
+def check_all_on_machine(
+    covers: list[CoverKnit], workers: int | None = None
+) -> dict[str, dict[Layer, MachineRun] | HandloomError]:
+    """:func:`check_on_machine` for every cover, the programs run in parallel processes (the
+    interpreter is pure Python); a cover maps to its runs or to why it failed."""
+    jobs = [(k, layer) for k in covers for layer in LAYERS]
+    workers = workers or min(len(jobs), os.cpu_count() or 1)
+    results: dict[str, dict[Layer, MachineRun] | HandloomError] = {}
+    runs: dict[str, dict[Layer, MachineRun]] = {k.record.name: {} for k in covers}
+    failed: dict[str, HandloomError] = {}
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        futures = {
+            pool.submit(run_on_machine, k.programs[layer], f"{k.file_stem(layer)}.k"): (k, layer)
+            for k, layer in jobs
+        }
+        for future, (knit, layer) in futures.items():
+            try:
+                runs[knit.record.name][layer] = future.result()
+            except HandloomError as error:
+                failed.setdefault(knit.record.name, error)
+    for knit in covers:
+        name = knit.record.name
+        if name in failed:
+            results[name] = failed[name]
+            continue
+        try:
+            results[name] = check_on_machine(knit, runs[name])
+        except HandloomError as error:
+            results[name] = error
+    return results

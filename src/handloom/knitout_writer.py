@@ -7,10 +7,12 @@ a new needle for increases, a chain bind-off for steep drops), a chain bind-off 
 
 Sensing fibre, ``rows`` layer: after the course of each row, carrier 2 comes in on the hook,
 tucks every ``inlay_interval`` needles across the row's span (leftward, as the hook requires;
-both ends always, short of the selvedge needles), and goes out: each row is its own length of fibre, cut at both ends. The next
-course's knits hold the tucks. ``columns`` layer: each column has its own carrier (2, 3, …) that
-tucks on its needle every ``inlay_interval`` courses of its span, back and forth, so the fibre
-runs up the wale.
+both ends always), and goes out: each row is its own length of fibre, cut at both ends. The
+next course's knits hold the tucks. No tuck goes on a needle the next course shapes (a loop
+moved with a tuck riding along would stack more loops on one needle than it holds).
+
+``columns`` layer: each column has its own carrier (2, 3, …) that tucks on its needle every
+``inlay_interval`` courses of its span, back and forth, so the fibre runs up the wale.
 """
 
 from __future__ import annotations
