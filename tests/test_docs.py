@@ -116,3 +116,29 @@ def test_paper_hand_build_pictures_are_what_the_build_renders(tmp_path, name):
     fresh = np.asarray(Image.open(made).convert("RGB"), dtype=float)
     assert shipped.shape == fresh.shape
     assert np.abs(shipped - fresh).mean() < 1.0, f"docs/images/{made.name} is stale: make docs"
+
+
+@pytest.mark.parametrize("name", list(PAPER_HANDS))
+def test_cover_pattern_pictures_are_what_the_build_draws(tmp_path, name):
+    """docs/knitting.md shows each paper hand's first sensor cover, flat."""
+    import numpy as np
+    from PIL import Image
+
+    from handloom.assembly import assemble
+    from handloom.design_file import load_design
+    from handloom.knit_files import knit_covers
+    from handloom.pattern_picture import pattern_png
+    from handloom.shape_record import shape_from_record
+
+    design, record = load_design(ROOT / "examples" / f"{name}.json")
+    assembly = assemble(design)
+    shape = shape_from_record(assembly, record.shape, name)
+    first = knit_covers(assembly, shape, record.sensors)[0]
+    made = tmp_path / f"{name}-cover.png"
+    pattern_png(first, made)
+    if UPDATE:
+        shutil.copyfile(made, IMAGES / made.name)
+    shipped = np.asarray(Image.open(IMAGES / made.name).convert("RGB"), dtype=float)
+    fresh = np.asarray(Image.open(made).convert("RGB"), dtype=float)
+    assert shipped.shape == fresh.shape
+    assert np.abs(shipped - fresh).mean() < 1.0, f"docs/images/{made.name} is stale: make docs"
