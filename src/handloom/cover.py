@@ -287,29 +287,43 @@ def _unfold_palm(assembly: Assembly, knit_points: Array, spec: CoverSpec) -> Pat
     return Pattern(spec, shifted, names)
 
 
-def pattern_point_to_hand(pattern: Pattern, point: Array) -> tuple[Patch, Array, Array]:
-    """The patch a flat point lies in, and the point and outward normal on the hand."""
-    x, y = float(point[0]), float(point[1])
-    best: tuple[float, Patch, float, float] | None = None
-    for patch in pattern.patches:
+def pattern_points_to_hand(
+    pattern: Pattern, points: Array
+) -> tuple[NDArray[np.int64], Array, Array]:
+    """For flat points (n, 2): the index of the patch each lies in (the nearest, for a point
+    just outside all), and its points and outward normals on the hand (n, 3)."""
+    x, y = points[:, 0], points[:, 1]
+    best_stray = np.full(len(points), np.inf)
+    best = np.zeros(len(points), dtype=np.int64)
+    best_u, best_v = np.zeros(len(points)), np.zeros(len(points))
+    for i, patch in enumerate(pattern.patches):
         (x0, y0), (x1, _), (x2, y2), (x3, _) = patch.flat
         if y2 - y0 <= 1e-12:
             continue
         v = (y - y0) / (y2 - y0)
         left, right = x0 + v * (x3 - x0), x1 + v * (x2 - x1)
-        u = (x - left) / (right - left) if right - left > 1e-12 else 0.5
-        stray = max(0.0, -u, u - 1, -v, v - 1)
-        if best is None or stray < best[0]:
-            best = (stray, patch, min(max(u, 0.0), 1.0), min(max(v, 0.0), 1.0))
-    assert best is not None
-    _, patch, u, v = best
-    q = patch.quad
-    position = (1 - u) * (1 - v) * q[0] + u * (1 - v) * q[1] + u * v * q[2] + (1 - u) * v * q[3]
-    du = (1 - v) * (q[1] - q[0]) + v * (q[2] - q[3])
-    dv = (1 - u) * (q[3] - q[0]) + u * (q[2] - q[1])
+        width = right - left
+        u = np.where(np.abs(width) > 1e-12, (x - left) / np.where(width == 0, 1, width), 0.5)
+        stray = np.maximum.reduce([np.zeros_like(u), -u, u - 1, -v, v - 1])
+        better = stray < best_stray
+        best[better], best_stray[better] = i, stray[better]
+        best_u[better], best_v[better] = u[better], v[better]
+    u, v = np.clip(best_u, 0, 1)[:, None], np.clip(best_v, 0, 1)[:, None]
+    quads = np.array([p.quad for p in pattern.patches])[best]  # (n, 4, 3)
+    insides = np.array([p.inside for p in pattern.patches])[best]
+    q0, q1, q2, q3 = quads[:, 0], quads[:, 1], quads[:, 2], quads[:, 3]
+    position = (1 - u) * (1 - v) * q0 + u * (1 - v) * q1 + u * v * q2 + (1 - u) * v * q3
+    du = (1 - v) * (q1 - q0) + v * (q2 - q3)
+    dv = (1 - u) * (q3 - q0) + u * (q2 - q1)
     normal = np.cross(du, dv)
-    length = np.linalg.norm(normal)
-    normal = normal / length if length > 1e-12 else np.zeros(3)
-    if np.dot(normal, position - patch.inside) < 0:
-        normal = -normal
-    return patch, position, normal
+    length = np.linalg.norm(normal, axis=1, keepdims=True)
+    normal = np.where(length > 1e-12, normal / np.where(length == 0, 1, length), 0.0)
+    flip = np.einsum("ij,ij->i", normal, position - insides) < 0
+    normal[flip] *= -1
+    return best, position, normal
+
+
+def pattern_point_to_hand(pattern: Pattern, point: Array) -> tuple[Patch, Array, Array]:
+    """The patch a flat point lies in, and the point and outward normal on the hand."""
+    index, position, normal = pattern_points_to_hand(pattern, np.asarray(point, float)[None, :2])
+    return pattern.patches[int(index[0])], position[0], normal[0]

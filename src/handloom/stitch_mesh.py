@@ -25,7 +25,7 @@ from typing import Final, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from handloom.cover import CoverError, Pattern, pattern_point_to_hand
+from handloom.cover import CoverError, Pattern, pattern_points_to_hand
 
 Array = NDArray[np.float64]
 StitchKind = Literal["knit", "increase", "decrease"]
@@ -188,8 +188,7 @@ def stitch_mesh(pattern: Pattern, gauge: Gauge | None = None) -> StitchMesh:
     def corner(course_line: int, needle_line: int) -> tuple[float, float]:
         return ((needle_line - offset) * w, course_line * h)
 
-    stitches: list[Stitch] = []
-    by_place: dict[tuple[int, int], int] = {}
+    faces: list[tuple[int, int, StitchKind, Array]] = []
     for course in courses:
         k = course.index
         new_right = course.right if course.right_change == 1 else None
@@ -199,7 +198,7 @@ def stitch_mesh(pattern: Pattern, gauge: Gauge | None = None) -> StitchMesh:
                 continue  # the new loop belongs to its neighbour's increase face
             top = [corner(k + 1, n + 1), corner(k + 1, n)]
             bottom = [corner(k, n), corner(k, n + 1)]
-            kind: Literal["knit", "increase", "decrease"] = "knit"
+            kind: StitchKind = "knit"
             if k and course.right_change < 0 and n == course.right:
                 bottom.append(corner(k, n + 2))  # the loop moved (or bound off) onto it
                 kind = "decrease"
@@ -212,17 +211,21 @@ def stitch_mesh(pattern: Pattern, gauge: Gauge | None = None) -> StitchMesh:
             if n - 1 == new_left:
                 top = [corner(k + 1, n + 1), corner(k + 1, n), corner(k + 1, n - 1)]
                 kind = "increase"
-            polygon = np.array(bottom + top)
-            centre = polygon.mean(axis=0)
-            patch, position, normal = pattern_point_to_hand(pattern, centre)
-            index = len(stitches)
-            stitches.append(
-                Stitch(index, k, n, kind, polygon, centre, patch.node, patch.side, position,
-                       normal)
-            )  # fmt: skip
-            by_place[(k, n)] = index
-            if n + 1 == new_right:
-                by_place[(k, n + 1)] = index
-            if n - 1 == new_left:
-                by_place[(k, n - 1)] = index
+            faces.append((k, n, kind, np.array(bottom + top)))
+    centres = np.array([polygon.mean(axis=0) for *_, polygon in faces])
+    patch_of, positions, normals = pattern_points_to_hand(pattern, centres)
+    stitches: list[Stitch] = []
+    by_place: dict[tuple[int, int], int] = {}
+    for index, (k, n, kind, polygon) in enumerate(faces):
+        patch = pattern.patches[int(patch_of[index])]
+        stitches.append(
+            Stitch(index, k, n, kind, polygon, centres[index], patch.node, patch.side,
+                   positions[index], normals[index])
+        )  # fmt: skip
+        by_place[(k, n)] = index
+        course = courses[k]
+        if course.right_change == 1 and n + 1 == course.right:
+            by_place[(k, n + 1)] = index
+        if course.left_change == 1 and n - 1 == course.left:
+            by_place[(k, n - 1)] = index
     return StitchMesh(pattern, gauge, h, tuple(courses), tuple(stitches), by_place)
