@@ -21,6 +21,7 @@ from handloom.design_file import (
     SensorsRecord,
     ShapeRecord,
     format_record,
+    kept_sensors,
     load_design,
     record_from_design,
     save_design,
@@ -86,8 +87,14 @@ def _save(path: Path, design: Design, grammar_ref: str) -> None:
     shape = _loaded_shapes.get(path)
     if shape is not None and shape.cage:
         _check_shape_still_fits(path, design, shape)
+    sensors = _loaded_sensors.get(path)
+    kept = kept_sensors(design, sensors)
+    if sensors is not None and kept is not None:
+        for cover in sensors.covers:
+            if cover not in kept.covers:
+                err.print(f"note: sensor cover {cover.name} is dropped: its components are gone")
     try:
-        save_design(path, design, grammar_ref, shape, _loaded_sensors.get(path))
+        save_design(path, design, grammar_ref, shape, sensors)
     except OSError as error:
         _fail(f"{path}: cannot write the design file: {error.strerror}")
 

@@ -55,6 +55,13 @@ class SensorMatrix:
         return tuple(p for p in self.points if self.crossing_stitch(*p) not in self.asked)
 
 
+def _needles(mesh: StitchMesh, course: int) -> str:
+    if not 0 <= course < len(mesh.courses):
+        return "none"
+    c = mesh.courses[course]
+    return f"{c.left}–{c.right}"
+
+
 def _wale_run(mesh: StitchMesh, needle: int, courses: list[int]) -> tuple[int, int]:
     """The run of consecutive courses holding ``needle`` that contains all of ``courses``."""
     has = [c.left <= needle <= c.right for c in mesh.courses]
@@ -78,7 +85,8 @@ def sensor_matrix(mesh: StitchMesh, selected: list[tuple[int, int]]) -> SensorMa
         if mesh.stitch_at(course, needle) is None:
             raise CoverError(
                 f"cover {name}: there is no stitch at course {course}, needle {needle} "
-                f"(the pattern has courses 0–{len(mesh.courses) - 1})"
+                f"(the pattern has courses 0–{len(mesh.courses) - 1}; course {course} has "
+                f"needles {_needles(mesh, course)})"
             )
     chosen = sorted(set(selected))
     row_courses = sorted({c for c, _ in chosen})
