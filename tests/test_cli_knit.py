@@ -96,3 +96,20 @@ def test_show_writes_a_pattern_svg(tmp_path):
     run("sensors", EXAMPLES / "scissors.json", "show", "thumb", "--svg", svg)
     text = svg.read_text()
     assert text.count("sensing point: row") == 6 and "<polygon" in text
+
+
+def test_model_shows_the_covers_on_the_hand(tmp_path):
+    import numpy as np
+    import trimesh
+
+    out = tmp_path / "egg.glb"
+    run("model", EXAMPLES / "egg.json", "-o", out, "--covers")
+    scene = trimesh.load(out)
+    covers = {name: g for name, g in scene.geometry.items() if name.startswith("cover ")}
+    assert set(covers) == {f"cover finger{i}" for i in range(1, 5)}
+    for mesh in covers.values():
+        red = (mesh.visual.face_colors[:, :3] == (208, 0, 0)).all(axis=1)
+        assert red.any(), "sensing stitches are marked"
+        hand = np.vstack([g.vertices for n, g in scene.geometry.items() if n not in covers])
+        lo, hi = hand.min(axis=0) - 2, hand.max(axis=0) + 2
+        assert ((mesh.vertices >= lo) & (mesh.vertices <= hi)).all(), "the cover is on the hand"

@@ -155,6 +155,10 @@ def register(app: typer.Typer) -> None:
         knit: Annotated[
             bool, typer.Option("--knit", help="Add the knitting mesh (translucent red).")
         ] = False,
+        covers: Annotated[
+            bool,
+            typer.Option("--covers", help="Add the sensor covers' stitches (sensing points red)."),
+        ] = False,
     ) -> None:
         """Write a viewable 3D model of any design, partial or complete (non-terminals green)."""
         from handloom.assembly import assemble
@@ -173,6 +177,13 @@ def register(app: typer.Typer) -> None:
             assembly = assemble(design)
             shape = shape_from_record(assembly, record.shape, str(path)) if record.shape else None
             scene = hand_scene(assembly, cage=cage, knit=knit, shape=shape)
+            if covers:
+                from handloom.cover_model import cover_trimesh
+                from handloom.knit_files import knit_covers
+
+                for cover in knit_covers(assembly, shape, record.sensors):
+                    name = f"cover {cover.record.name}"
+                    scene.add_geometry(cover_trimesh(cover), node_name=name, geom_name=name)
             if kind in ("glb", "obj"):
                 data = scene.export(file_type=kind)
             else:
