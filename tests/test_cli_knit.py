@@ -107,9 +107,16 @@ def test_model_shows_the_covers_on_the_hand(tmp_path):
     scene = trimesh.load(out)
     covers = {name: g for name, g in scene.geometry.items() if name.startswith("cover ")}
     assert set(covers) == {f"cover finger{i}" for i in range(1, 5)}
+    from handloom.assembly import assemble
+    from handloom.cover_model import LIFT
+    from handloom.hand_model import knitting_mesh
+    from handloom.shape_record import shape_from_record
+
+    design, record = load_design(EXAMPLES / "egg.json")
+    assembly = assemble(design)
+    surface = knitting_mesh(assembly, shape_from_record(assembly, record.shape, "egg"))
     for mesh in covers.values():
         red = (mesh.visual.face_colors[:, :3] == (208, 0, 0)).all(axis=1)
-        assert red.any(), "sensing stitches are marked"
-        hand = np.vstack([g.vertices for n, g in scene.geometry.items() if n not in covers])
-        lo, hi = hand.min(axis=0) - 2, hand.max(axis=0) + 2
-        assert ((mesh.vertices >= lo) & (mesh.vertices <= hi)).all(), "the cover is on the hand"
+        assert red.sum() >= 6, "sensing stitches are marked"
+        _, distance, _ = trimesh.proximity.closest_point(surface, mesh.vertices[::7])
+        assert np.abs(distance - LIFT).max() < 0.05, "the cover sits on the knitting mesh"

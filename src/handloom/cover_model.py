@@ -31,7 +31,7 @@ def cover_trimesh(knit: CoverKnit) -> trimesh.Trimesh:
     for stitch in knit.mesh.stitches:
         count = len(stitch.polygon)
         key = (stitch.course, stitch.needle)
-        kind = stitch.kind
+        kind: str = stitch.kind
         if key in sensing:
             kind = "sensing" if key in knit.matrix.asked else "unasked"
         for k in range(1, count - 1):
