@@ -236,14 +236,18 @@ def _write_knitting(
             write_text_atomic(knit_dir / f"{knit.file_stem(layer)}.k", knit.programs[layer])
             write_bytes_atomic(knit_dir / f"{knit.file_stem(layer)}.dat", knit.dat[layer])
         write_text_atomic(knit_dir / f"{knit.record.name}.svg", pattern_svg(knit))
+    tell("knitting covers", len(covers), len(covers))
     if check:
-        tell("knitting covers", len(covers) - 1, len(covers))
-        for name, outcome in check_all_on_machine(covers).items():
+        total = 2 * len(covers)
+        tell("knitting machine", 0, total)
+        outcomes = check_all_on_machine(
+            covers, progress=lambda d, t: tell("knitting machine", d, t)
+        )
+        for name, outcome in outcomes.items():
             if isinstance(outcome, HandloomError):
                 problems.append(f"knitting: {outcome}")
             else:
                 runs[name] = {str(layer): run for layer, run in outcome.items()}
-    tell("knitting covers", len(covers), len(covers))
     assert sensors is not None
     mapping = sensor_map(assembly, covers, sensors.readout)
     write_text_atomic(directory / "sensor_map.json", json.dumps(mapping, indent=1) + "\n")

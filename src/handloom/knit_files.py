@@ -4,7 +4,8 @@ machine programs (knitout and DAT) of both layers of each cover."""
 from __future__ import annotations
 
 import os
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 
 from handloom.assembly import Assembly
@@ -125,10 +126,13 @@ def check_on_machine(
 
 
 def check_all_on_machine(
-    covers: list[CoverKnit], workers: int | None = None
+    covers: list[CoverKnit],
+    workers: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> dict[str, dict[Layer, MachineRun] | HandloomError]:
     """:func:`check_on_machine` for every cover, the programs run in parallel processes (the
-    interpreter is pure Python); a cover maps to its runs or to why it failed."""
+    interpreter is pure Python); a cover maps to its runs or to why it failed. ``progress``
+    hears (programs done, programs in all) as they finish."""
     jobs = [(k, layer) for k in covers for layer in LAYERS]
     workers = workers or min(len(jobs), os.cpu_count() or 1)
     results: dict[str, dict[Layer, MachineRun] | HandloomError] = {}
@@ -139,7 +143,10 @@ def check_all_on_machine(
             pool.submit(run_on_machine, k.programs[layer], f"{k.file_stem(layer)}.k"): (k, layer)
             for k, layer in jobs
         }
-        for future, (knit, layer) in futures.items():
+        for done, future in enumerate(as_completed(futures), start=1):
+            knit, layer = futures[future]
+            if progress is not None:
+                progress(done, len(jobs))
             try:
                 runs[knit.record.name][layer] = future.result()
             except HandloomError as error:
