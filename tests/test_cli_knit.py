@@ -120,3 +120,53 @@ def test_model_shows_the_covers_on_the_hand(tmp_path):
         assert red.sum() >= 6, "sensing stitches are marked"
         _, distance, _ = trimesh.proximity.closest_point(surface, mesh.vertices[::7])
         assert np.abs(distance - LIFT).max() < 0.05, "the cover sits on the knitting mesh"
+
+
+def test_review_cases_are_refused_clearly_and_change_nothing(tmp_path):
+    path = tmp_path / "egg.json"
+    shutil.copy(EXAMPLES / "egg.json", path)
+    before = path.read_bytes()
+    for args, message in [
+        # two columns on edge needles the next course narrows: no column could hold them
+        (("select", "finger1", "--stitch", "47,10", "--stitch", "47,11"), "on an edge the next"),
+        (("cover", "t", "--from", "j7", "--sides", "palmar", "--gauge", "5x5"), "narrower than"),
+        (("cover", "t", "--from", "j7", "--to", "a8"), "not a fingertip"),
+        (("cover", "t", "--from", "c1"), "is a palm cell"),
+        (("cover", "bad name", "--from", "j7"), "name: String should match pattern"),
+        (("cover", "t", "--from", "j7", "--sides", "palmar,palmar"), "palmar is listed twice"),
+        (("readout", "--rows", "0"), "1 to 256 rows"),
+        (("readout", "extra"), "takes no cover name"),
+        (("show", "finger1", "--svg", str(tmp_path / "no" / "x.svg")), "cannot write"),
+    ]:
+        printed = run("sensors", path, *args, code=1)
+        assert message in " ".join(printed.split()), (args, printed)
+        assert path.read_bytes() == before, args
+    # a selected stitch that shares an increase face with its neighbour is one sensing point
+    shown = run("sensors", path, "show", "finger2")
+    assert "row 0 (channel 3)" in shown, "channels are the board's, not renumbered per cover"
+
+
+def test_hand_edited_sensors_are_checked_on_load(tmp_path):
+    shipped = (EXAMPLES / "scissors.json").read_text()
+    for old, new, where in [
+        ('"gauge": [55.0, 80.0]', '"gauge": [NaN, 80.0]', "$.sensors.covers[0].gauge"),
+        ('"gauge": [55.0, 80.0]', '"gauge": [true, 80.0]', "$.sensors.covers[0].gauge[0]"),
+        ('"sensing": [[', '"sensing": [[-1, 3], [', "$.sensors.covers[0].sensing[0][0]"),
+        ('"name": "thumb"', '"name": "thumb", "colour": "red"', "$.sensors.covers[0].colour"),
+    ]:
+        path = tmp_path / "s.json"
+        path.write_text(shipped.replace(old, new, 1))
+        printed = run("sensors", path, "show", code=1)
+        assert where in printed, (new, printed)
+
+
+def test_reshaping_says_when_sensing_stitches_move(tmp_path):
+    path = tmp_path / "wing.json"
+    shutil.copy(EXAMPLES / "wing_screw.json", path)
+    printed = run("shape", path, "lengthen", "--finger", "1", "--by", "0.85")
+    assert "sensing stitches now lie on another part of the hand" in printed
+    printed = run("shape", path, "lengthen", "--finger", "1", "--by", "0.85")
+    assert "choose its sensing stitches again" in printed
+    # the other covers' edits still work while one cover waits to be fixed
+    run("sensors", path, "cover", "back", "--from", "s2", "--sides", "dorsal")
+    run("sensors", path, "select", "back", "--grid", "1x1", "--side", "dorsal")

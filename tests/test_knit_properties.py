@@ -19,6 +19,7 @@ from handloom.knit_files import LAYERS, check_on_machine, cover_mesh, knit_cover
 from handloom.knitout_passes import passes
 from handloom.random_derivation import random_design
 from handloom.sensor_map import sensor_map
+from handloom.sensor_matrix import sensor_matrix
 
 GRAMMAR = reference_grammar()
 # Derandomized so CI sees the same examples each run; each runs real programs on the machine.
@@ -78,6 +79,10 @@ def covers(draw: st.DrawFn) -> tuple[Assembly, CoverRecord]:
     )
     needles = sorted({n for _, n in stitches})[:4]
     chosen = tuple(sorted({(c, n) for c, n in stitches if n in needles}))
+    try:  # a stitch on an edge the next course shapes is refused, with its reason
+        sensor_matrix(mesh, list(chosen))
+    except CoverError:
+        assume(False)
     return assembly, record.model_copy(update={"sensing": chosen})
 
 

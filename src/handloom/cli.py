@@ -92,11 +92,44 @@ def _save(path: Path, design: Design, grammar_ref: str) -> None:
     if sensors is not None and kept is not None:
         for cover in sensors.covers:
             if cover not in kept.covers:
-                err.print(f"note: sensor cover {cover.name} is dropped: its components are gone")
+                err.print(
+                    f"warning: sensor cover {cover.name} is dropped: a component it names is gone "
+                    "(or was renamed by the rule)"
+                )
+        _warn_about_sensing(path, design, shape, kept)
     try:
         save_design(path, design, grammar_ref, shape, sensors)
     except OSError as error:
         _fail(f"{path}: cannot write the design file: {error.strerror}")
+
+
+def _warn_about_sensing(
+    path: Path, design: Design, shape: ShapeRecord | None, sensors: SensorsRecord
+) -> None:
+    """Say (before writing) what a rule command does to the sensing stitches."""
+    if not sensors.covers or not path.exists():
+        return
+    from handloom.assembly import assemble
+    from handloom.sensor_edits import sensing_changes
+    from handloom.shape_record import shape_from_record
+
+    try:
+        old_design, old_record = load_design(path)
+        old = assemble(old_design)
+        new = assemble(design)
+        before = shape_from_record(old, old_record.shape, str(path)) if old_record.shape else None
+        kept = {n.name for n in design.nodes.values()}
+        trimmed = (
+            ShapeRecord(cage={k: v for k, v in shape.cage.items() if k in kept}, edits=shape.edits)
+            if shape is not None
+            else None
+        )
+        after = shape_from_record(new, trimmed, str(path)) if trimmed else None
+        notes = sensing_changes((old, before), (new, after), sensors, str(path))
+    except HandloomError:
+        return  # a design that does not load or assemble says so elsewhere
+    for note in notes:
+        err.print(f"warning: {note}")
 
 
 def _check_shape_still_fits(path: Path, design: Design, shape: ShapeRecord) -> None:

@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Annotated, NoReturn
 
 import typer
+from pydantic import ValidationError
 from rich.console import Console
 from rich.text import Text
 
@@ -39,6 +40,12 @@ def _gauge(text: str) -> tuple[float, float]:
             f"--gauge must be stitches x courses per 10 cm, like 55x80, not {text!r}"
         )
     return values[0], values[1]
+
+
+def _readout_size(rows: int, columns: int) -> tuple[int, int]:
+    if not (1 <= rows <= 256 and 1 <= columns <= 256):
+        raise HandloomError(f"a read-out has 1 to 256 rows and columns, not {rows} × {columns}")
+    return rows, columns
 
 
 def register(app: typer.Typer) -> None:
@@ -106,6 +113,8 @@ def register(app: typer.Typer) -> None:
             _fail(err, f"unknown operation '{op}': use one of {', '.join(OPS)}")
         if op in ("cover", "select", "deselect", "remove") and not name:
             _fail(err, f"sensors {op} needs the cover's name, e.g. finger1")
+        if op == "readout" and name:
+            _fail(err, f"sensors readout takes no cover name (got {name!r})")
         try:
             design, record = load_design(path)
             assembly = assemble(design)
@@ -129,7 +138,7 @@ def register(app: typer.Typer) -> None:
                 )
                 updated = edits.add_cover(assembly, shape, sensors, cover)
             elif op == "readout":
-                updated = edits.set_readout(assembly, shape, sensors, rows, columns)
+                updated = edits.set_readout(assembly, shape, sensors, *_readout_size(rows, columns))
             elif sensors is None:
                 raise HandloomError(f"{path} has no sensor covers yet: add one with 'cover'")
             elif op == "remove":
@@ -154,8 +163,10 @@ def register(app: typer.Typer) -> None:
             save_design(path, design, record.grammar, record.shape, updated)
         except HandloomError as error:
             _fail(err, str(error))
-        except ValueError as error:  # pydantic: a cover name or side that the schema refuses
-            _fail(err, str(error).splitlines()[-1] if str(error) else "invalid value")
+        except ValidationError as error:  # a cover name, side or number the schema refuses
+            first = error.errors()[0]
+            field = ".".join(str(part) for part in first["loc"]) or "value"
+            _fail(err, f"{field}: {first['msg']} (got {first.get('input')!r})")
         except OSError as error:
             _fail(err, f"{path}: cannot write the design file: {error.strerror}")
         _summary(out, path, updated, op, name)
@@ -194,15 +205,22 @@ def _show(
         out.print("no sensor covers: add one with `handloom sensors DESIGN cover NAME --from NODE`")
         return
     covers = checked(assembly, shape, sensors)  # type: ignore[arg-type]
+    # channels come from the whole board, whichever covers are shown
+    mapping = sensor_map(assembly, covers, sensors.readout)  # type: ignore[arg-type]
     if name is not None:
-        covers = [k for k in covers if k.record.name.lower() == name.lower()]
-        if not covers:
+        keep = [i for i, k in enumerate(covers) if k.record.name.lower() == name.lower()]
+        if not keep:
             raise HandloomError(f"there is no cover {name}")
+        covers = [covers[i] for i in keep]
+        mapping["covers"] = [mapping["covers"][i] for i in keep]
+        mapping["points"] = [p for p in mapping["points"] if p["cover"] == covers[0].record.name]
     if svg is not None:
         if len(covers) != 1:
             raise HandloomError("--svg draws one cover: name it")
-        write_text_atomic(svg, pattern_svg(covers[0]))
-    mapping = sensor_map(assembly, covers, sensors.readout)  # type: ignore[arg-type]
+        try:
+            write_text_atomic(svg, pattern_svg(covers[0]))
+        except OSError as error:
+            raise HandloomError(f"{svg}: cannot write: {error.strerror}") from error
     if as_json:
         sys.stdout.write(json.dumps(mapping, indent=1) + "\n")
         return

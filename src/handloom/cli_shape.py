@@ -114,14 +114,10 @@ def register(app: typer.Typer) -> None:
         out.print(
             f"{op}: reshaped {len(moved)} component(s)" + (f": {', '.join(moved)}" if moved else "")
         )
-        if record.sensors is not None and record.sensors.covers:
-            from handloom.sensor_edits import checked
+        if record.sensors is not None and record.sensors.covers and op != "show":
+            from handloom.sensor_edits import sensing_changes
 
-            try:
-                checked(assembly, new_shape, record.sensors)
-            except HandloomError as error:  # the shape wins; the covers need choosing again
-                err.print(
-                    Text.assemble(("warning:", "bold yellow"), " ", f"{error}. The new shape "
-                                  "changed the cover's stitch mesh: choose its sensing stitches "
-                                  f"again (handloom sensors {path} show)")
-                )  # fmt: skip
+            for note in sensing_changes(
+                (assembly, shape), (assembly, new_shape), record.sensors, str(path)
+            ):
+                err.print(Text.assemble(("warning:", "bold yellow"), " ", note))

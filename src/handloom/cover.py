@@ -87,6 +87,11 @@ def chain_nodes(assembly: Assembly, spec: CoverSpec) -> list[int]:
     design = assembly.design
     assert spec.start is not None
     first = _node_by_name(assembly, spec.start, spec.name)
+    if assembly.placed[first].model.hollow:
+        raise CoverError(
+            f"cover {spec.name}: {spec.start} is a palm cell; a finger cover starts on a finger "
+            "part (cover palm cells with --palm)"
+        )
     chain = [first]
     if spec.end is None:
         while True:
@@ -214,6 +219,12 @@ def unfold(assembly: Assembly, knit_points: Array, spec: CoverSpec) -> Pattern:
             quad = knit_points[[rings[j][a], rings[j][b], rings[j + 1][b], rings[j + 1][a]]]
             patches.append(Patch(name, AROUND[side], flat, quad, inside))
     if "tip" in spec.sides:
+        last = assembly.design.nodes[chain[-1]]
+        if assembly.design.children.get(last.id):
+            raise CoverError(
+                f"cover {spec.name}: it ends at {last.name}, which is not a fingertip, so it has "
+                "no tip to wrap: leave out 'tip' or run the cover to the end of the finger"
+            )
         patches.append(_tip_flap(assembly, knit_points, spec, run, corners, rings, xs, ys, owners))
     names = tuple(assembly.placed[n].name for n in chain)
     return Pattern(spec, tuple(patches), names)

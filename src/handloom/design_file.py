@@ -10,9 +10,17 @@ from __future__ import annotations
 import json
 from dataclasses import replace
 from pathlib import Path
-from typing import Any, Final, Literal
+from typing import Annotated, Any, Final, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, StrictInt, ValidationError
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    StrictFloat,
+    StrictInt,
+    ValidationError,
+    field_validator,
+)
 
 from handloom.derivation import apply_step
 from handloom.design import Design, Step, empty_design
@@ -60,6 +68,9 @@ class ShapeRecord(_Strict):
     edits: tuple[EditRecord, ...] = ()
 
 
+StitchIndex = Annotated[StrictInt, Field(ge=0)]
+
+
 class CoverRecord(_Strict):
     """A knitted sensor cover: the chain it runs along (``start`` down to ``end``, or ``palm``
     cells), the sides it wraps, the yarn gauge (stitches and courses per 10 cm), and the
@@ -70,8 +81,28 @@ class CoverRecord(_Strict):
     end: str | None = None
     palm: tuple[str, ...] = ()
     sides: tuple[Literal["left", "palmar", "right", "dorsal", "tip"], ...] = Field(min_length=1)
-    gauge: tuple[float, float] = (55.0, 80.0)
-    sensing: tuple[tuple[StrictInt, StrictInt], ...] = ()
+    gauge: tuple[StrictFloat, StrictFloat] = (55.0, 80.0)
+    sensing: tuple[tuple[StitchIndex, StitchIndex], ...] = ()
+
+    @field_validator("sides", "palm")
+    @classmethod
+    def _once_each(cls, values: tuple[str, ...]) -> tuple[str, ...]:
+        seen = [v.lower() for v in values]
+        twice = sorted({v for v in seen if seen.count(v) > 1})
+        if twice:
+            raise ValueError(f"{twice[0]} is listed twice")
+        return values
+
+    @field_validator("gauge")
+    @classmethod
+    def _knittable(cls, gauge: tuple[float, float]) -> tuple[float, float]:
+        stitches, courses = gauge
+        if not (5 <= stitches <= 200 and 5 <= courses <= 300):  # NaN fails both
+            raise ValueError(
+                f"{stitches:g} stitches × {courses:g} courses per 10 cm is outside what a knitting "
+                "machine makes (5–200 × 5–300)"
+            )
+        return gauge
 
 
 class ReadoutRecord(_Strict):
@@ -84,6 +115,15 @@ class ReadoutRecord(_Strict):
 class SensorsRecord(_Strict):
     readout: ReadoutRecord = ReadoutRecord(rows=32, columns=32)
     covers: tuple[CoverRecord, ...] = ()
+
+    @field_validator("covers")
+    @classmethod
+    def _named_once(cls, covers: tuple[CoverRecord, ...]) -> tuple[CoverRecord, ...]:
+        names = [c.name.lower() for c in covers]
+        twice = sorted({n for n in names if names.count(n) > 1})
+        if twice:
+            raise ValueError(f"two covers are named {twice[0]}: cover names must differ")
+        return covers
 
 
 class DesignRecord(_Strict):

@@ -45,12 +45,7 @@ def cover_spec(record: CoverRecord) -> CoverSpec:
 
 
 def cover_mesh(assembly: Assembly, points: object, record: CoverRecord) -> StitchMesh:
-    stitches, courses = record.gauge
-    if not (5 <= stitches <= 200 and 5 <= courses <= 300):
-        raise CoverError(
-            f"cover {record.name}: a gauge of {stitches:g} stitches and {courses:g} courses per "
-            "10 cm is outside what a knitting machine makes (5–200 and 5–300)"
-        )
+    stitches, courses = record.gauge  # the record's validator keeps these knittable
     pattern = unfold(assembly, points, cover_spec(record))  # type: ignore[arg-type]
     return stitch_mesh(pattern, Gauge(stitches, courses))
 

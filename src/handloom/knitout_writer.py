@@ -121,7 +121,7 @@ def knitout(
             p.op(f"{'tuck' if is_new else 'knit'} {d} f{n} {YARN}")
         # the next course's shaping moves loops off these needles or onto them: a tuck riding
         # along would stack more loops on one needle than it holds
-        busy = _shaped(course, courses[k + 1]) if k + 1 < len(courses) else set()
+        busy = mesh.shaped_after(k)
         if layer == "rows" and k in rows:
             _inlay_row(p, rows[k], course, busy, settings.inlay_interval)
         if layer == "columns":
@@ -137,16 +137,6 @@ def knitout(
     p.op(f"outhook {YARN}")
     p.op(f"drop f{chain[-1]}")
     return "\n".join(p.lines) + "\n"
-
-
-def _shaped(course: Course, following: Course) -> set[int]:
-    """The needles whose loops ``following``'s shaping moves, or moves loops onto."""
-    out: set[int] = set()
-    if following.right_change < 0:
-        out |= set(range(following.right, course.right + 1))
-    if following.left_change < 0:
-        out |= set(range(course.left, following.left + 1))
-    return out
 
 
 def _inlay_row(p: _Program, row: Row, course: Course, busy: set[int], interval: int) -> None:

@@ -32,11 +32,62 @@ def _replace(sensors: SensorsRecord, index: int, cover: CoverRecord) -> SensorsR
     return sensors.model_copy(update={"covers": tuple(covers)})
 
 
-def checked(assembly: Assembly, shape: Shape | None, sensors: SensorsRecord) -> list[CoverKnit]:
-    """Every cover made as a build makes it; raises if one cannot be."""
-    covers = knit_covers(assembly, shape, sensors)
+def checked(
+    assembly: Assembly, shape: Shape | None, sensors: SensorsRecord, only: str | None = None
+) -> list[CoverKnit]:
+    """Every cover made as a build makes it; raises if one cannot be. With ``only``, just that
+    cover must be made (others that no longer fit the design are left for their own edits), and
+    the read-out must hold it with every cover that can be made."""
+    if only is None:
+        covers = knit_covers(assembly, shape, sensors)
+    else:
+        covers = []
+        for cover in sensors.covers:
+            single = sensors.model_copy(update={"covers": (cover,)})
+            try:
+                covers += knit_covers(assembly, shape, single)
+            except CoverError:
+                if cover.name.lower() == only.lower():
+                    raise
     sensor_map(assembly, covers, sensors.readout)  # the read-out must hold them all
     return covers
+
+
+def sensing_changes(
+    before: tuple[Assembly, Shape | None],
+    after: tuple[Assembly, Shape | None],
+    sensors: SensorsRecord | None,
+    path: str = "DESIGN",
+) -> list[str]:
+    """What a change of shape or derivation did to the sensing stitches: covers that can no
+    longer be made, and stitches that now lie on another component or side (they are stored by
+    course and needle, so they move with the stitch mesh)."""
+    if sensors is None:
+        return []
+    notes = []
+    for cover in sensors.covers:
+        single = sensors.model_copy(update={"covers": (cover,)})
+        try:
+            old = knit_covers(*before, single)[0]
+        except CoverError:
+            continue  # it was broken before: nothing new to say
+        try:
+            new = knit_covers(*after, single)[0]
+        except CoverError as error:
+            notes.append(f"{error}; choose its sensing stitches again")
+            continue
+        moved = 0
+        for course, needle in cover.sensing:
+            a, b = old.mesh.stitch_at(course, needle), new.mesh.stitch_at(course, needle)
+            if a is None or b is None or (a.node, a.side) != (b.node, b.side):
+                moved += 1
+        if moved:
+            notes.append(
+                f"cover {cover.name}: {moved} of its {len(cover.sensing)} sensing stitches now "
+                "lie on another part of the hand (they follow the stitch mesh); check them with "
+                f"`handloom sensors {path} show`"
+            )
+    return notes
 
 
 def add_cover(
@@ -46,7 +97,7 @@ def add_cover(
     if any(c.name.lower() == cover.name.lower() for c in sensors.covers):
         raise CoverError(f"there is a cover {cover.name} already: remove it or pick another name")
     updated = sensors.model_copy(update={"covers": (*sensors.covers, cover)})
-    checked(assembly, shape, updated)
+    checked(assembly, shape, updated, only=cover.name)
     return updated
 
 
@@ -76,7 +127,7 @@ def select(
         else:
             chosen.append(stitch)
     updated = _replace(sensors, index, cover.model_copy(update={"sensing": tuple(sorted(chosen))}))
-    checked(assembly, shape, updated)
+    checked(assembly, shape, updated, only=name)
     return updated
 
 

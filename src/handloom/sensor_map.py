@@ -33,6 +33,14 @@ def _finger_of(assembly: Assembly) -> dict[str, int]:
         finger += 1
 
 
+def _fingertip(assembly: Assembly, knit: CoverKnit) -> str | None:
+    """The fingertip a finger cover ends on (the paper reads one maximum per fingertip)."""
+    if not knit.pattern.nodes or knit.record.palm:
+        return None
+    last = assembly.design.node(knit.pattern.nodes[-1])
+    return None if assembly.design.children.get(last.id) else last.name
+
+
 def _round(values: Any) -> list[float]:
     return [round(float(v), 3) for v in values]
 
@@ -90,12 +98,14 @@ def sensor_map(
                 "cover": knit.record.name, "row_channel": row0 + i, "column_channel": col0 + j,
                 "row": i, "column": j, "stitch": {"id": stitch.id, "course": course,
                 "needle": needle, "kind": stitch.kind}, "asked": (course, needle) in matrix.asked,
-                "finger": fingers.get(stitch.node.lower()), "node": stitch.node,
+                "finger": fingers.get(stitch.node.lower()),
+                "fingertip": _fingertip(assembly, knit), "node": stitch.node,
                 "side": stitch.side, "position": _round(stitch.position),
                 "normal": _round(stitch.normal),
             })  # fmt: skip
         out_covers.append({
             "name": knit.record.name, "nodes": list(knit.pattern.nodes),
+            "fingertip": _fingertip(assembly, knit),
             "sides": list(knit.record.sides),
             "gauge": {"stitches_per_10cm": knit.mesh.gauge.stitches_per_10cm,
                       "courses_per_10cm": knit.mesh.gauge.courses_per_10cm},

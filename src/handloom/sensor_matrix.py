@@ -88,7 +88,8 @@ def sensor_matrix(mesh: StitchMesh, selected: list[tuple[int, int]]) -> SensorMa
                 f"(the pattern has courses 0–{len(mesh.courses) - 1}; course {course} has "
                 f"needles {_needles(mesh, course)})"
             )
-    chosen = sorted(set(selected))
+    # both loops of an increase face are one stitch: take the face's own needle
+    chosen = sorted({(c, mesh.stitches[mesh.by_place[(c, n)]].needle) for c, n in selected})
     row_courses = sorted({c for c, _ in chosen})
     col_needles = sorted({n for _, n in chosen})
     if len(col_needles) > MAX_COLUMNS:
@@ -104,16 +105,42 @@ def sensor_matrix(mesh: StitchMesh, selected: list[tuple[int, int]]) -> SensorMa
         c = mesh.courses[course]
         return (c.left, max(in_row[course])) if exit == "left" else (min(in_row[course]), c.right)
 
-    def col_span(needle: int, exit: str) -> tuple[int, int]:
-        lo, hi = runs[needle]
-        return (lo, max(in_col[needle])) if exit == "bottom" else (min(in_col[needle]), hi)
+    def quiet(course: int, needle: int) -> bool:
+        return needle not in mesh.shaped_after(course)
+
+    def col_span(needle: int, exit: str) -> tuple[int, int] | None:
+        """The column's courses toward ``exit``: they start and end on courses where its needle
+        is not shaped next (a tuck there would ride along with a moved loop), or None."""
+        run_lo, run_hi = runs[needle]
+        first, last = min(in_col[needle]), max(in_col[needle])
+        if exit == "bottom":
+            starts = [k for k in range(run_lo, first + 1) if quiet(k, needle)]
+        else:
+            starts = [k for k in range(first, run_lo - 1, -1) if quiet(k, needle)]
+        if exit == "bottom":
+            ends = [k for k in range(last, run_hi + 1) if quiet(k, needle)]
+        else:
+            ends = [k for k in range(run_hi, last - 1, -1) if quiet(k, needle)]
+        return (starts[0], ends[0]) if starts and ends else None
+
+    for needle in col_needles:
+        if col_span(needle, "bottom") is None and col_span(needle, "top") is None:
+            course = max(in_col[needle])
+            raise CoverError(
+                f"cover {name}: the stitch at course {course}, needle {needle} is on an edge the "
+                "next course shapes, where no column fibre can be held: choose one a needle in"
+            )
 
     asked = frozenset(chosen)
     best: tuple[tuple[int, int], list[Row], list[Column]] | None = None
     for exits in product(("bottom", "top"), repeat=len(col_needles)):
+        spans = [col_span(n, e) for n, e in zip(col_needles, exits, strict=True)]
+        if any(span is None for span in spans):
+            continue
         columns = [
-            Column(n, col_span(n, e), e)  # type: ignore[arg-type]
-            for n, e in zip(col_needles, exits, strict=True)
+            Column(n, span, e)  # type: ignore[arg-type]
+            for n, span, e in zip(col_needles, spans, exits, strict=True)
+            if span is not None
         ]
         rows, extra, length = [], 0, 0
         for course in row_courses:

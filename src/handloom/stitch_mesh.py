@@ -109,6 +109,19 @@ class StitchMesh:
         """Loops knitted in the courses (the machine must make exactly these)."""
         return sum(c.count for c in self.courses)
 
+    def shaped_after(self, course: int) -> set[int]:
+        """The needles whose loops the next course's shaping moves, or moves loops onto: a tuck
+        on one of them in ``course`` would ride along and overload a needle."""
+        if course + 1 >= len(self.courses):
+            return set()
+        now, following = self.courses[course], self.courses[course + 1]
+        out: set[int] = set()
+        if following.right_change < 0:
+            out |= set(range(following.right, now.right + 1))
+        if following.left_change < 0:
+            out |= set(range(now.left, following.left + 1))
+        return out
+
     def counts(self) -> dict[StitchKind, int]:
         out: dict[StitchKind, int] = {"knit": 0, "increase": 0, "decrease": 0}
         for s in self.stitches:
@@ -176,6 +189,12 @@ def stitch_mesh(pattern: Pattern, gauge: Gauge | None = None) -> StitchMesh:
     for k in range(count):
         left, right = _course_span(pattern, (k + 0.5) * h)
         targets.append((math.floor(left / w + 0.5), math.floor(right / w + 0.5) - 1))
+    narrow = next((k for k, (a, b) in enumerate(targets) if b - a < 1), None)
+    if narrow is not None:
+        raise CoverError(
+            f"cover {pattern.cover.name}: at {(narrow + 0.5) * h:.1f} mm up the pattern it is "
+            f"narrower than two stitches of {w:.2f} mm; a finer gauge would knit it"
+        )
     offset = NEEDLE_MARGIN - min(t[0] for t in targets)
     courses = _shape_edges([(a + offset, b + offset) for a, b in targets])
     widest = max(c.right for c in courses) + NEEDLE_MARGIN
