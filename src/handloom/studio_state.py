@@ -1,0 +1,267 @@
+"""The Studio's document: one design (derivation, shape, sensors) being edited, with undo and redo
+over every kind of edit, and the file it came from. No browser here: the Studio's views call these
+methods and redraw what each returned :class:`Update` names.
+
+Every edit is checked as the command line checks it (a rule that collides or that the shape
+cannot follow, a shape edit that would not print, a sensing stitch no column can hold). A refused
+edit raises with the reason and leaves the document as it was.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+from handloom.assembly import Assembly, assemble
+from handloom.collisions import change_collides
+from handloom.derivation import Application, applicable_steps, apply_step, changed_parts
+from handloom.design import Design, Step, empty_design
+from handloom.design_file import (
+    CoverRecord,
+    SensorsRecord,
+    ShapeRecord,
+    kept_sensors,
+    load_design,
+    save_design,
+)
+from handloom.errors import HandloomError
+from handloom.grammar import REFERENCE_GRAMMAR, reference_grammar
+from handloom.shape import Edit, Shape, apply_edit
+from handloom.shape_record import edits_from_record, record_from_shape, shape_from_record
+
+
+class StudioError(HandloomError):
+    """An edit the Studio refuses; the message says why. The document is unchanged."""
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """Everything a design file holds."""
+
+    design: Design
+    grammar: str = REFERENCE_GRAMMAR
+    shape: ShapeRecord | None = None
+    sensors: SensorsRecord | None = None
+
+
+@dataclass(frozen=True)
+class Update:
+    """What an edit changed, for the views: the components to redraw (by node name; ``all``
+    when the whole hand must be redrawn), and whether the shape or the covers changed."""
+
+    what: str
+    nodes: frozenset[str] = frozenset()
+    all: bool = False
+    shape: bool = False
+    sensors: bool = False
+
+
+def _trimmed_shape(design: Design, shape: ShapeRecord | None) -> ShapeRecord | None:
+    """The shape entries of components still there (as saving keeps them)."""
+    if shape is None:
+        return None
+    names = {n.name for n in design.nodes.values()}
+    cage = {k: v for k, v in shape.cage.items() if k in names}
+    return ShapeRecord(cage=cage, edits=shape.edits) if cage or shape.edits else None
+
+
+@dataclass
+class StudioState:
+    current: Snapshot
+    path: Path | None = None
+    saved: Snapshot | None = None
+    undo_stack: list[tuple[Snapshot, str]] = field(default_factory=list)
+    redo_stack: list[tuple[Snapshot, str]] = field(default_factory=list)
+    listeners: list[Callable[[Update], None]] = field(default_factory=list)
+    _assembly: tuple[Design, Assembly] | None = None
+    _shape: tuple[Snapshot, Shape] | None = None
+
+    # -- files ------------------------------------------------------------------------------
+
+    @classmethod
+    def open(cls, path: Path) -> StudioState:
+        design, record = load_design(path)
+        snapshot = Snapshot(design, record.grammar, record.shape, record.sensors)
+        return cls(snapshot, Path(path), saved=snapshot)
+
+    @classmethod
+    def new(cls) -> StudioState:
+        return cls(Snapshot(empty_design(reference_grammar())))
+
+    @property
+    def dirty(self) -> bool:
+        return self.current != self.saved
+
+    def save(self, path: Path | None = None) -> Path:
+        """Write the design (atomically) to ``path``, or where it came from."""
+        target = Path(path) if path is not None else self.path
+        if target is None:
+            raise StudioError("this design has no file yet: save it as a file first")
+        s = self.current
+        try:
+            save_design(target, s.design, s.grammar, s.shape, s.sensors)
+        except OSError as error:
+            raise StudioError(f"{target}: cannot write: {error.strerror}") from error
+        self.path, self.saved = target, s
+        self._tell(Update("saved"))
+        return target
+
+    def reopen(self, path: Path) -> None:
+        """Open another file in place (the views redraw everything)."""
+        other = StudioState.open(path)
+        self.current, self.path, self.saved = other.current, other.path, other.saved
+        self.undo_stack.clear()
+        self.redo_stack.clear()
+        self._tell(Update(f"opened {path}", all=True, shape=True, sensors=True))
+
+    # -- derived data -------------------------------------------------------------------------
+
+    @property
+    def assembly(self) -> Assembly:
+        design = self.current.design
+        if self._assembly is None or self._assembly[0] is not design:
+            self._assembly = (design, assemble(design))
+        return self._assembly[1]
+
+    @property
+    def shape(self) -> Shape:
+        if self._shape is None or self._shape[0] is not self.current:
+            shape = shape_from_record(self.assembly, self.current.shape, "the Studio")
+            self._shape = (self.current, shape)
+        return self._shape[1]
+
+    # -- grammar ------------------------------------------------------------------------------
+
+    def rules_at(self, node: str) -> list[Application]:
+        """The rule applications that apply at a node (or at ``P``, the palm)."""
+        return [
+            a for a in applicable_steps(self.current.design) if a.step.at.lower() == node.lower()
+        ]
+
+    def apply(self, step: Step) -> Update:
+        design = self.current.design
+        try:
+            updated, change = apply_step(design, step)
+        except HandloomError as error:
+            raise StudioError(str(error)) from error
+        collision = change_collides(updated, changed_parts(change))
+        if collision is not None:
+            raise StudioError(f"{step.describe()}: {collision}")
+        shape = _trimmed_shape(updated, self.current.shape)
+        if shape is not None and shape.cage:
+            try:
+                shape_from_record(assemble(updated), shape, "the Studio")
+            except HandloomError as error:
+                raise StudioError(
+                    f"{step.describe()}: the hand's shape cannot follow it ({error}); reset the "
+                    "shape first"
+                ) from error
+        sensors = kept_sensors(updated, self.current.sensors)
+        touched = {updated.nodes[i].name for i in change.added}
+        touched |= {f"{new}{i}" for i, _, new in change.relabelled}
+        target = updated.nodes.get(next(iter(change.added), -1))
+        if target is not None and target.parent is not None:
+            touched.add(updated.nodes[target.parent].name)
+        covers_changed = sensors != self.current.sensors
+        self._commit(replace(self.current, design=updated, shape=shape, sensors=sensors),
+                     step.describe())  # fmt: skip
+        update = Update(f"applied {step.describe()}", frozenset(touched),
+                        all=bool(change.palm_closed), sensors=covers_changed)  # fmt: skip
+        return self._tell(update)
+
+    # -- shape --------------------------------------------------------------------------------
+
+    def edit_shape(self, edit: Edit) -> Update:
+        """A named edit or a vertex move; joints are projected, the result checked."""
+        try:
+            moved = apply_edit(self.assembly, self.shape, edit)
+        except HandloomError as error:
+            raise StudioError(str(error)) from error
+        edits = (*edits_from_record(self.current.shape), edit)
+        record = record_from_shape(self.assembly, moved, edits)
+        before = set(self.shape.moved(self.assembly))
+        after = set(moved.moved(self.assembly))
+        changed = {
+            self.assembly.placed[n].name
+            for n in before | after
+            if not (self.shape.points[self.assembly.cage.index[n]]
+                    == moved.points[self.assembly.cage.index[n]]).all()
+        }  # fmt: skip
+        self._commit(replace(self.current, shape=record), f"shape {edit.op}")
+        self._shape = (self.current, moved)
+        return self._tell(Update(f"shape {edit.op}", frozenset(changed), shape=True))
+
+    # -- touch --------------------------------------------------------------------------------
+
+    def add_cover(self, cover: CoverRecord) -> Update:
+        from handloom.sensor_edits import add_cover
+
+        sensors = self._checked(lambda: add_cover(self.assembly, self.shape, self.current.sensors,
+                                                  cover))  # fmt: skip
+        self._commit(replace(self.current, sensors=sensors), f"cover {cover.name}")
+        return self._tell(Update(f"added cover {cover.name}", sensors=True))
+
+    def remove_cover(self, name: str) -> Update:
+        from handloom.sensor_edits import remove_cover
+
+        if self.current.sensors is None:
+            raise StudioError("there are no covers")
+        sensors = self._checked(lambda: remove_cover(self.current.sensors, name))  # type: ignore[arg-type]
+        self._commit(replace(self.current, sensors=sensors), f"remove cover {name}")
+        return self._tell(Update(f"removed cover {name}", sensors=True))
+
+    def toggle_stitch(self, cover: str, course: int, needle: int) -> Update:
+        from handloom.sensor_edits import select
+
+        if self.current.sensors is None:
+            raise StudioError("there are no covers: add one first")
+        sensors = self._checked(
+            lambda: select(self.assembly, self.shape, self.current.sensors,  # type: ignore[arg-type]
+                           cover, [(course, needle)], toggle=True)
+        )  # fmt: skip
+        self._commit(replace(self.current, sensors=sensors), f"toggle {cover} {course},{needle}")
+        return self._tell(Update(f"toggled course {course}, needle {needle} of {cover}",
+                                 sensors=True))  # fmt: skip
+
+    # -- history ------------------------------------------------------------------------------
+
+    def undo(self) -> Update:
+        if not self.undo_stack:
+            raise StudioError("nothing to undo")
+        snapshot, what = self.undo_stack.pop()
+        self.redo_stack.append((self.current, what))
+        return self._restore(snapshot, f"undid {what}")
+
+    def redo(self) -> Update:
+        if not self.redo_stack:
+            raise StudioError("nothing to redo")
+        snapshot, what = self.redo_stack.pop()
+        self.undo_stack.append((self.current, what))
+        return self._restore(snapshot, f"redid {what}")
+
+    # -- internals ------------------------------------------------------------------------------
+
+    def _checked(self, make: Callable[[], SensorsRecord]) -> SensorsRecord:
+        try:
+            return make()
+        except HandloomError as error:
+            raise StudioError(str(error)) from error
+
+    def _commit(self, snapshot: Snapshot, what: str) -> None:
+        self.undo_stack.append((self.current, what))
+        self.redo_stack.clear()
+        self.current = snapshot
+
+    def _restore(self, snapshot: Snapshot, what: str) -> Update:
+        design_changed = snapshot.design is not self.current.design
+        shape_changed = snapshot.shape != self.current.shape
+        sensors_changed = snapshot.sensors != self.current.sensors
+        self.current = snapshot
+        return self._tell(Update(what, all=design_changed or shape_changed,
+                                 shape=shape_changed, sensors=sensors_changed))  # fmt: skip
+
+    def _tell(self, update: Update) -> Update:
+        for listener in list(self.listeners):
+            listener(update)
+        return update
