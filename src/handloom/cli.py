@@ -504,10 +504,12 @@ def _register_make_commands() -> None:
     from handloom.cli_make import register
     from handloom.cli_sensors import register as register_sensors
     from handloom.cli_shape import register as register_shape
+    from handloom.cli_studio import register as register_studio
 
     register(app)
     register_shape(app)
     register_sensors(app)
+    register_studio(app)
 
 
 _register_make_commands()

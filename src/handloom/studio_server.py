@@ -1,0 +1,181 @@
+"""The Studio in the browser: a viser server over a :class:`StudioState`.
+
+One scene and one panel are shared by every open tab, so all tabs see the same design. The
+panel's handlers only call the state's methods; the state tells the server what changed and the
+server redraws just those components. Errors from refused edits are shown in the panel; the
+design stays as it was.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from handloom.design import Step
+from handloom.errors import HandloomError
+from handloom.shape import Edit
+from handloom.studio_scene import component_meshes
+from handloom.studio_state import StudioState, Update
+
+SCALE = 0.001  # the hand is in mm; viser's camera is set for metres
+EDITS = ("lengthen", "widen", "thicken", "taper", "shear", "bend")
+
+
+class Studio:
+    def __init__(self, state: StudioState, host: str = "127.0.0.1", port: int = 8080) -> None:
+        import viser
+
+        self.state = state
+        self.host = host
+        self.server = viser.ViserServer(host=host, port=port, verbose=False)
+        self.selected: str | None = None
+        self.handles: dict[str, Any] = {}
+        self._rules: dict[str, Step] = {}
+        self._build_panel()
+        self.redraw()
+        state.listeners.append(self._on_update)
+
+    @property
+    def url(self) -> str:
+        return f"http://{self.host}:{self.server.get_port()}"
+
+    # -- panel --------------------------------------------------------------------------------
+
+    def _build_panel(self) -> None:
+        gui = self.server.gui
+        self.status = gui.add_markdown(self._title())
+        self.message = gui.add_markdown("Click a green part to grow the hand from it.")
+        with gui.add_folder("File"):
+            self.path_text = gui.add_text("File", str(self.state.path or "hand.json"))
+            save = gui.add_button("Save")
+            save.on_click(lambda _: self._do(lambda: self._save()))
+            reopen = gui.add_button("Open")
+            reopen.on_click(
+                lambda _: self._do(lambda: self.state.reopen(Path(self.path_text.value)))
+            )
+            undo = gui.add_button("Undo")
+            undo.on_click(lambda _: self._do(self.state.undo))
+            redo = gui.add_button("Redo")
+            redo.on_click(lambda _: self._do(self.state.redo))
+        tabs = gui.add_tab_group()
+        with tabs.add_tab("Grammar"):
+            self.selected_text = gui.add_markdown("Nothing selected.")
+            self.rule_choice = gui.add_dropdown("Rule", ["(select a part)"])
+            apply = gui.add_button("Apply rule")
+            apply.on_click(lambda _: self._do(self._apply))
+        with tabs.add_tab("Shape"):
+            self.edit_choice = gui.add_dropdown("Edit", list(EDITS))
+            self.edit_by = gui.add_slider("By", min=0.5, max=2.0, step=0.05, initial_value=1.1)
+            edit = gui.add_button("Apply edit to the selected part")
+            edit.on_click(lambda _: self._do(self._edit))
+        with tabs.add_tab("Make"):
+            self.export_text = gui.add_text("Folder", "build/studio")
+            export = gui.add_button("Export fabrication package")
+            export.on_click(lambda _: self._do(self._export))
+            self.export_report = gui.add_markdown("")
+
+    def _title(self) -> str:
+        design = self.state.current.design
+        where = self.state.path or "unsaved"
+        state = "complete" if design.complete else f"{len(design.open_symbols())} open"
+        mark = " (unsaved changes)" if self.state.dirty else ""
+        return f"**handloom Studio** · `{where}`{mark} · {len(design.nodes)} parts, {state}"
+
+    def _do(self, action: Any) -> None:
+        try:
+            result = action()
+        except HandloomError as error:
+            self.message.content = f"**Refused:** {error}"
+            return
+        if isinstance(result, Update):
+            self.message.content = result.what
+        self.status.content = self._title()
+
+    # -- actions ------------------------------------------------------------------------------
+
+    def select(self, node: str) -> None:
+        self.selected = node
+        here = self.state.rules_at(node)
+        self._rules = {a.step.describe(): a.step for a in here}
+        options = list(self._rules) or ["(no rule applies here)"]
+        self.rule_choice.options = options
+        self.rule_choice.value = options[0]  # type: ignore[misc]
+        self.selected_text.content = f"Selected **{node}**: {len(here)} rule application(s)"
+
+    def _apply(self) -> Update:
+        step = self._rules.get(self.rule_choice.value)
+        if step is None:
+            raise HandloomError("select a green part, then a rule that applies there")
+        return self.state.apply(step)
+
+    def _edit(self) -> Update:
+        if self.selected is None:
+            raise HandloomError("select a part first")
+        edit = Edit(op=self.edit_choice.value, part=self.selected, by=float(self.edit_by.value))
+        return self.state.edit_shape(edit)
+
+    def _reopen(self) -> None:
+        self.state.reopen(Path(self.path_text.value))
+
+    def _save(self) -> Update:
+        self.state.save(Path(self.path_text.value))
+        return Update(f"saved {self.state.path}")
+
+    def _export(self) -> Update:
+        from handloom.build import build
+
+        folder = Path(self.export_text.value)
+        lines: list[str] = []
+
+        def tell(what: str, done: int, total: int) -> None:
+            self.export_report.content = f"{what}: {done}/{total}"
+
+        result = build(
+            self.state.current.design, folder, shape=self.state.shape,
+            sensors=self.state.current.sensors, progress=tell, title=folder.name,
+        )  # fmt: skip
+        lines += [f"- **check failed:** {p}" for p in result.problems]
+        lines += [f"- warning: {w}" for w in result.warnings]
+        self.export_report.content = "\n".join(lines) or "every check passed"
+        return Update(f"exported to {folder}")
+
+    # -- scene --------------------------------------------------------------------------------
+
+    def redraw(self, only: frozenset[str] | None = None) -> None:
+        """(Re)draw the components: all, or those of the nodes in ``only`` (by name)."""
+        meshes = component_meshes(self.state, only)
+        for name in list(self.handles):
+            if only is None or name.split()[0] in only:
+                self.handles.pop(name).remove()
+        for mesh in meshes:
+            handle = self.server.scene.add_mesh_simple(
+                f"/hand/{mesh.node.replace(' ', '_')}",
+                mesh.vertices.astype(np.float32),
+                mesh.faces.astype(np.uint32),
+                color=mesh.colour,
+                scale=SCALE,
+            )
+            handle.on_click(self._click_handler(mesh.node.split()[0]))
+            self.handles[mesh.node] = handle
+
+    def _click_handler(self, node: str) -> Any:
+        def clicked(_event: object) -> None:
+            self.select(node)
+
+        return clicked
+
+    def _on_update(self, update: Update) -> None:
+        if update.all or update.shape:
+            self.redraw()
+        elif update.nodes:
+            self.redraw(update.nodes)
+        if self.selected is not None:
+            try:
+                self.select(self.state.current.design.node(self.selected).name)
+            except HandloomError:
+                self.selected = None
+
+    def stop(self) -> None:
+        self.server.stop()

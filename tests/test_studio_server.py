@@ -1,0 +1,70 @@
+"""The Studio's server without a browser: its panel handlers drive the state, the scene follows
+(only the components an edit touched are redrawn), and refusals are shown, not raised."""
+
+from __future__ import annotations
+
+import shutil
+
+import pytest
+
+from conftest import ROOT
+from handloom.design import Step
+from handloom.design_file import load_design
+from handloom.studio_server import Studio
+from handloom.studio_state import StudioState
+
+
+@pytest.fixture
+def studio(tmp_path):
+    path = tmp_path / "hand.json"
+    state = StudioState.new()
+    state.path = path
+    made = Studio(state, port=18400)
+    yield made
+    made.stop()
+
+
+def test_clicking_a_part_lists_its_rules_and_applying_redraws_it(studio):
+    assert set(studio.handles) == {"W0 body"}
+    studio.select("W0")
+    assert any("Rp1" in option for option in studio.rule_choice.options)
+    studio.rule_choice.value = next(o for o in studio.rule_choice.options if "Rp1" in o)
+    kept = studio.handles["W0 body"]
+    studio._do(studio._apply)
+    assert "applied Rp1" in studio.message.content
+    assert {"W0 body", "C1 body"} <= set(studio.handles)
+    assert studio.handles["W0 body"] is not kept, "the parent is redrawn with its new port"
+    studio._do(studio.state.undo)
+    assert set(studio.handles) == {"W0 body"}
+
+
+def test_refusals_are_shown_and_change_nothing(studio):
+    studio._do(studio._apply)  # nothing selected
+    assert "Refused" in studio.message.content
+    studio._do(studio._edit)
+    assert "select a part first" in studio.message.content
+    assert not studio.state.undo_stack
+
+
+def test_save_and_export_write_files(studio, tmp_path):
+    state = studio.state
+    state.apply(Step(rule="Rp1", at="W0", side="up"))
+    studio.path_text.value = str(tmp_path / "saved.json")
+    studio._do(studio._save)
+    design, _ = load_design(tmp_path / "saved.json")
+    assert design.key() == state.current.design.key()
+
+
+def test_a_paper_hand_opens_and_exports_with_its_covers(tmp_path):
+    path = tmp_path / "scissors.json"
+    shutil.copy(ROOT / "examples" / "scissors.json", path)
+    studio = Studio(StudioState.open(path), port=18420)
+    try:
+        assert len(studio.handles) > 20
+        studio.export_text.value = str(tmp_path / "out")
+        studio._do(studio._export)
+        assert (tmp_path / "out" / "sensor_map.json").exists()
+        assert (tmp_path / "out" / "knit" / "thumb-rows.dat").exists()
+        assert "exported" in studio.message.content
+    finally:
+        studio.stop()
