@@ -68,3 +68,34 @@ def test_a_paper_hand_opens_and_exports_with_its_covers(tmp_path):
         assert "exported" in studio.message.content
     finally:
         studio.stop()
+
+
+def test_touch_mode_shows_a_cover_and_clicking_toggles_a_stitch(tmp_path):
+    from handloom.studio_server import SCALE
+
+    path = tmp_path / "egg.json"
+    shutil.copy(ROOT / "examples" / "egg.json", path)
+    studio = Studio(StudioState.open(path), port=18440)
+    try:
+        studio.cover_choice.value = "finger1"
+        studio._show_cover()
+        knit, _ = studio.shown_cover
+        assert "6 sensing points" in studio.cover_report.content
+        target = next(s for s in knit.mesh.stitches if s.side == "palmar" and s.course == 30)
+        origin = (target.position + 15 * target.normal) * SCALE
+        studio._do(lambda: studio.toggle_at(origin, -target.normal))
+        cover = studio.state.current.sensors.covers[0]
+        assert (target.course, target.needle) in cover.sensing
+        assert "sensing points" in studio.cover_report.content
+        studio._do(lambda: studio.toggle_at(origin, target.normal))  # pointing away
+        assert "missed the cover" in studio.message.content
+        # a new cover from the panel, on the selected part
+        studio.select("j10")
+        studio.cover_name.value = "back"
+        for side, box in studio.side_boxes.items():
+            box.value = side == "dorsal"
+        studio._do(studio._add_cover)
+        assert [c.name for c in studio.state.current.sensors.covers][-1] == "back"
+        assert studio.cover_choice.value == "back"
+    finally:
+        studio.stop()

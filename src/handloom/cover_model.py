@@ -27,7 +27,7 @@ def cover_trimesh(knit: CoverKnit) -> trimesh.Trimesh:
     _, positions, normals = pattern_points_to_hand(knit.pattern, corners)
     vertices = positions + LIFT * normals
     sensing = {knit.matrix.crossing_stitch(i, j) for i, j in knit.matrix.points}
-    faces, colours, start = [], [], 0
+    faces, colours, owners, start = [], [], [], 0
     for stitch in knit.mesh.stitches:
         count = len(stitch.polygon)
         key = (stitch.course, stitch.needle)
@@ -37,10 +37,12 @@ def cover_trimesh(knit: CoverKnit) -> trimesh.Trimesh:
         for k in range(1, count - 1):
             faces.append((start, start + k, start + k + 1))
             colours.append(RGBA[kind])
+            owners.append(stitch.id)
         start += count
     mesh = trimesh.Trimesh(vertices, np.array(faces), process=False)
     # the pattern's faces wind one way; make them face out of the hand
     if np.mean(np.einsum("ij,ij->i", mesh.face_normals, normals[mesh.faces[:, 0]])) < 0:
         mesh.invert()
     mesh.visual = trimesh.visual.ColorVisuals(mesh, face_colors=np.array(colours, np.uint8))
+    mesh.metadata["stitch_of_face"] = np.array(owners, dtype=np.int64)  # for picking stitches
     return mesh

@@ -33,8 +33,10 @@ class Studio:
         self.selected: str | None = None
         self.handles: dict[str, Any] = {}
         self._rules: dict[str, Step] = {}
+        self.shown_cover: tuple[Any, Any] | None = None
         self._build_panel()
         self.redraw()
+        self._refresh_covers()
         state.listeners.append(self._on_update)
 
     @property
@@ -70,6 +72,18 @@ class Studio:
             self.edit_by = gui.add_slider("By", min=0.5, max=2.0, step=0.05, initial_value=1.1)
             edit = gui.add_button("Apply edit to the selected part")
             edit.on_click(lambda _: self._do(self._edit))
+        with tabs.add_tab("Touch"):
+            self.cover_name = gui.add_text("Cover name", "cover1")
+            self.cover_from = gui.add_text("From part", "")
+            self.side_boxes = {
+                side: gui.add_checkbox(side, side in ("left", "palmar", "right", "tip"))
+                for side in ("left", "palmar", "right", "dorsal", "tip")
+            }
+            add = gui.add_button("Add cover")
+            add.on_click(lambda _: self._do(self._add_cover))
+            self.cover_choice = gui.add_dropdown("Show cover", ["(none)"])
+            self.cover_choice.on_update(lambda _: self._do(self._show_cover))
+            self.cover_report = gui.add_markdown("Click a stitch of the shown cover to toggle it.")
         with tabs.add_tab("Make"):
             self.export_text = gui.add_text("Folder", "build/studio")
             export = gui.add_button("Export fabrication package")
@@ -116,6 +130,72 @@ class Studio:
         edit = Edit(op=self.edit_choice.value, part=self.selected, by=float(self.edit_by.value))
         return self.state.edit_shape(edit)
 
+    def _add_cover(self) -> Update:
+        from handloom.design_file import CoverRecord
+
+        start = self.cover_from.value.strip() or (self.selected or "")
+        sides = tuple(side for side, box in self.side_boxes.items() if box.value)
+        try:
+            record = CoverRecord.model_validate(
+                {"name": self.cover_name.value.strip(), "start": start, "sides": sides}
+            )
+        except ValueError as error:
+            raise HandloomError(str(error).splitlines()[-1]) from error
+        update = self.state.add_cover(record)
+        self._refresh_covers(record.name)
+        return update
+
+    def _refresh_covers(self, show: str | None = None) -> None:
+        sensors = self.state.current.sensors
+        names = [c.name for c in sensors.covers] if sensors else []
+        self.cover_choice.options = names or ["(none)"]
+        if show is not None and show in names:
+            self.cover_choice.value = show  # type: ignore[misc]
+        self._show_cover()
+
+    def _show_cover(self) -> None:
+        from handloom.cover_model import cover_trimesh
+        from handloom.knit_files import knit_covers
+
+        old = self.handles.pop("cover", None)
+        if old is not None:
+            old.remove()
+        self.shown_cover = None
+        sensors = self.state.current.sensors
+        name = self.cover_choice.value
+        if sensors is None or name not in [c.name for c in sensors.covers]:
+            return
+        single = sensors.model_copy(update={"covers": tuple(c for c in sensors.covers
+                                                             if c.name == name)})  # fmt: skip
+        shape = self.state.shape if self.state.current.shape is not None else None
+        knit = knit_covers(self.state.assembly, shape, single)[0]
+        mesh = cover_trimesh(knit)
+        handle = self.server.scene.add_mesh_trimesh("/cover", mesh, scale=SCALE)
+        handle.on_click(self._stitch_clicked)
+        self.handles["cover"] = handle
+        self.shown_cover = (knit, mesh)
+        extra = len(knit.matrix.unasked)
+        self.cover_report.content = (
+            f"cover **{name}**: {len(knit.mesh.courses)} courses, {knit.mesh.loop_count} "
+            f"stitches; {len(knit.matrix.rows)} rows × {len(knit.matrix.columns)} columns → "
+            f"{len(knit.matrix.points)} sensing points"
+            + (f", **{extra} not asked for**" if extra else "")
+        )
+
+    def _stitch_clicked(self, event: Any) -> None:
+        self._do(lambda: self.toggle_at(np.array(event.ray_origin), np.array(event.ray_direction)))
+
+    def toggle_at(self, origin: np.ndarray, direction: np.ndarray) -> Update:
+        """Toggle the stitch of the shown cover that a ray (in the viewer's units) hits."""
+        if self.shown_cover is None:
+            raise HandloomError("show a cover first")
+        knit, mesh = self.shown_cover
+        hit = mesh.ray.intersects_first(origin[None] / SCALE, direction[None])
+        if hit[0] < 0:
+            raise HandloomError("that click missed the cover")
+        stitch = knit.mesh.stitches[int(mesh.metadata["stitch_of_face"][hit[0]])]
+        return self.state.toggle_stitch(knit.record.name, stitch.course, stitch.needle)
+
     def _reopen(self) -> None:
         self.state.reopen(Path(self.path_text.value))
 
@@ -147,7 +227,7 @@ class Studio:
         """(Re)draw the components: all, or those of the nodes in ``only`` (by name)."""
         meshes = component_meshes(self.state, only)
         for name in list(self.handles):
-            if only is None or name.split()[0] in only:
+            if name != "cover" and (only is None or name.split()[0] in only):
                 self.handles.pop(name).remove()
         for mesh in meshes:
             handle = self.server.scene.add_mesh_simple(
@@ -171,6 +251,8 @@ class Studio:
             self.redraw()
         elif update.nodes:
             self.redraw(update.nodes)
+        if update.all or update.shape or update.sensors:
+            self._refresh_covers(self.cover_choice.value)
         if self.selected is not None:
             try:
                 self.select(self.state.current.design.node(self.selected).name)
