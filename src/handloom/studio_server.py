@@ -36,6 +36,7 @@ class Studio:
         self.shown_cover: tuple[Any, Any] | None = None
         self._build_panel()
         self.redraw()
+        self._frame_camera()
         self._refresh_covers()
         state.listeners.append(self._on_update)
 
@@ -245,6 +246,16 @@ class Studio:
             self.select(node)
 
         return clicked
+
+    def _frame_camera(self) -> None:
+        """Start every new tab looking at the whole hand, from the palmar side and below."""
+        points = np.vstack([m.vertices for m in component_meshes(self.state)]) * SCALE
+        lo, hi = points.min(axis=0), points.max(axis=0)
+        centre, size = (lo + hi) / 2, float(np.linalg.norm(hi - lo)) + 0.05
+        camera = self.server.initial_camera
+        camera.look_at = tuple(centre)
+        camera.position = tuple(centre + np.array([0.0, -0.5, 0.7]) * size)
+        camera.up = (0.0, 1.0, 0.0)
 
     def _on_update(self, update: Update) -> None:
         if update.all or update.shape:
