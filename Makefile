@@ -46,6 +46,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_build.py
 	$(BIN)/python benchmarks/bench_shape.py
 	$(BIN)/python benchmarks/bench_knit.py
+	$(BIN)/python benchmarks/bench_studio.py
 
 # Rewrite the shipped examples and the pictures in docs/ from the code that makes them.
 examples: $(STAMP)

@@ -16,7 +16,7 @@ import numpy as np
 from handloom.design import Step
 from handloom.errors import HandloomError
 from handloom.shape import Edit
-from handloom.studio_scene import component_meshes
+from handloom.studio_scene import SceneCache
 from handloom.studio_state import StudioState, Update
 
 SCALE = 0.001  # the hand is in mm; viser's camera is set for metres
@@ -34,6 +34,7 @@ class Studio:
         self.handles: dict[str, Any] = {}
         self._rules: dict[str, Step] = {}
         self.shown_cover: tuple[Any, Any] | None = None
+        self.cache = SceneCache()
         self._build_panel()
         self.redraw()
         self._frame_camera()
@@ -226,7 +227,7 @@ class Studio:
 
     def redraw(self, only: frozenset[str] | None = None) -> None:
         """(Re)draw the components: all, or those of the nodes in ``only`` (by name)."""
-        meshes = component_meshes(self.state, only)
+        meshes = self.cache.meshes(self.state, only)
         for name in list(self.handles):
             if name != "cover" and (only is None or name.split()[0] in only):
                 self.handles.pop(name).remove()
@@ -249,7 +250,7 @@ class Studio:
 
     def _frame_camera(self) -> None:
         """Start every new tab looking at the whole hand, from the palmar side and below."""
-        points = np.vstack([m.vertices for m in component_meshes(self.state)]) * SCALE
+        points = np.vstack([m.vertices for m in self.cache.meshes(self.state)]) * SCALE
         lo, hi = points.min(axis=0), points.max(axis=0)
         centre, size = (lo + hi) / 2, float(np.linalg.norm(hi - lo)) + 0.05
         camera = self.server.initial_camera
@@ -258,11 +259,12 @@ class Studio:
         camera.up = (0.0, 1.0, 0.0)
 
     def _on_update(self, update: Update) -> None:
-        if update.all or update.shape:
+        if update.all:
             self.redraw()
         elif update.nodes:
-            self.redraw(update.nodes)
-        if update.all or update.shape or update.sensors:
+            self.redraw(update.nodes)  # a rule or a shape edit: just the parts it touched
+        shown = set(self.shown_cover[0].pattern.nodes) if self.shown_cover else set()
+        if update.all or update.sensors or (update.shape and shown & update.nodes):
             self._refresh_covers(self.cover_choice.value)
         if self.selected is not None:
             try:
