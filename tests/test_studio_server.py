@@ -33,9 +33,10 @@ def test_clicking_a_part_lists_its_rules_and_applying_redraws_it(studio):
     studio._do(studio._apply)
     assert "applied Rp1" in studio.message.content
     assert {"W0 body", "C1 body"} <= set(studio.handles)
+    assert "cage lines" in studio.handles, "the selected part shows its cage"
     assert studio.handles["W0 body"] is not kept, "the parent is redrawn with its new port"
     studio._do(studio.state.undo)
-    assert set(studio.handles) == {"W0 body"}
+    assert {h for h in studio.handles if not h.startswith("cage")} == {"W0 body"}
 
 
 def test_refusals_are_shown_and_change_nothing(studio):
@@ -97,5 +98,34 @@ def test_touch_mode_shows_a_cover_and_clicking_toggles_a_stitch(tmp_path):
         studio._do(studio._add_cover)
         assert [c.name for c in studio.state.current.sensors.covers][-1] == "back"
         assert studio.cover_choice.value == "back"
+    finally:
+        studio.stop()
+
+
+def test_dragging_a_cage_handle_reshapes_or_snaps_back(tmp_path):
+    import numpy as np
+
+    from handloom.studio_server import SCALE
+
+    path = tmp_path / "egg.json"
+    shutil.copy(ROOT / "examples" / "egg.json", path)
+    studio = Studio(StudioState.open(path), port=18460)
+    try:
+        studio.select("t9")
+        vertices = [name for name in studio.handles if name.startswith("cage v")]
+        assert len(vertices) == 8 and "cage lines" in studio.handles
+        vertex = int(vertices[-1][6:])
+        start = studio.state.shape.points[vertex].copy()
+        moved = start + np.array([1.0, 0.0, 0.0])
+        studio.drag(vertex, moved)
+        assert np.allclose(studio.state.shape.points[vertex], moved)
+        assert "shape move" in studio.message.content
+        cage = studio.state.current.shape.cage
+        assert "t9" in cage
+        studio.drag(vertex, start + np.array([0.0, -60.0, 0.0]))  # through the part: refused
+        assert "Refused" in studio.message.content
+        assert np.allclose(studio.state.shape.points[vertex], moved)
+        handle = studio.handles[f"cage v{vertex}"]
+        assert np.allclose(np.array(handle.position) / SCALE, moved)
     finally:
         studio.stop()

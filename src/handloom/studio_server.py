@@ -113,6 +113,7 @@ class Studio:
 
     def select(self, node: str) -> None:
         self.selected = node
+        self.show_cage(node)
         here = self.state.rules_at(node)
         self._rules = {a.step.describe(): a.step for a in here}
         options = list(self._rules) or ["(no rule applies here)"]
@@ -229,7 +230,9 @@ class Studio:
         """(Re)draw the components: all, or those of the nodes in ``only`` (by name)."""
         meshes = self.cache.meshes(self.state, only)
         for name in list(self.handles):
-            if name != "cover" and (only is None or name.split()[0] in only):
+            if name.startswith(("cover", "cage")):
+                continue
+            if only is None or name.split()[0] in only:
                 self.handles.pop(name).remove()
         for mesh in meshes:
             handle = self.server.scene.add_mesh_simple(
@@ -248,6 +251,52 @@ class Studio:
 
         return clicked
 
+    # -- the cage of the selected part: its edges, and a handle on every control point --------
+
+    def show_cage(self, node: str | None) -> None:
+        for name in [n for n in self.handles if n.startswith("cage")]:
+            self.handles.pop(name).remove()
+        if node is None:
+            return
+        from handloom.cage import CELL_FACES
+
+        assembly = self.state.assembly
+        node_id = assembly.design.node(node).id
+        points = self.state.shape.points
+        segments = []
+        for owner, cell in assembly.cage.cells:
+            if owner != node_id:
+                continue
+            for face in CELL_FACES.values():
+                ids = [cell[i] for i in face]
+                ring = zip(ids, ids[1:] + ids[:1], strict=True)
+                segments += [(points[a], points[b]) for a, b in ring]
+        lines = np.array(segments) * SCALE
+        self.handles["cage lines"] = self.server.scene.add_line_segments(
+            "/cage/lines", lines.astype(np.float32), colors=(60, 110, 240), thickness=0.0008
+        )
+        for vertex in sorted({int(v) for v in assembly.cage.index[node_id]}):
+            handle = self.server.scene.add_transform_controls(
+                f"/cage/v{vertex}", scale=0.02, disable_rotations=True,
+                position=tuple(points[vertex] * SCALE),
+            )  # fmt: skip
+            handle.on_update(self._drag_handler(vertex))
+            self.handles[f"cage v{vertex}"] = handle
+
+    def _drag_handler(self, vertex: int) -> Any:
+        def dragged(event: Any) -> None:
+            self.drag(vertex, np.array(event.target.position) / SCALE)
+
+        return dragged
+
+    def drag(self, vertex: int, to: np.ndarray) -> None:
+        """Move a cage control point (mm); a refused move puts the handle back."""
+        edit = Edit(op="move", vertex=vertex, to=(float(to[0]), float(to[1]), float(to[2])))
+        self._do(lambda: self.state.edit_shape(edit))
+        handle = self.handles.get(f"cage v{vertex}")
+        if handle is not None:
+            handle.position = tuple(self.state.shape.points[vertex] * SCALE)
+
     def _frame_camera(self) -> None:
         """Start every new tab looking at the whole hand, from the palmar side and below."""
         points = np.vstack([m.vertices for m in self.cache.meshes(self.state)]) * SCALE
@@ -263,6 +312,11 @@ class Studio:
             self.redraw()
         elif update.nodes:
             self.redraw(update.nodes)  # a rule or a shape edit: just the parts it touched
+        if update.shape and self.selected is not None:  # joints settle: handles follow
+            points = self.state.shape.points
+            for name, handle in self.handles.items():
+                if name.startswith("cage v"):
+                    handle.position = tuple(points[int(name[6:])] * SCALE)
         shown = set(self.shown_cover[0].pattern.nodes) if self.shown_cover else set()
         if update.all or update.sensors or (update.shape and shown & update.nodes):
             self._refresh_covers(self.cover_choice.value)
