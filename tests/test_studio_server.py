@@ -129,3 +129,12 @@ def test_dragging_a_cage_handle_reshapes_or_snaps_back(tmp_path):
         assert np.allclose(np.array(handle.position) / SCALE, moved)
     finally:
         studio.stop()
+
+
+def test_the_design_graph_beside_the_model_stays_in_step(studio):
+    assert studio.graph.content.count("<svg") == 1
+    before = studio.graph.content
+    studio.state.apply(Step(rule="Rp1", at="W0", side="up"))
+    assert studio.graph.content != before and "C1" in studio.graph.content
+    studio.state.undo()
+    assert studio.graph.content == before

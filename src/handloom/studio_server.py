@@ -8,6 +8,7 @@ design stays as it was.
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
@@ -69,6 +70,7 @@ class Studio:
             self.rule_choice = gui.add_dropdown("Rule", ["(select a part)"])
             apply = gui.add_button("Apply rule")
             apply.on_click(lambda _: self._do(self._apply))
+            self.graph = gui.add_html(self._graph_html())
         with tabs.add_tab("Shape"):
             self.edit_choice = gui.add_dropdown("Edit", list(EDITS))
             self.edit_by = gui.add_slider("By", min=0.5, max=2.0, step=0.05, initial_value=1.1)
@@ -91,6 +93,15 @@ class Studio:
             export = gui.add_button("Export fabrication package")
             export.on_click(lambda _: self._do(self._export))
             self.export_report = gui.add_markdown("")
+
+    def _graph_html(self) -> str:
+        """The design graph, drawn as `handloom graph` draws it, scaled to the panel."""
+        from handloom.graph_svg import render_svg
+
+        svg = render_svg(self.state.current.design)
+        svg = re.sub(r'<svg([^>]*?) width="[^"]*" height="[^"]*"', r'<svg\1 width="100%"', svg,
+                     count=1)  # fmt: skip
+        return f'<div class="handloom-graph">{svg}</div>'
 
     def _title(self) -> str:
         design = self.state.current.design
@@ -308,6 +319,8 @@ class Studio:
         camera.up = (0.0, 1.0, 0.0)
 
     def _on_update(self, update: Update) -> None:
+        if update.all or (update.nodes and not update.shape):  # the derivation changed
+            self.graph.content = self._graph_html()
         if update.all:
             self.redraw()
         elif update.nodes:
