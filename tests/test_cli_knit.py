@@ -60,7 +60,7 @@ def test_sensors_commands_edit_the_file_and_refusals_change_nothing(tmp_path):
         (("select", "back", "--stitch", "5,2"), "no stitch at course 5, needle 2"),
         (("cover", "back", "--from", "s2"), "there is a cover back already"),
         (("cover", "x", "--from", "s2", "--sides", "left,right"), "not next to each other"),
-        (("cover", "x", "--from", "s9"), "has no node s9"),
+        (("cover", "x", "--from", "s9"), "no node s9"),
         (("cover", "x", "--from", "s2", "--gauge", "fine"), "--gauge must be"),
         (("readout", "--rows", "2", "--columns", "2"), "the read-out has 2 × 2"),
         (("deselect", "back", "--stitch", "1,1"), "is not a sensing point"),
@@ -141,7 +141,7 @@ def test_review_cases_are_refused_clearly_and_change_nothing(tmp_path):
         printed = run("sensors", path, *args, code=1)
         assert message in " ".join(printed.split()), (args, printed)
         assert path.read_bytes() == before, args
-    # a selected stitch that shares an increase face with its neighbour is one sensing point
+    # one cover shown alone keeps the read-out board's channels
     shown = run("sensors", path, "show", "finger2")
     assert "row 0 (channel 3)" in shown, "channels are the board's, not renumbered per cover"
 

@@ -75,12 +75,13 @@ def test_every_face_is_one_stitch_quad_or_pentagon(egg):
     assert sum(s.loops for s in mesh.stitches) == mesh.loop_count == len(places)
     counts = mesh.counts()
     assert counts["increase"] > 0 and counts["decrease"] > 0  # the egg's wide tips shape it
-    # an increase only where the count grows, a decrease only where it shrinks
+    # an increase only where an edge moves out, a decrease only where one moves in
     for s in mesh.stitches:
         if s.kind != "knit":
             before, now = mesh.courses[s.course - 1], mesh.courses[s.course]
-            grows = now.count > before.count or now.left < before.left or now.right > before.right
-            assert grows if s.kind == "increase" else now.count <= before.count or not grows
+            out = now.left < before.left or now.right > before.right
+            inward = now.left > before.left or now.right < before.right
+            assert out if s.kind == "increase" else inward
 
 
 def test_courses_hold_what_their_length_holds(egg):
@@ -127,7 +128,7 @@ def test_palm_covers_lay_palm_cells_flat():
         (CoverSpec("c", ("palmar",), start="k3"), "branches .j7, j10.: say where"),
         (CoverSpec("c", ("palmar",), start="f6", end="t9"), "splits into branches"),
         (CoverSpec("c", ("palmar",), start="j7", end="t12"), "is not below"),
-        (CoverSpec("c", ("palmar",), start="x99"), "has no node x99"),
+        (CoverSpec("c", ("palmar",), start="x99"), "no node x99"),
         (CoverSpec("c", ("left",), palm=("c1",)), "palmar or dorsal"),
         (CoverSpec("c", ("palmar",), palm=("j7",)), "not a palm cell"),
         (CoverSpec("c", ("palmar",), palm=("c2", "c4")), "in two pieces"),

@@ -34,6 +34,20 @@ def console_sessions(markdown: str) -> list[tuple[str, str]]:
     return sessions
 
 
+def _check_rendered(made: Path) -> None:
+    """A rendered PNG matches the shipped one within a small mean difference (renderers vary
+    a little between machines); with HANDLOOM_UPDATE_DOCS=1 it replaces it."""
+    import numpy as np
+    from PIL import Image
+
+    if UPDATE:
+        shutil.copyfile(made, IMAGES / made.name)
+    shipped = np.asarray(Image.open(IMAGES / made.name).convert("RGB"), dtype=float)
+    fresh = np.asarray(Image.open(made).convert("RGB"), dtype=float)
+    assert shipped.shape == fresh.shape
+    assert np.abs(shipped - fresh).mean() < 1.0, f"docs/images/{made.name} is stale: make docs"
+
+
 def _check_pictures(produced: Path, names: list[str]) -> None:
     for name in names:
         made = produced / name
@@ -94,8 +108,6 @@ def test_readme_opens_with_the_two_commands():
 @pytest.mark.parametrize("name", list(PAPER_HANDS))
 def test_paper_hand_build_pictures_are_what_the_build_renders(tmp_path, name):
     """The paper's hands, shaped as in the paper, built into parts."""
-    import numpy as np
-    from PIL import Image
 
     from handloom.assembly import assemble
     from handloom.deformed_parts import deform_parts
@@ -110,19 +122,12 @@ def test_paper_hand_build_pictures_are_what_the_build_renders(tmp_path, name):
     made = tmp_path / f"{name}-built.png"
     meshes = hand_meshes(assembly, shaped)
     render_png([(m, c) for _, m, c in meshes], made, size=(720, 520))
-    if UPDATE:
-        shutil.copyfile(made, IMAGES / made.name)
-    shipped = np.asarray(Image.open(IMAGES / made.name).convert("RGB"), dtype=float)
-    fresh = np.asarray(Image.open(made).convert("RGB"), dtype=float)
-    assert shipped.shape == fresh.shape
-    assert np.abs(shipped - fresh).mean() < 1.0, f"docs/images/{made.name} is stale: make docs"
+    _check_rendered(made)
 
 
 @pytest.mark.parametrize("name", list(PAPER_HANDS))
 def test_cover_pattern_pictures_are_what_the_build_draws(tmp_path, name):
     """docs/knitting.md shows each paper hand's first sensor cover, flat."""
-    import numpy as np
-    from PIL import Image
 
     from handloom.assembly import assemble
     from handloom.design_file import load_design
@@ -136,9 +141,4 @@ def test_cover_pattern_pictures_are_what_the_build_draws(tmp_path, name):
     first = knit_covers(assembly, shape, record.sensors)[0]
     made = tmp_path / f"{name}-cover.png"
     pattern_png(first, made)
-    if UPDATE:
-        shutil.copyfile(made, IMAGES / made.name)
-    shipped = np.asarray(Image.open(IMAGES / made.name).convert("RGB"), dtype=float)
-    fresh = np.asarray(Image.open(made).convert("RGB"), dtype=float)
-    assert shipped.shape == fresh.shape
-    assert np.abs(shipped - fresh).mean() < 1.0, f"docs/images/{made.name} is stale: make docs"
+    _check_rendered(made)

@@ -97,3 +97,21 @@ def test_selections_it_cannot_realise_say_why():
     too_many = [(30, 11 + 2 * k) for k in range(MAX_COLUMNS + 1)]
     with pytest.raises(CoverError, match="its own yarn carrier"):
         sensor_matrix(MESH, too_many)
+
+
+def test_both_loops_of_an_increase_face_are_one_sensing_point():
+    from handloom.shape_record import shape_from_record
+
+    design, record = load_design(ROOT / "examples" / "egg.json")
+    assembly = assemble(design)
+    points = knit_points(assembly, shape_from_record(assembly, record.shape, "egg"))
+    mesh = stitch_mesh(unfold(assembly, points, CoverSpec("c", ("palmar",), start="j7")))
+    checked = 0
+    for face in (s for s in mesh.stitches if s.kind == "increase"):
+        loops = [place for place, index in mesh.by_place.items() if index == face.id]
+        assert len(loops) == 2
+        matrix = sensor_matrix(mesh, loops)
+        assert len(matrix.rows) == 1 and len(matrix.columns) == 1 and len(matrix.points) == 1
+        assert matrix.asked == {(face.course, face.needle)}
+        checked += 1
+    assert checked, "the egg's wide tips make increases"

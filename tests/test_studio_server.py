@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import shutil
+from contextlib import contextmanager
 
 import pytest
 
@@ -12,6 +13,18 @@ from handloom.design import Step
 from handloom.design_file import load_design
 from handloom.studio_server import Studio
 from handloom.studio_state import StudioState
+
+
+@contextmanager
+def _paper_studio(tmp_path, name: str, port: int):
+    """The Studio on a copy of a shipped example."""
+    path = tmp_path / f"{name}.json"
+    shutil.copy(ROOT / "examples" / f"{name}.json", path)
+    made = Studio(StudioState.open(path), port=port)
+    try:
+        yield made
+    finally:
+        made.stop()
 
 
 @pytest.fixture
@@ -57,27 +70,19 @@ def test_save_and_export_write_files(studio, tmp_path):
 
 
 def test_a_paper_hand_opens_and_exports_with_its_covers(tmp_path):
-    path = tmp_path / "scissors.json"
-    shutil.copy(ROOT / "examples" / "scissors.json", path)
-    studio = Studio(StudioState.open(path), port=18420)
-    try:
+    with _paper_studio(tmp_path, "scissors", 18420) as studio:
         assert len(studio.handles) > 20
         studio.export_text.value = str(tmp_path / "out")
         studio._do(studio._export)
         assert (tmp_path / "out" / "sensor_map.json").exists()
         assert (tmp_path / "out" / "knit" / "thumb-rows.dat").exists()
         assert "exported" in studio.message.content
-    finally:
-        studio.stop()
 
 
 def test_touch_mode_shows_a_cover_and_clicking_toggles_a_stitch(tmp_path):
     from handloom.studio_server import SCALE
 
-    path = tmp_path / "egg.json"
-    shutil.copy(ROOT / "examples" / "egg.json", path)
-    studio = Studio(StudioState.open(path), port=18440)
-    try:
+    with _paper_studio(tmp_path, "egg", 18440) as studio:
         studio.cover_choice.value = "finger1"
         studio._show_cover()
         knit, _ = studio.shown_cover
@@ -98,8 +103,6 @@ def test_touch_mode_shows_a_cover_and_clicking_toggles_a_stitch(tmp_path):
         studio._do(studio._add_cover)
         assert [c.name for c in studio.state.current.sensors.covers][-1] == "back"
         assert studio.cover_choice.value == "back"
-    finally:
-        studio.stop()
 
 
 def test_dragging_a_cage_handle_reshapes_or_snaps_back(tmp_path):
@@ -107,10 +110,7 @@ def test_dragging_a_cage_handle_reshapes_or_snaps_back(tmp_path):
 
     from handloom.studio_server import SCALE
 
-    path = tmp_path / "egg.json"
-    shutil.copy(ROOT / "examples" / "egg.json", path)
-    studio = Studio(StudioState.open(path), port=18460)
-    try:
+    with _paper_studio(tmp_path, "egg", 18460) as studio:
         studio.select("t9")
         vertices = [name for name in studio.handles if name.startswith("cage v")]
         assert len(vertices) == 8 and "cage lines" in studio.handles
@@ -127,8 +127,6 @@ def test_dragging_a_cage_handle_reshapes_or_snaps_back(tmp_path):
         assert np.allclose(studio.state.shape.points[vertex], moved)
         handle = studio.handles[f"cage v{vertex}"]
         assert np.allclose(np.array(handle.position) / SCALE, moved)
-    finally:
-        studio.stop()
 
 
 def test_the_design_graph_beside_the_model_stays_in_step(studio):

@@ -22,6 +22,7 @@ from handloom.design_file import (
     ShapeRecord,
     format_record,
     kept_sensors,
+    kept_shape,
     load_design,
     record_from_design,
     save_design,
@@ -118,12 +119,7 @@ def _warn_about_sensing(
         old = assemble(old_design)
         new = assemble(design)
         before = shape_from_record(old, old_record.shape, str(path)) if old_record.shape else None
-        kept = {n.name for n in design.nodes.values()}
-        trimmed = (
-            ShapeRecord(cage={k: v for k, v in shape.cage.items() if k in kept}, edits=shape.edits)
-            if shape is not None
-            else None
-        )
+        trimmed = kept_shape(design, shape)
         after = shape_from_record(new, trimmed, str(path)) if trimmed else None
         notes = sensing_changes((old, before), (new, after), sensors, str(path))
     except HandloomError:
@@ -137,10 +133,7 @@ def _check_shape_still_fits(path: Path, design: Design, shape: ShapeRecord) -> N
     from handloom.assembly import assemble
     from handloom.shape_record import shape_from_record
 
-    kept = {n.name for n in design.nodes.values()}
-    trimmed = ShapeRecord(
-        cage={k: v for k, v in shape.cage.items() if k in kept}, edits=shape.edits
-    )
+    trimmed = kept_shape(design, shape)
     try:
         shape_from_record(assemble(design), trimmed, str(path))
     except HandloomError as error:

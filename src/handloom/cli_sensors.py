@@ -5,21 +5,16 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
-from typing import Annotated, NoReturn
+from typing import Annotated
 
 import typer
 from pydantic import ValidationError
 from rich.console import Console
-from rich.text import Text
 
+from handloom.cli_make import _consoles, _fail
 from handloom.errors import HandloomError
 
 OPS = ("cover", "select", "deselect", "remove", "readout", "show")
-
-
-def _fail(err: Console, message: str) -> NoReturn:
-    err.print(Text.assemble(("error:", "bold red"), " ", message))
-    raise typer.Exit(1)
 
 
 def _pair(text: str, what: str, sep: str) -> tuple[int, int]:
@@ -107,8 +102,7 @@ def register(app: typer.Typer) -> None:
         from handloom.design_file import CoverRecord, load_design, save_design
         from handloom.shape_record import shape_from_record
 
-        out = Console(highlight=False, soft_wrap=True, markup=False)
-        err = Console(stderr=True, highlight=False, soft_wrap=True, markup=False)
+        out, err = _consoles()
         if op not in OPS:
             _fail(err, f"unknown operation '{op}': use one of {', '.join(OPS)}")
         if op in ("cover", "select", "deselect", "remove") and not name:

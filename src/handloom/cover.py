@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 
 from handloom.assembly import Assembly
 from handloom.cage_map import bind
-from handloom.errors import HandloomError
+from handloom.errors import HandloomError, UnknownNode
 from handloom.shape import Shape
 
 Array = NDArray[np.float64]
@@ -76,10 +76,10 @@ class Pattern:
 
 
 def _node_by_name(assembly: Assembly, name: str, cover: str) -> int:
-    for node_id, placed in assembly.placed.items():
-        if placed.name.lower() == name.lower():
-            return node_id
-    raise CoverError(f"cover {cover}: the design has no node {name}")
+    try:
+        return assembly.design.node(name).id
+    except UnknownNode as error:
+        raise CoverError(f"cover {cover}: {error}") from error
 
 
 def chain_nodes(assembly: Assembly, spec: CoverSpec) -> list[int]:

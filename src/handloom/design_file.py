@@ -219,22 +219,31 @@ def record_from_design(
     )
 
 
+def _one_a_line(
+    key: str, items: list[str], depth: int, last: bool, brackets: str = "[]"
+) -> list[str]:
+    """``"key": [...]`` (or ``{...}``) with one item a line, so the file diffs item by item."""
+    pad, comma = "  " * depth, "" if last else ","
+    if not items:
+        return [f'{pad}"{key}": {brackets}{comma}']
+    inner = "  " * (depth + 1)
+    rows = [f"{inner}{item}," for item in items[:-1]] + [f"{inner}{items[-1]}"]
+    return [f'{pad}"{key}": {brackets[0]}', *rows, f"{pad}{brackets[1]}{comma}"]
+
+
+def _compact(entry: dict[str, Any]) -> str:
+    """One JSON object on one line, leaving out what is unset or empty."""
+    kept = {k: v for k, v in entry.items() if v is not None and v != []}
+    return json.dumps(kept, ensure_ascii=False)
+
+
 def format_record(record: DesignRecord) -> str:
     """The canonical text: fixed key order, two-space indent, one rule application a line."""
     data: dict[str, Any] = record.model_dump(mode="json")
-    steps = [
-        json.dumps({k: v for k, v in step.items() if v is not None}, ensure_ascii=False)
-        for step in data.pop("derivation")
-    ]
     lines = ["{"]
     lines.append(f'  "schema_version": {json.dumps(data["schema_version"])},')
     lines.append(f'  "grammar": {json.dumps(data["grammar"], ensure_ascii=False)},')
-    if steps:
-        lines.append('  "derivation": [')
-        lines += [f"    {s}," for s in steps[:-1]] + [f"    {steps[-1]}"]
-        lines.append("  ],")
-    else:
-        lines.append('  "derivation": [],')
+    lines += _one_a_line("derivation", [_compact(s) for s in data["derivation"]], 1, False)
     lines.append(f'  "actuation": {json.dumps(data["actuation"], ensure_ascii=False)},')
     lines += _format_shape(data["shape"])
     lines += _format_sensors(data["sensors"])
@@ -246,46 +255,32 @@ def _format_shape(shape: dict[str, Any] | None) -> list[str]:
     """The shape section, one component's cage a line, one edit a line (so shapes diff well)."""
     if shape is None:
         return ['  "shape": null,']
-    lines = ['  "shape": {']
-    cage = shape["cage"]
-    if cage:
-        lines.append('    "cage": {')
-        rows = [
-            f"      {json.dumps(name)}: {json.dumps([[round(c, 6) for c in v] for v in vertices])}"
-            for name, vertices in cage.items()
-        ]
-        lines += [r + "," for r in rows[:-1]] + [rows[-1]]
-        lines.append("    },")
-    else:
-        lines.append('    "cage": {},')
-    edits = [json.dumps({k: v for k, v in e.items() if v is not None}) for e in shape["edits"]]
-    if edits:
-        lines.append('    "edits": [')
-        lines += [f"      {e}," for e in edits[:-1]] + [f"      {edits[-1]}"]
-        lines.append("    ]")
-    else:
-        lines.append('    "edits": []')
-    lines.append("  },")
-    return lines
+    cage = [
+        f"{json.dumps(name)}: {json.dumps([[round(c, 6) for c in v] for v in vertices])}"
+        for name, vertices in shape["cage"].items()
+    ]
+    edits = [_compact(e) for e in shape["edits"]]
+    body = _one_a_line("cage", cage, 2, False, "{}") + _one_a_line("edits", edits, 2, True)
+    return ['  "shape": {', *body, "  },"]
 
 
 def _format_sensors(sensors: dict[str, Any] | None) -> list[str]:
     """The sensors section, one cover a line."""
     if sensors is None:
         return ['  "sensors": null']
-    lines = ['  "sensors": {', f'    "readout": {json.dumps(sensors["readout"])},']
-    covers = [
-        json.dumps({k: v for k, v in c.items() if v is not None and v != []}, ensure_ascii=False)
-        for c in sensors["covers"]
-    ]
-    if covers:
-        lines.append('    "covers": [')
-        lines += [f"      {c}," for c in covers[:-1]] + [f"      {covers[-1]}"]
-        lines.append("    ]")
-    else:
-        lines.append('    "covers": []')
-    lines.append("  }")
-    return lines
+    covers = [_compact(c) for c in sensors["covers"]]
+    readout = f'    "readout": {json.dumps(sensors["readout"])},'
+    return ['  "sensors": {', readout, *_one_a_line("covers", covers, 2, True), "  }"]
+
+
+def kept_shape(design: Design, shape: ShapeRecord | None) -> ShapeRecord | None:
+    """The cages of components that are still there as they were (same node, same symbol: a
+    relabelled node may be a different component, with a different cage)."""
+    if shape is None:
+        return None
+    current = {n.name for n in design.nodes.values()}
+    kept = {name: vertices for name, vertices in shape.cage.items() if name in current}
+    return ShapeRecord(cage=kept, edits=shape.edits) if kept or shape.edits else None
 
 
 def kept_sensors(design: Design, sensors: SensorsRecord | None) -> SensorsRecord | None:
@@ -318,12 +313,9 @@ def save_design(
     shape: ShapeRecord | None = None,
     sensors: SensorsRecord | None = None,
 ) -> None:
-    """Write a design atomically: the old file stays whole until the new one is complete.
-    ``shape`` keeps the cage of components that are still there as they were (same node, same
-    symbol: a relabelled node may be a different component, with a different cage)."""
-    if shape is not None:
-        current = {n.name for n in design.nodes.values()}
-        kept = {name: vertices for name, vertices in shape.cage.items() if name in current}
-        shape = ShapeRecord(cage=kept, edits=shape.edits) if kept or shape.edits else None
-    record = record_from_design(design, grammar_ref, shape, kept_sensors(design, sensors))
+    """Write a design atomically: the old file stays whole until the new one is complete. Only
+    the shape and covers of components still there are kept (:func:`kept_shape`,
+    :func:`kept_sensors`)."""
+    kept = kept_shape(design, shape)
+    record = record_from_design(design, grammar_ref, kept, kept_sensors(design, sensors))
     write_text_atomic(Path(path), format_record(record))

@@ -9,7 +9,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 
 from handloom.assembly import Assembly
-from handloom.cover import CoverError, CoverSpec, Pattern, knit_points, unfold
+from handloom.cover import Array, CoverError, CoverSpec, Pattern, knit_points, unfold
 from handloom.dat_file import encode
 from handloom.design_file import CoverRecord, SensorsRecord
 from handloom.errors import HandloomError
@@ -44,21 +44,20 @@ def cover_spec(record: CoverRecord) -> CoverSpec:
     return CoverSpec(record.name, record.sides, record.start, record.end, record.palm)
 
 
-def cover_mesh(assembly: Assembly, points: object, record: CoverRecord) -> StitchMesh:
+def cover_mesh(assembly: Assembly, points: Array, record: CoverRecord) -> StitchMesh:
     stitches, courses = record.gauge  # the record's validator keeps these knittable
-    pattern = unfold(assembly, points, cover_spec(record))  # type: ignore[arg-type]
-    return stitch_mesh(pattern, Gauge(stitches, courses))
+    return stitch_mesh(unfold(assembly, points, cover_spec(record)), Gauge(stitches, courses))
 
 
 def knit_cover(
     assembly: Assembly,
-    points: object,
+    points: Array,
     record: CoverRecord,
     settings: KnitSettings | None = None,
     title: str = "",
 ) -> CoverKnit:
     mesh = cover_mesh(assembly, points, record)
-    matrix = sensor_matrix(mesh, [tuple(s) for s in record.sensing])  # type: ignore[misc]
+    matrix = sensor_matrix(mesh, list(record.sensing))
     programs = {layer: knitout(mesh, matrix, layer, settings, title) for layer in LAYERS}
     dat = {layer: encode(passes(programs[layer])) for layer in LAYERS}
     return CoverKnit(record, mesh.pattern, mesh, matrix, programs, dat)

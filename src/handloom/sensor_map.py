@@ -17,7 +17,7 @@ from handloom.assembly import Assembly
 from handloom.cover import CoverError, pattern_point_to_hand
 from handloom.design_file import ReadoutRecord
 from handloom.knit_files import CoverKnit
-from handloom.shape import finger_nodes
+from handloom.shape import ShapeRefused, finger_nodes
 
 
 def _finger_of(assembly: Assembly) -> dict[str, int]:
@@ -26,7 +26,7 @@ def _finger_of(assembly: Assembly) -> dict[str, int]:
     while True:
         try:
             nodes = finger_nodes(assembly, finger)
-        except Exception:
+        except ShapeRefused:  # no finger of that number: all are counted
             return out
         for node_id in nodes:
             out[assembly.placed[node_id].name.lower()] = finger

@@ -75,8 +75,3 @@ class SceneCache:
         if only is None:  # forget what the design no longer has
             self.bound = {k: v for k, v in self.bound.items() if k in keep}
         return out
-
-
-def component_meshes(state: StudioState, only: frozenset[str] | None = None) -> list[ComponentMesh]:
-    """The hand's components as meshes (all of them, or the nodes in ``only``), uncached."""
-    return SceneCache().meshes(state, only)

@@ -13,6 +13,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+import numpy as np
+
 from handloom.assembly import Assembly, assemble
 from handloom.collisions import change_collides
 from handloom.derivation import Application, applicable_steps, apply_step, changed_parts
@@ -22,6 +24,7 @@ from handloom.design_file import (
     SensorsRecord,
     ShapeRecord,
     kept_sensors,
+    kept_shape,
     load_design,
     save_design,
 )
@@ -55,15 +58,6 @@ class Update:
     all: bool = False
     shape: bool = False
     sensors: bool = False
-
-
-def _trimmed_shape(design: Design, shape: ShapeRecord | None) -> ShapeRecord | None:
-    """The shape entries of components still there (as saving keeps them)."""
-    if shape is None:
-        return None
-    names = {n.name for n in design.nodes.values()}
-    cage = {k: v for k, v in shape.cage.items() if k in names}
-    return ShapeRecord(cage=cage, edits=shape.edits) if cage or shape.edits else None
 
 
 @dataclass
@@ -148,15 +142,15 @@ class StudioState:
         collision = change_collides(updated, changed_parts(change))
         if collision is not None:
             raise StudioError(f"{step.describe()}: {collision}")
-        shape = _trimmed_shape(updated, self.current.shape)
-        if shape is not None and shape.cage:
-            try:
-                shape_from_record(assemble(updated), shape, "the Studio")
-            except HandloomError as error:
-                raise StudioError(
-                    f"{step.describe()}: the hand's shape cannot follow it ({error}); reset the "
-                    "shape first"
-                ) from error
+        shape = kept_shape(updated, self.current.shape)
+        assembly = assemble(updated)
+        try:
+            moved = shape_from_record(assembly, shape, "the Studio")
+        except HandloomError as error:
+            raise StudioError(
+                f"{step.describe()}: the hand's shape cannot follow it ({error}); reset the "
+                "shape first"
+            ) from error
         sensors = kept_sensors(updated, self.current.sensors)
         touched = {updated.nodes[i].name for i in change.added}
         touched |= {f"{new}{i}" for i, _, new in change.relabelled}
@@ -166,6 +160,7 @@ class StudioState:
         covers_changed = sensors != self.current.sensors
         self._commit(replace(self.current, design=updated, shape=shape, sensors=sensors),
                      step.describe())  # fmt: skip
+        self._assembly, self._shape = (updated, assembly), (self.current, moved)
         update = Update(f"applied {step.describe()}", frozenset(touched),
                         all=bool(change.palm_closed), sensors=covers_changed)  # fmt: skip
         return self._tell(update)
@@ -180,14 +175,12 @@ class StudioState:
             raise StudioError(str(error)) from error
         edits = (*edits_from_record(self.current.shape), edit)
         record = record_from_shape(self.assembly, moved, edits)
-        before = set(self.shape.moved(self.assembly))
-        after = set(moved.moved(self.assembly))
+        assembly, old = self.assembly, self.shape.points
         changed = {
-            self.assembly.placed[n].name
-            for n in before | after
-            if not (self.shape.points[self.assembly.cage.index[n]]
-                    == moved.points[self.assembly.cage.index[n]]).all()
-        }  # fmt: skip
+            assembly.placed[n].name
+            for n, index in assembly.cage.index.items()
+            if not np.array_equal(old[index], moved.points[index])
+        }
         self._commit(replace(self.current, shape=record), f"shape {edit.op}")
         self._shape = (self.current, moved)
         return self._tell(Update(f"shape {edit.op}", frozenset(changed), shape=True))
