@@ -2,11 +2,17 @@
 
 On the largest paper hand (the water bottle: 24 components), over 50 events each, the time from
 an event reaching the server to the scene update being sent (no browser: viser queues the
-messages), p50 and p95 in ms:
+messages), p50 and p95 in ms, through the same handlers the browser's events call:
 
-* a rule: the bottle's last finger rule applied from the panel (then undone, not timed);
-* a drag: one cage control point of a fingertip moved by 0.2 mm (joints settled, every shape
-  check run, the touched parts redrawn).
+* select: a click on a part, then on another (its rule applications listed, the first one
+  previewed, its cage and handles drawn);
+* preview: another rule application chosen in the list (worked out, drawn see-through);
+* rule: *Apply rule* after its preview (the bottle's last finger rule; then undone, not timed);
+* rule without preview: the same rule applied with nothing worked out before;
+* drag: one cage control point of a fingertip moved by 0.2 mm, as one drag (joints settled,
+  the shape checks run on what moved, the touched parts redrawn, the handle put where the
+  point went);
+* slider: the fingertip lengthened, as one slider gesture.
 
 Side by side in the same run: redrawing every component from the cache, for scale.
 
@@ -18,6 +24,7 @@ from __future__ import annotations
 import json
 import statistics
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +32,6 @@ import numpy as np
 from handloom.derivation import derive
 from handloom.design import with_locks
 from handloom.design_file import load_design
-from handloom.shape import Edit
 from handloom.studio_server import Studio
 from handloom.studio_state import Snapshot, StudioState
 
@@ -38,34 +44,74 @@ def _percentiles(times: list[float]) -> dict[str, float]:
     return {"p50_ms": round(statistics.median(ms), 2), "p95_ms": round(ms[int(0.95 * len(ms))], 2)}
 
 
+def _timed(
+    event: Callable[[int], object], after: Callable[[], object] | None = None
+) -> list[float]:
+    times = []
+    for i in range(EVENTS):
+        start = time.perf_counter()
+        event(i)
+        times.append(time.perf_counter() - start)
+        if after is not None:
+            after()
+    return times
+
+
 def main() -> None:
     design, _ = load_design(EXAMPLES / "water_bottle.json")
     last = design.steps[-2]  # the last finger rule (the final step closes the palm)
     prefix = with_locks(derive(design.grammar, design.steps[:-2]), design.locked)
     state = StudioState(Snapshot(prefix))
     studio = Studio(state, port=18700)
+    grammar = studio.grammar
     try:
-        rule_times = []
-        for _ in range(EVENTS):
-            start = time.perf_counter()
-            studio.select(last.at)
-            studio.rule_choice.value = last.describe()  # type: ignore[misc]
-            studio._do(studio._apply)
-            rule_times.append(time.perf_counter() - start)
-            state.undo()
+        other_part = next(n.name for n in prefix.nodes.values() if n.name != last.at)
+
+        def click(i: int) -> None:  # a part, then another: nothing is reused
+            studio.do(lambda: studio.select(other_part if i % 2 else last.at))
+
+        select_times = _timed(click)
+        studio.do(lambda: studio.select(last.at))
+        options = list(grammar.rule_choice.options)
+        other = next(o for o in options if o != last.describe())
+
+        def choose(i: int) -> None:
+            grammar.rule_choice.value = other if i % 2 else last.describe()  # type: ignore[misc]
+
+        preview_times = _timed(choose)
+
+        def apply(i: int) -> None:
+            assert studio.do(grammar.apply), studio.message.content
+
+        def prepare() -> None:
+            grammar.rule_choice.value = last.describe()  # type: ignore[misc]
+
+        prepare()
+        rule_times = _timed(apply, after=lambda: (state.undo(), prepare()))
+        cold_times = _timed(lambda i: state.apply(last), after=lambda: (state.undo(), setattr(
+            state, "_preview", None)))  # fmt: skip
         studio.state.reopen(EXAMPLES / "water_bottle.json")
-        assembly = studio.state.assembly
-        tip = assembly.design.node("s23").id
-        vertex = int(assembly.cage.index[tip][-1])
-        drag_times = []
-        for i in range(EVENTS):
-            target = studio.state.shape.points[vertex] + np.array([0.2 * (-1) ** i, 0.0, 0.0])
-            start = time.perf_counter()
-            update = studio.state.edit_shape(Edit(op="move", vertex=vertex, to=tuple(target)))
-            drag_times.append(time.perf_counter() - start)
-            assert update.nodes
+        studio.do(lambda: studio.select("s23"))
+        tip = studio.state.assembly.design.node("s23").id
+        vertex = int(studio.state.assembly.cage.index[tip][-1])
+        start_at = studio.state.shape.points[vertex].copy()
+
+        def drag(i: int) -> None:
+            studio.shape.drag(vertex, start_at + np.array([0.2 * (i % 2 + 1), 0.0, 0.0]))
+            assert "Refused" not in studio.message.content, studio.message.content
+
+        drag_times = _timed(drag)
+        studio.state.finish_live_edit()
+        slider = studio.shape.sliders["lengthen"]
+
+        def slide(i: int) -> None:
+            slider.value = 1.0 + 0.01 * (i % 10 + 1)  # type: ignore[misc]
+            assert "Refused" not in studio.message.content, studio.message.content
+
+        slider_times = _timed(slide)
         redraw_times = []
         for _ in range(10):
+            studio.parts.clear()  # forget what was sent: everything is sent again
             start = time.perf_counter()
             studio.redraw()
             redraw_times.append(time.perf_counter() - start)
@@ -73,8 +119,12 @@ def main() -> None:
         studio.stop()
     print(json.dumps({
         "hand": "water_bottle",
+        "select_event": _percentiles(select_times),
+        "preview_event": _percentiles(preview_times),
         "rule_event": _percentiles(rule_times),
+        "rule_event_without_preview": _percentiles(cold_times),
         "drag_event": _percentiles(drag_times),
+        "slider_event": _percentiles(slider_times),
         "redraw_everything": _percentiles(redraw_times),
         "aims_ms": {"rule_p95": 50, "drag_p95": 30},
     }, indent=2))  # fmt: skip

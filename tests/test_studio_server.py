@@ -38,25 +38,41 @@ def studio(tmp_path):
 
 
 def test_clicking_a_part_lists_its_rules_and_applying_redraws_it(studio):
-    assert set(studio.handles) == {"W0 body"}
+    assert set(studio.parts) == {"W0 body"}
     studio.select("W0")
-    assert any("Rp1" in option for option in studio.rule_choice.options)
-    studio.rule_choice.value = next(o for o in studio.rule_choice.options if "Rp1" in o)
-    kept = studio.handles["W0 body"]
-    studio._do(studio._apply)
+    grammar = studio.grammar
+    assert any("Rp1" in option for option in grammar.rule_choice.options)
+    grammar.rule_choice.value = next(o for o in grammar.rule_choice.options if "Rp1" in o)
+    kept = studio.parts["W0 body"][0]
+    studio.do(grammar.apply)
     assert "applied Rp1" in studio.message.content
-    assert {"W0 body", "C1 body"} <= set(studio.handles)
-    assert "cage lines" in studio.handles, "the selected part shows its cage"
-    assert studio.handles["W0 body"] is not kept, "the parent is redrawn with its new port"
-    studio._do(studio.state.undo)
-    assert {h for h in studio.handles if not h.startswith("cage")} == {"W0 body"}
+    assert {"W0 body", "C1 body"} <= set(studio.parts)
+    assert studio.shape.lines is not None, "the selected part shows its cage"
+    assert studio.parts["W0 body"][0] is kept, "the wrist's mesh is the same: not sent again"
+    studio.do(studio.state.undo)
+    assert set(studio.parts) == {"W0 body"}
+
+
+def test_a_rule_is_previewed_see_through_before_it_is_applied(studio):
+    studio.select("W0")
+    grammar = studio.grammar
+    grammar.rule_choice.value = next(o for o in grammar.rule_choice.options if "Rp1" in o)
+    assert "adds C1" in grammar.preview_text.content
+    assert grammar.preview_handles, "the parts it would add are drawn"
+    assert all(h.opacity is not None and h.opacity < 1 for h in grammar.preview_handles)
+    assert not studio.state.undo_stack, "a preview changes nothing"
+    assert set(studio.parts) == {"W0 body"}
+    before = studio.state.current
+    studio.do(grammar.apply)
+    assert studio.state.undo_stack[-1][0] is before
 
 
 def test_refusals_are_shown_and_change_nothing(studio):
-    studio._do(studio._apply)  # nothing selected
+    studio.do(studio.grammar.apply)  # nothing selected
     assert "Refused" in studio.message.content
-    studio._do(studio._edit)
+    studio.shape.slide("lengthen", 1.2)
     assert "select a part first" in studio.message.content
+    assert studio.shape.sliders["lengthen"].value == 1.0, "the slider goes back"
     assert not studio.state.undo_stack
 
 
@@ -64,16 +80,16 @@ def test_save_and_export_write_files(studio, tmp_path):
     state = studio.state
     state.apply(Step(rule="Rp1", at="W0", side="up"))
     studio.path_text.value = str(tmp_path / "saved.json")
-    studio._do(studio._save)
+    studio.do(studio._save)
     design, _ = load_design(tmp_path / "saved.json")
     assert design.key() == state.current.design.key()
 
 
 def test_a_paper_hand_opens_and_exports_with_its_covers(tmp_path):
     with _paper_studio(tmp_path, "scissors", 18420) as studio:
-        assert len(studio.handles) > 20
-        studio.export_text.value = str(tmp_path / "out")
-        studio._do(studio._export)
+        assert len(studio.parts) > 20
+        studio.make.folder.value = str(tmp_path / "out")
+        studio.do(studio.make.export, locked=False)
         assert (tmp_path / "out" / "sensor_map.json").exists()
         assert (tmp_path / "out" / "knit" / "thumb-rows.dat").exists()
         assert "exported" in studio.message.content
@@ -83,26 +99,31 @@ def test_touch_mode_shows_a_cover_and_clicking_toggles_a_stitch(tmp_path):
     from handloom.studio_server import SCALE
 
     with _paper_studio(tmp_path, "egg", 18440) as studio:
-        studio.cover_choice.value = "finger1"
-        studio._show_cover()
-        knit, _ = studio.shown_cover
-        assert "6 sensing points" in studio.cover_report.content
+        touch = studio.touch
+        touch.cover_choice.value = "finger1"
+        knit, _ = touch.shown
+        assert "6 sensing points" in touch.report.content
+        assert touch.pattern.content.count("<svg") == 1, "the flat pattern is in the panel"
+        before = touch.pattern.content
         target = next(s for s in knit.mesh.stitches if s.side == "palmar" and s.course == 30)
         origin = (target.position + 15 * target.normal) * SCALE
-        studio._do(lambda: studio.toggle_at(origin, -target.normal))
+        studio.do(lambda: touch.toggle_at(origin, -target.normal))
         cover = studio.state.current.sensors.covers[0]
         assert (target.course, target.needle) in cover.sensing
-        assert "sensing points" in studio.cover_report.content
-        studio._do(lambda: studio.toggle_at(origin, target.normal))  # pointing away
+        assert "sensing points" in touch.report.content
+        assert touch.pattern.content != before, "the flat pattern shows the new point"
+        studio.do(lambda: touch.toggle_at(origin, target.normal))  # pointing away
         assert "missed the cover" in studio.message.content
         # a new cover from the panel, on the selected part
         studio.select("j10")
-        studio.cover_name.value = "back"
-        for side, box in studio.side_boxes.items():
+        touch.cover_name.value = "back"
+        for side, box in touch.side_boxes.items():
             box.value = side == "dorsal"
-        studio._do(studio._add_cover)
+        studio.do(touch.add_cover)
         assert [c.name for c in studio.state.current.sensors.covers][-1] == "back"
-        assert studio.cover_choice.value == "back"
+        assert touch.cover_choice.value == "back"
+        studio.do(touch.remove_cover)
+        assert "back" not in [c.name for c in studio.state.current.sensors.covers]
 
 
 def test_dragging_a_cage_handle_reshapes_or_snaps_back(tmp_path):
@@ -112,27 +133,62 @@ def test_dragging_a_cage_handle_reshapes_or_snaps_back(tmp_path):
 
     with _paper_studio(tmp_path, "egg", 18460) as studio:
         studio.select("t9")
-        vertices = [name for name in studio.handles if name.startswith("cage v")]
-        assert len(vertices) == 8 and "cage lines" in studio.handles
-        vertex = int(vertices[-1][6:])
+        shape = studio.shape
+        assert len(shape.handles) == 8 and shape.lines is not None
+        vertex = sorted(shape.handles)[-1]
         start = studio.state.shape.points[vertex].copy()
+        for step in (0.5, 1.0):  # one drag, two moves: one step to undo
+            shape.drag(vertex, start + np.array([step, 0.0, 0.0]))
         moved = start + np.array([1.0, 0.0, 0.0])
-        studio.drag(vertex, moved)
         assert np.allclose(studio.state.shape.points[vertex], moved)
         assert "shape move" in studio.message.content
-        cage = studio.state.current.shape.cage
-        assert "t9" in cage
-        studio.drag(vertex, start + np.array([0.0, -60.0, 0.0]))  # through the part: refused
+        assert len(studio.state.undo_stack) == 1
+        assert "t9" in studio.state.current.shape.cage
+        shape.drag(vertex, start + np.array([0.0, -60.0, 0.0]))  # through the part: refused
         assert "Refused" in studio.message.content
         assert np.allclose(studio.state.shape.points[vertex], moved)
-        handle = studio.handles[f"cage v{vertex}"]
-        assert np.allclose(np.array(handle.position) / SCALE, moved)
+        assert np.allclose(np.array(shape.handles[vertex].position) / SCALE, moved)
+        studio.state.finish_live_edit()  # the drag ends
+        studio.do(studio.state.undo)
+        assert np.allclose(studio.state.shape.points[vertex], start)
+
+
+def test_sliders_edit_live_and_a_gesture_is_one_undo(tmp_path):
+    with _paper_studio(tmp_path, "egg", 18480) as studio:
+        studio.select("t9")
+        shape, state = studio.shape, studio.state
+        length = _length(state, "t9")
+        for value in (1.1, 1.2, 1.3):
+            shape.sliders["lengthen"].value = value  # as the browser sets it
+        assert abs(_length(state, "t9") / length - 1.3) < 0.02
+        assert len(state.undo_stack) == 1, "one slider gesture, one step"
+        lengthened = _length(state, "t9")
+        shape.sliders["widen"].value = 1.1
+        assert shape.sliders["lengthen"].value == 1.0, "a finished slider returns to neutral"
+        assert abs(_length(state, "t9") - lengthened) < 0.5, "and keeps its edit"
+        assert len(state.undo_stack) == 2
+        shape.sliders["widen"].value = 2.0  # into its neighbour: refused, the slider goes back
+        assert "would overlap" in studio.message.content
+        assert shape.sliders["widen"].value == 1.1
+        assert len(state.undo_stack) == 2
+        shape.target.value = "its whole finger"
+        assert len(shape.handles) > 8, "the whole finger's cage"
+        studio.do(state.undo)
+        studio.do(state.undo)
+        assert abs(_length(state, "t9") - length) < 1e-6
+
+
+def _length(state, node: str) -> float:
+    from handloom.shape import _frame
+
+    assembly = state.assembly
+    return _frame(assembly, state.shape.points, assembly.design.node(node).id)[4]
 
 
 def test_the_design_graph_beside_the_model_stays_in_step(studio):
-    assert studio.graph.content.count("<svg") == 1
-    before = studio.graph.content
+    assert studio.grammar.graph.content.count("<svg") == 1
+    before = studio.grammar.graph.content
     studio.state.apply(Step(rule="Rp1", at="W0", side="up"))
-    assert studio.graph.content != before and "C1" in studio.graph.content
+    assert studio.grammar.graph.content != before and "C1" in studio.grammar.graph.content
     studio.state.undo()
-    assert studio.graph.content == before
+    assert studio.grammar.graph.content == before

@@ -24,7 +24,7 @@ def cage_collisions(
     pairs that involve one of these node ids). Cages that only touch (neighbouring palm cells,
     mated components, a fork's branches) do not count; mated ones may overlap by a sliver
     where their shared face bends, but a child folding into its parent does count."""
-    hulls = {}
+    cells_of = {}
     boxes = {}
     for node_id, placed in assembly.placed.items():
         if points is None:
@@ -35,9 +35,16 @@ def cage_collisions(
         else:  # a deformed cage, from its control points, cell by cell
             index = assembly.cage.index[node_id]
             cells = [points[index[c]] for c in placed.model.cage_cells]
-        hulls[node_id] = solids.union(solids.hull(c) for c in cells)
+        cells_of[node_id] = cells
         corners = np.vstack(cells)
         boxes[node_id] = (corners.min(axis=0), corners.max(axis=0))
+    hulls: dict[int, solids.Solid] = {}
+
+    def hull(node_id: int) -> solids.Solid:  # only for pairs whose boxes overlap
+        if node_id not in hulls:
+            hulls[node_id] = solids.union(solids.hull(c) for c in cells_of[node_id])
+        return hulls[node_id]
+
     found = []
     ids = list(assembly.placed)
     for i, a in enumerate(ids):
@@ -49,20 +56,23 @@ def cage_collisions(
             hi = np.minimum(boxes[a][1], boxes[b][1])
             if np.any(lo >= hi - 1e-9):
                 continue
-            volume = float((hulls[a] ^ hulls[b]).volume())
+            volume = float((hull(a) ^ hull(b)).volume())
             mated = pa.parent == b or pb.parent == a
             # Mated cages share a face; once it bends, their hulls overlap a little there.
-            allowed = MATED_TOLERANCE * min(hulls[a].volume(), hulls[b].volume()) if mated else 0.0
+            allowed = MATED_TOLERANCE * min(hull(a).volume(), hull(b).volume()) if mated else 0.0
             if volume > max(CAGE_TOLERANCE, allowed):
                 found.append((assembly.placed[a].name, assembly.placed[b].name, volume))
     return found
 
 
-def change_collides(design: Design, added: tuple[int, ...]) -> str | None:
-    """Why the parts just added make the hand collide with itself, or None if they fit."""
+def change_collides(
+    design: Design, added: tuple[int, ...], assembly: Assembly | None = None
+) -> str | None:
+    """Why the parts just added make the hand collide with itself, or None if they fit
+    (``assembly``: the design's, if it is already assembled)."""
     if not added:
         return None
-    found = cage_collisions(assemble(design), frozenset(added))
+    found = cage_collisions(assembly or assemble(design), frozenset(added))
     if not found:
         return None
     a, b, volume = found[0]

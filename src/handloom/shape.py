@@ -33,10 +33,12 @@ def _face_normal(points: Array) -> Array:
     return np.asarray(normal / np.linalg.norm(normal), dtype=np.float64)
 
 
-def _sharpest_exposed_edge(assembly: Assembly, points: Array) -> tuple[float, str]:
+def _sharpest_exposed_edge(
+    assembly: Assembly, points: Array, cells: Iterable[int] | None = None
+) -> tuple[float, str]:
     """The smallest angle (degrees) between two outer cage faces that meet at an edge, and the
-    component it is on. Faces mated with another component, or shared by two cells, are inside
-    the part, so their edges make no knife edge."""
+    component it is on (over the cells numbered in ``cells``, or all). Faces mated with another
+    component, or shared by two cells, are inside the part, so their edges make no knife edge."""
     from handloom.cage import CELL_FACES
 
     count: dict[frozenset[int], int] = {}
@@ -45,7 +47,9 @@ def _sharpest_exposed_edge(assembly: Assembly, points: Array) -> tuple[float, st
             key = frozenset(int(cell[i]) for i in face)
             count[key] = count.get(key, 0) + 1
     sharpest, where = 180.0, ""
-    for node_id, cell in assembly.cage.cells:
+    chosen = range(len(assembly.cage.cells)) if cells is None else cells
+    for number in chosen:
+        node_id, cell = assembly.cage.cells[number]
         centre = points[list(cell)].mean(axis=0)
         outer = {}
         for name, face in CELL_FACES.items():
@@ -134,8 +138,10 @@ def settle_joints(assembly: Assembly, points: Array, rounds: int = 500) -> Array
         change = 0.0
         for index, axis in joints:
             fitted = _fit_joint(assembly.cage.points[index], points[index], axis)
-            change = max(change, float(np.abs(fitted - points[index]).max()))
-            points[index] = fitted
+            moved = float(np.abs(fitted - points[index]).max())
+            if moved >= SETTLED:  # a settled joint keeps its points exactly: nothing redraws
+                points[index] = fitted
+            change = max(change, moved)
         if change < SETTLED:
             return points
     raise ShapeRefused("the joints' shapes conflict: no shape keeps every pin round")
@@ -160,26 +166,53 @@ def pin_roundness(assembly: Assembly, points: Array, node_id: int) -> float:
 # -- the checks -----------------------------------------------------------------------------------
 
 
+_LEAST_STRETCH: list[tuple[Assembly, dict[int, float]]] = []  # the last assembly's, by identity
+
+
 def _least_stretch(assembly: Assembly) -> dict[int, float]:
     """How far each component may be squeezed in any direction: a wall w mm thick at rest becomes
     at least σ_min × w, so σ_min must stay ≥ min_wall / (its thinnest wall, channels included)."""
     from handloom.cables import route_cables
 
+    for known, least in _LEAST_STRETCH:
+        if known is assembly:  # a drag checks the same assembly over and over
+            return least
     channels = route_cables(assembly).channels
     out = {}
     for node_id, placed in assembly.placed.items():
         plain, with_lanes = placed.model.thinnest_wall
         thinnest = with_lanes if channels.get(node_id) else plain
         out[node_id] = DIMENSIONS.min_wall / thinnest
+    _LEAST_STRETCH[:] = [(assembly, out)]
     return out
 
 
-def check_shape(assembly: Assembly, points: Array) -> None:
-    """Refuse a shape that folds or flattens a cell, thins walls, or makes parts collide."""
+def moved_nodes(assembly: Assembly, points: Array, before: Array) -> frozenset[int]:
+    """The components with a control point that differs between two shapes."""
+    return frozenset(
+        node_id
+        for node_id, index in assembly.cage.index.items()
+        if not np.array_equal(points[index], before[index])
+    )
+
+
+def check_shape(assembly: Assembly, points: Array, accepted: Array | None = None) -> None:
+    """Refuse a shape that folds or flattens a cell, thins walls, or makes parts collide.
+
+    With ``accepted`` (control points that passed these checks), only what moved since is
+    checked again: a cell, a part or a pair of components none of whose control points moved
+    keeps its verdict, which makes a drag of one vertex cheap. The verdict is the same as a full
+    check's."""
     rest = assembly.cage.points
     names = {node_id: p.name for node_id, p in assembly.placed.items()}
     least = _least_stretch(assembly)
-    for node_id, cell in assembly.cage.cells:
+    cells = [
+        number
+        for number, (_, cell) in enumerate(assembly.cage.cells)
+        if accepted is None or not np.array_equal(points[list(cell)], accepted[list(cell)])
+    ]
+    for number in cells:
+        node_id, cell = assembly.cage.cells[number]
         index = list(cell)
         volume, stretch = jacobian_bounds(points[index], rest[index])
         if volume <= 0:
@@ -196,7 +229,9 @@ def check_shape(assembly: Assembly, points: Array) -> None:
                 f"its walls would thin below the printable {DIMENSIONS.min_wall:g} mm "
                 f"(it may shrink to {least[node_id]:.2f} ×)"
             )
-    sharpest, where = _sharpest_exposed_edge(assembly, points)
+    # Refused below min(MIN_CORNER, the rest cage's sharpest); cells that kept their points
+    # passed that before, so only the moved cells can fail it now.
+    sharpest, where = _sharpest_exposed_edge(assembly, points, cells)
     if sharpest < MIN_CORNER - 1e-9:
         rest_sharpest, _ = _sharpest_exposed_edge(assembly, rest)
         if sharpest < rest_sharpest - 1e-9:
@@ -206,19 +241,22 @@ def check_shape(assembly: Assembly, points: Array) -> None:
             )
     from handloom.collisions import cage_collisions
 
-    found = cage_collisions(assembly, points=points)
+    moved = None if accepted is None else moved_nodes(assembly, points, accepted)
+    found = cage_collisions(assembly, only=moved, points=points)
     if found:
         a, b, volume = found[0]
         raise ShapeRefused(
             f"{a} would overlap {b} by {volume:.0f} mm³ of cage: the hand would collide"
         )
-    _check_printer(assembly, points)
+    _check_printer(assembly, points, moved)
 
 
-def _check_printer(assembly: Assembly, points: Array) -> None:
+def _check_printer(assembly: Assembly, points: Array, moved: frozenset[int] | None = None) -> None:
     """Refuse a shape that makes a part too big for the printer (its cage, which encloses it,
-    no longer fits in any flat pose) when it fitted at rest."""
+    no longer fits in any flat pose) when it fitted at rest. With ``moved``, only the parts
+    made of those components."""
     import trimesh
+    from scipy.spatial.distance import pdist
 
     from handloom.dimensions import DEFAULT_PRINTER, PRINTERS
     from handloom.part_checks import lay_flat
@@ -226,9 +264,13 @@ def _check_printer(assembly: Assembly, points: Array) -> None:
     printer = PRINTERS[DEFAULT_PRINTER]
     for body in assembly.bodies:
         nodes = {node_id for node_id, _ in body.pieces}
+        if moved is not None and not nodes & moved:
+            continue
         index = np.unique(np.concatenate([assembly.cage.index[n] for n in nodes]))
         if np.allclose(points[index], assembly.cage.points[index]):
             continue
+        if pdist(points[index]).max() <= min(printer.build_volume):
+            continue  # no wider than the printer's smallest side: it fits however it lies
         now = trimesh.convex.convex_hull(points[index])
         if lay_flat(now, printer) is None:
             before = trimesh.convex.convex_hull(assembly.cage.points[index])
@@ -482,8 +524,11 @@ def propose(assembly: Assembly, points: Array, edit: Edit) -> Array:
     return shear(assembly, points, nodes, factor, edit.direction, bend=edit.op == "bend")
 
 
-def apply_edit(assembly: Assembly, shape: Shape, edit: Edit) -> Shape:
-    """The shape after ``edit``, joints settled and checked; :class:`ShapeRefused` otherwise."""
+def apply_edit(
+    assembly: Assembly, shape: Shape, edit: Edit, *, shape_checked: bool = False
+) -> Shape:
+    """The shape after ``edit``, joints settled and checked; :class:`ShapeRefused` otherwise.
+    ``shape_checked`` says ``shape`` passed the checks, so only what the edit moves is checked."""
     settled = settle_joints(assembly, propose(assembly, shape.points, edit))
-    check_shape(assembly, settled)
+    check_shape(assembly, settled, shape.points if shape_checked else None)
     return Shape(settled)

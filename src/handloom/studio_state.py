@@ -13,8 +13,6 @@ from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-import numpy as np
-
 from handloom.assembly import Assembly, assemble
 from handloom.collisions import change_collides
 from handloom.derivation import Application, applicable_steps, apply_step, changed_parts
@@ -30,7 +28,7 @@ from handloom.design_file import (
 )
 from handloom.errors import HandloomError
 from handloom.grammar import REFERENCE_GRAMMAR, reference_grammar
-from handloom.shape import Edit, Shape, apply_edit
+from handloom.shape import Edit, Shape, apply_edit, moved_nodes
 from handloom.shape_record import edits_from_record, record_from_shape, shape_from_record
 
 
@@ -60,6 +58,20 @@ class Update:
     sensors: bool = False
 
 
+@dataclass(frozen=True)
+class Preview:
+    """A rule application worked out but not applied: the document it would make, the parts it
+    adds (by name), and the components it touches (to redraw)."""
+
+    step: Step
+    snapshot: Snapshot
+    assembly: Assembly
+    shape: Shape
+    touched: frozenset[str]
+    added: tuple[str, ...]
+    palm_closed: bool
+
+
 @dataclass
 class StudioState:
     current: Snapshot
@@ -70,6 +82,8 @@ class StudioState:
     listeners: list[Callable[[Update], None]] = field(default_factory=list)
     _assembly: tuple[Design, Assembly] | None = None
     _shape: tuple[Snapshot, Shape] | None = None
+    _preview: tuple[tuple[Snapshot, Step], Preview] | None = None
+    _live: tuple[str, Snapshot, ShapeRecord | None, Shape] | None = None  # name, now, base
 
     # -- files ------------------------------------------------------------------------------
 
@@ -133,17 +147,21 @@ class StudioState:
             a for a in applicable_steps(self.current.design) if a.step.at.lower() == node.lower()
         ]
 
-    def apply(self, step: Step) -> Update:
+    def preview(self, step: Step) -> Preview:
+        """What applying ``step`` would make, checked as :meth:`apply` checks it, without
+        applying it; :class:`StudioError` says why it would be refused."""
+        if self._preview is not None and self._preview[0] == (self.current, step):
+            return self._preview[1]
         design = self.current.design
         try:
             updated, change = apply_step(design, step)
         except HandloomError as error:
             raise StudioError(str(error)) from error
-        collision = change_collides(updated, changed_parts(change))
+        assembly = assemble(updated)
+        collision = change_collides(updated, changed_parts(change), assembly)
         if collision is not None:
             raise StudioError(f"{step.describe()}: {collision}")
         shape = kept_shape(updated, self.current.shape)
-        assembly = assemble(updated)
         try:
             moved = shape_from_record(assembly, shape, "the Studio")
         except HandloomError as error:
@@ -151,39 +169,68 @@ class StudioState:
                 f"{step.describe()}: the hand's shape cannot follow it ({error}); reset the "
                 "shape first"
             ) from error
-        sensors = kept_sensors(updated, self.current.sensors)
         touched = {updated.nodes[i].name for i in change.added}
         touched |= {f"{new}{i}" for i, _, new in change.relabelled}
         target = updated.nodes.get(next(iter(change.added), -1))
         if target is not None and target.parent is not None:
             touched.add(updated.nodes[target.parent].name)
-        covers_changed = sensors != self.current.sensors
-        self._commit(replace(self.current, design=updated, shape=shape, sensors=sensors),
-                     step.describe())  # fmt: skip
-        self._assembly, self._shape = (updated, assembly), (self.current, moved)
-        update = Update(f"applied {step.describe()}", frozenset(touched),
-                        all=bool(change.palm_closed), sensors=covers_changed)  # fmt: skip
+        snapshot = replace(self.current, design=updated, shape=shape,
+                           sensors=kept_sensors(updated, self.current.sensors))  # fmt: skip
+        made = Preview(step, snapshot, assembly, moved, frozenset(touched),
+                       tuple(updated.nodes[i].name for i in change.added),
+                       bool(change.palm_closed))  # fmt: skip
+        self._preview = ((self.current, step), made)
+        return made
+
+    def apply(self, step: Step) -> Update:
+        made = self.preview(step)
+        covers_changed = made.snapshot.sensors != self.current.sensors
+        self._commit(made.snapshot, step.describe())
+        self._assembly, self._shape = (
+            (made.snapshot.design, made.assembly),
+            (self.current, made.shape),
+        )
+        update = Update(f"applied {step.describe()}", made.touched, all=made.palm_closed,
+                        sensors=covers_changed)  # fmt: skip
         return self._tell(update)
 
     # -- shape --------------------------------------------------------------------------------
 
-    def edit_shape(self, edit: Edit) -> Update:
-        """A named edit or a vertex move; joints are projected, the result checked."""
+    def edit_shape(self, edit: Edit, live: str | None = None) -> Update:
+        """A named edit or a vertex move; joints are projected, the result checked.
+
+        ``live`` names an edit in progress (a slider or a handle being dragged): while the
+        edits in a row carry the same name, each replaces the one before, made from the shape
+        the first one started from, and the whole gesture is one step to undo."""
+        base_record, base = self.current.shape, self.shape
+        going = self._live
+        merging = live is not None and going is not None and going[0] == live
+        if merging and going is not None and going[1] is self.current:
+            base_record, base = going[2], going[3]
+        else:
+            merging = False
         try:
-            moved = apply_edit(self.assembly, self.shape, edit)
+            moved = apply_edit(self.assembly, base, edit, shape_checked=True)
         except HandloomError as error:
             raise StudioError(str(error)) from error
-        edits = (*edits_from_record(self.current.shape), edit)
+        edits = (*edits_from_record(base_record), edit)
         record = record_from_shape(self.assembly, moved, edits)
         assembly, old = self.assembly, self.shape.points
-        changed = {
-            assembly.placed[n].name
-            for n, index in assembly.cage.index.items()
-            if not np.array_equal(old[index], moved.points[index])
-        }
-        self._commit(replace(self.current, shape=record), f"shape {edit.op}")
+        changed = moved_nodes(assembly, moved.points, old)
+        snapshot = replace(self.current, shape=record)
+        if merging:
+            self.current = snapshot
+        else:
+            self._commit(snapshot, f"shape {edit.op}")
+        if live is not None:
+            self._live = (live, self.current, base_record, base)
         self._shape = (self.current, moved)
-        return self._tell(Update(f"shape {edit.op}", frozenset(changed), shape=True))
+        names = frozenset(assembly.placed[n].name for n in changed)
+        return self._tell(Update(f"shape {edit.op}", names, shape=True))
+
+    def finish_live_edit(self) -> None:
+        """End an edit in progress: the next edit is a step of its own."""
+        self._live = None
 
     # -- touch --------------------------------------------------------------------------------
 
@@ -247,6 +294,7 @@ class StudioState:
         self.current = snapshot
 
     def _restore(self, snapshot: Snapshot, what: str) -> Update:
+        self._live = None
         design_changed = snapshot.design is not self.current.design
         shape_changed = snapshot.shape != self.current.shape
         sensors_changed = snapshot.sensors != self.current.sensors
