@@ -86,10 +86,18 @@ def main() -> None:
         def prepare() -> None:
             grammar.rule_choice.value = last.describe()  # type: ignore[misc]
 
+        def undo_and_prepare() -> None:
+            state.undo()
+            prepare()
+
+        def undo_and_forget() -> None:
+            state.undo()
+            state._preview = None  # the undone document is the one previewed: forget it
+
         prepare()
-        rule_times = _timed(apply, after=lambda: (state.undo(), prepare()))
-        cold_times = _timed(lambda i: state.apply(last), after=lambda: (state.undo(), setattr(
-            state, "_preview", None)))  # fmt: skip
+        rule_times = _timed(apply, after=undo_and_prepare)
+        state._preview = None
+        cold_times = _timed(lambda i: state.apply(last), after=undo_and_forget)
         studio.state.reopen(EXAMPLES / "water_bottle.json")
         studio.do(lambda: studio.select("s23"))
         tip = studio.state.assembly.design.node("s23").id
