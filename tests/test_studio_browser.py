@@ -1,6 +1,9 @@
 """The Studio end to end, in a real browser: Playwright driving Debian's chromium (headless,
 software WebGL), as `.ci/run` installs it. Each step is checked in the design file or the files on
-disk, and a screenshot of each mode is checked not blank."""
+disk, and a screenshot of each mode is checked not blank.
+
+Clicks land where the tab's own camera (as the browser reports it to the server) projects the
+part, handle or stitch, so they hit what a designer would click."""
 
 from __future__ import annotations
 
@@ -11,13 +14,19 @@ import socket
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from conftest import ROOT
+from handloom.derivation import derive
+from handloom.design_file import load_design, save_design
+from handloom.studio_scene import SCALE
+from handloom.studio_server import Studio
+from handloom.studio_state import StudioState
 
 CHROMIUM = Path("/usr/bin/chromium")
 FLAGS = [
@@ -25,6 +34,7 @@ FLAGS = [
     "--disable-background-networking", "--disable-component-update", "--disable-sync",
     "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
 ]  # fmt: skip
+VIEW = {"width": 1280, "height": 800}
 pytestmark = pytest.mark.skipif(
     not CHROMIUM.exists(), reason="needs Debian's chromium (.ci/run installs it)"
 )
@@ -36,43 +46,33 @@ def _free_port() -> int:
         return int(s.getsockname()[1])
 
 
-def _studio(design: Path) -> Iterator[str]:
-    handloom = Path(sys.executable).parent / "handloom"
-    proc = subprocess.Popen(
-        [str(handloom), "studio", str(design), "--port", str(_free_port())],
-        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-    )  # fmt: skip
-    assert proc.stdout is not None
-    deadline = time.time() + 60
-    url = None
-    while time.time() < deadline and url is None:
-        line = proc.stdout.readline()
-        match = re.search(r"Studio on (http://\S+)", line)
-        url = match.group(1) if match else None
-    try:
-        assert url, "the studio printed its URL"
-        yield url
-    finally:
-        proc.terminate()
-        proc.wait(timeout=10)
-
-
 @pytest.fixture
-def browser_page():
+def browser():
     from playwright.sync_api import sync_playwright
 
-    with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=FLAGS)
-        page = browser.new_page(viewport={"width": 1280, "height": 800})
-        yield page
-        browser.close()
+    with sync_playwright() as p:  # Playwright gives each launch a fresh profile of its own
+        launched = p.chromium.launch(executable_path=str(CHROMIUM), args=FLAGS)
+        yield launched
+        launched.close()
 
 
-def _open(page, url: str) -> None:
+@contextmanager
+def _studio(path: Path) -> Iterator[Studio]:
+    """The Studio in this process, so a test can read each tab's camera."""
+    made = Studio(StudioState.open(path), port=_free_port())
+    try:
+        yield made
+    finally:
+        made.stop()
+
+
+def _open(browser, url: str):
+    page = browser.new_page(viewport=VIEW)
     page.goto(url)
     page.wait_for_selector("canvas", timeout=60_000)
     page.get_by_text("handloom Studio").first.wait_for(timeout=60_000)
     time.sleep(2)  # the scene arrives over the websocket
+    return page
 
 
 def _not_blank(page, path: Path) -> None:
@@ -84,38 +84,175 @@ def _not_blank(page, path: Path) -> None:
     assert scene.std() > 5, f"{path.name} is blank"
 
 
-def test_grow_a_hand_by_clicking_then_undo_and_save(browser_page, tmp_path):
-    page, design = browser_page, tmp_path / "new.json"
-    for url in _studio(design):
-        _open(page, url)
-        _not_blank(page, tmp_path / "grammar.png")
-        page.mouse.click(640, 400)  # the wrist, in the middle of the view
-        page.get_by_text("Selected W0").wait_for(timeout=20_000)
-        page.get_by_label("Rule").click()
-        page.get_by_role("option", name=re.compile(r"^Rp1 at W0 side up")).click()
+def _wait(condition: Callable[[], bool], what: str, timeout: float = 30.0) -> None:
+    deadline = time.time() + timeout
+    while not condition():
+        assert time.time() < deadline, f"timed out waiting for {what}"
+        time.sleep(0.1)
+
+
+def _camera(studio: Studio):
+    """The camera of the newest tab, once the browser has reported it."""
+    _wait(lambda: bool(studio.server.get_clients()), "a tab to connect")
+    client = max(studio.server.get_clients().items())[1]
+    _wait(lambda: client.camera.image_height > 0, "the tab's camera")
+    return client.camera
+
+
+def _on_screen(studio: Studio, point_mm: np.ndarray) -> tuple[float, float]:
+    """Where a point of the hand (mm) is in the newest tab (pixels; OpenCV camera axes)."""
+    import viser.transforms as tf
+
+    camera = _camera(studio)
+    local = tf.SO3(camera.wxyz).as_matrix().T @ (point_mm * SCALE - camera.position)
+    focal = (camera.image_height / 2) / np.tan(camera.fov / 2)
+    x = camera.image_width / 2 + focal * local[0] / local[2]
+    y = camera.image_height / 2 + focal * local[1] / local[2]
+    return float(x), float(y)
+
+
+def _visible(studio: Studio, candidates: np.ndarray, owner: str) -> np.ndarray:
+    """The first of ``candidates`` (mm) that the newest tab sees unhidden, on ``owner`` (a
+    part's piece name, or "cover"), found by casting the camera's rays at everything drawn."""
+    import trimesh
+
+    drawn = studio.cache.meshes(studio.state.assembly, studio.state.shape.points)
+    pieces = {m.node: trimesh.Trimesh(m.vertices, m.faces, process=False) for m in drawn}
+    if studio.touch.shown is not None:
+        pieces["cover"] = studio.touch.shown[1]
+    names = list(pieces)
+    scene = trimesh.util.concatenate([pieces[n] for n in names])
+    owners = np.repeat(np.arange(len(names)), [len(pieces[n].faces) for n in names])
+    eye = _camera(studio).position / SCALE
+    directions = candidates - eye
+    directions /= np.linalg.norm(directions, axis=1)[:, None]
+    with np.errstate(divide="ignore", invalid="ignore"):  # sliver triangles: no hit there
+        hits = trimesh.ray.ray_triangle.RayMeshIntersector(scene).intersects_first(
+            np.repeat(eye[None], len(candidates), axis=0), directions
+        )
+    for point, face in zip(candidates, hits, strict=True):
+        if face >= 0 and names[owners[face]] == owner:
+            return np.asarray(point)
+    raise AssertionError(f"no point of {owner} is in view")
+
+
+def _click_part(page, studio: Studio, node: str) -> None:
+    mesh = next(m for m in studio.cache.meshes(studio.state.assembly, studio.state.shape.points)
+                if m.node == f"{node} body")  # fmt: skip
+    centre = mesh.vertices.mean(axis=0)
+    # points a little inside the part, nearest its centre first, so the ray meets its surface
+    candidates = centre + 0.9 * (mesh.vertices - centre)
+    candidates = candidates[np.argsort(np.linalg.norm(mesh.vertices - centre, axis=1))]
+    page.mouse.click(*_on_screen(studio, _visible(studio, candidates, f"{node} body")))
+    page.get_by_text(f"Selected {node}").wait_for(timeout=20_000)
+
+
+def _choose_rule(page, rule: str, preview: str) -> None:
+    """Choose a rule application from the list, and wait for its preview to say ``preview``."""
+    page.get_by_label("Rule").click()
+    page.get_by_role("option", name=re.compile(f"^{re.escape(rule)}")).click()
+    page.get_by_text(re.compile(f"Preview: .*{preview}")).wait_for(timeout=20_000)
+
+
+def _save(page, path: Path) -> dict:
+    before = path.stat().st_mtime_ns if path.exists() else 0
+    page.get_by_role("button", name="Save").click()
+    _wait(lambda: path.exists() and path.stat().st_mtime_ns != before, "the file to be saved")
+    return dict(json.loads(path.read_text()))
+
+
+def _wing_screw_but_two_rules(path: Path) -> list[dict]:
+    """The wing screw hand with its last finger rule and the palm's closing still to apply."""
+    design, _ = load_design(ROOT / "examples" / "wing_screw.json")
+    save_design(path, derive(design.grammar, design.steps[:-2]))
+    return list(json.loads((ROOT / "examples" / "wing_screw.json").read_text())["derivation"])
+
+
+def test_grow_a_paper_hand_by_clicking_with_two_tabs_open(browser, tmp_path):
+    path = tmp_path / "wing_screw.json"
+    paper = _wing_screw_but_two_rules(path)
+    with _studio(path) as studio:
+        other_tab = _open(browser, studio.url)
+        page = _open(browser, studio.url)
+        _click_part(page, studio, "S4")  # the open end of the finger, green
+        _choose_rule(page, "Rf15 at S4", "turns S4 into s4")
+        assert studio.grammar.preview_handles, "the preview is drawn"
+        _not_blank(page, tmp_path / "grammar-preview.png")
         page.get_by_role("button", name="Apply rule").click()
-        page.get_by_text(re.compile("applied Rp1")).wait_for(timeout=20_000)
-        page.get_by_role("button", name="Save").click()
-        page.get_by_text("saved").first.wait_for(timeout=20_000)
-        steps = json.loads(design.read_text())["derivation"]
-        assert [s["rule"] for s in steps] == ["Rp1"]
+        page.get_by_text(re.compile("applied Rf15")).wait_for(timeout=20_000)
+        # the other tab sees the same design
+        other_tab.get_by_text(re.compile("applied Rf15")).wait_for(timeout=20_000)
+        other_tab.get_by_text(re.compile(r"\d+ parts, 1 open")).wait_for(timeout=20_000)
+        cell = next(n.name for n in studio.state.current.design.nodes.values() if n.cell)
+        _click_part(page, studio, cell)  # a palm cell also offers closing the palm
+        _choose_rule(page, "Rf2 at P", "closes the palm")
+        page.get_by_role("button", name="Apply rule").click()
+        page.get_by_text(re.compile("applied Rf2")).wait_for(timeout=20_000)
+        saved = _save(page, path)
+        assert saved["derivation"] == paper, "the paper's own hand, grown in the browser"
+        _not_blank(other_tab, tmp_path / "grammar-other-tab.png")
         page.get_by_role("button", name="Undo").click()
-        page.get_by_text(re.compile("undid Rp1")).wait_for(timeout=20_000)
-        page.get_by_role("button", name="Save").click()
-        time.sleep(1)
-        assert json.loads(design.read_text())["derivation"] == []
+        page.get_by_text(re.compile("undid Rf2")).wait_for(timeout=20_000)
+        assert _save(page, path)["derivation"] == paper[:-1]
 
 
-def test_a_paper_hand_in_every_mode_and_exported(browser_page, tmp_path):
-    page, design = browser_page, tmp_path / "egg.json"
-    shutil.copy(ROOT / "examples" / "egg.json", design)
-    for url in _studio(design):
-        _open(page, url)
-        for mode in ("Shape", "Touch"):
-            page.get_by_role("tab", name=mode).click()
-            time.sleep(1)
-            _not_blank(page, tmp_path / f"{mode.lower()}.png")
-        page.get_by_text(re.compile(r"cover \*?\*?finger1|6 sensing points")).first.wait_for()
+def test_reshape_sense_undo_save_and_export_a_paper_hand(browser, tmp_path):
+    path = tmp_path / "egg.json"
+    shutil.copy(ROOT / "examples" / "egg.json", path)
+    with _studio(path) as studio:
+        page = _open(browser, studio.url)
+        state = studio.state
+        page.get_by_role("tab", name="Shape").click()
+        _click_part(page, studio, "t12")  # a fingertip without its cover drawn
+        _not_blank(page, tmp_path / "shape.png")
+        # drag the handle nearest the camera along its x arrow
+        camera = _camera(studio)
+        assembly = state.assembly
+        shared = {int(v) for n, index in assembly.cage.index.items()
+                  if assembly.placed[n].name != "t12" for v in index}  # fmt: skip
+        own = [v for v in studio.shape.handles if v not in shared]  # the tip's own corners
+        vertex = min(own, key=lambda v: np.linalg.norm(
+            state.shape.points[v] * SCALE - camera.position))  # fmt: skip
+        start = state.shape.points[vertex].copy()
+        outward = 1.0 if start[0] > state.shape.points[:, 0].mean() else -1.0  # from the others
+        grip = np.array(_on_screen(studio, start + np.array([14.0, 0.0, 0.0])))
+        along = grip - np.array(_on_screen(studio, start))
+        along *= outward / np.linalg.norm(along)
+        page.mouse.move(*grip)
+        page.mouse.down()
+        for step in range(1, 7):
+            page.mouse.move(*(grip + 2.0 * step * along), steps=2)
+            time.sleep(0.05)
+        page.mouse.up()
+        _wait(lambda: outward * (state.shape.points[vertex][0] - start[0]) > 1.0,
+              "the handle's drag")  # fmt: skip
+        assert "shape move" in studio.message.content, studio.message.content
+        saved = _save(page, path)
+        assert "t12" in saved["shape"]["cage"], "the dragged cage is in the file"
+        # toggle a sensing stitch: one on the shown cover, facing the camera
+        page.get_by_role("tab", name="Touch").click()
+        page.get_by_text(re.compile(r"cover \*?\*?finger1")).first.wait_for(timeout=20_000)
+        _not_blank(page, tmp_path / "touch.png")
+        knit, _ = studio.touch.shown
+        asked = set(knit.record.sensing)
+        eye = camera.position / SCALE
+        plain = [s for s in knit.mesh.stitches if s.side == "palmar" and s.kind == "knit"
+                 and (s.course, s.needle) not in asked]  # fmt: skip
+        plain.sort(
+            key=lambda s: -np.dot(s.normal, eye - s.position) / np.linalg.norm(eye - s.position)
+        )  # the most squarely seen first
+        lifted = np.array([s.position + 0.6 * s.normal for s in plain])
+        page.mouse.click(*_on_screen(studio, _visible(studio, lifted, "cover")))
+        page.get_by_text(re.compile("toggled course")).wait_for(timeout=20_000)
+        saved = _save(page, path)
+        sensing = {tuple(s) for s in saved["sensors"]["covers"][0]["sensing"]}
+        assert sensing - asked, "the clicked stitch is a sensing point in the file"
+        page.get_by_role("button", name="Undo").click()
+        page.get_by_text(re.compile("undid toggle")).wait_for(timeout=20_000)
+        saved = _save(page, path)
+        assert {tuple(s) for s in saved["sensors"]["covers"][0]["sensing"]} == asked
+        assert "t12" in saved["shape"]["cage"], "undo took back the toggle, not the drag"
+        # export the fabrication package
         page.get_by_role("tab", name="Make").click()
         folder = tmp_path / "package"
         # viser's text inputs carry no label the browser ties to them: find it by its value
@@ -126,9 +263,39 @@ def test_a_paper_hand_in_every_mode_and_exported(browser_page, tmp_path):
         time.sleep(1)
         page.get_by_role("button", name="Export fabrication package").click()
         page.get_by_text(re.compile(f"exported to {re.escape(str(folder))}")).wait_for(
-            timeout=180_000
+            timeout=240_000
         )
         _not_blank(page, tmp_path / "make.png")
+        assert page.get_by_text("every check passed").count() == 1
         assert (folder / "sensor_map.json").exists() and (folder / "bom.csv").exists()
         assert len(list((folder / "knit").glob("*.dat"))) == 8
         assert len(list((folder / "parts").glob("*.stl"))) == 7
+
+
+def test_the_command_serves_a_new_design_grown_undone_and_saved(browser, tmp_path):
+    design = tmp_path / "new.json"
+    handloom = Path(sys.executable).parent / "handloom"
+    proc = subprocess.Popen(
+        [str(handloom), "studio", str(design), "--port", str(_free_port())],
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+    )  # fmt: skip
+    assert proc.stdout is not None
+    try:
+        deadline, url = time.time() + 60, None
+        while time.time() < deadline and url is None:
+            match = re.search(r"Studio on (http://\S+)", proc.stdout.readline())
+            url = match.group(1) if match else None
+        assert url, "the studio printed its URL"
+        page = _open(browser, url)
+        page.mouse.click(640, 400)  # the wrist, in the middle of the view
+        page.get_by_text("Selected W0").wait_for(timeout=20_000)
+        _choose_rule(page, "Rp1 at W0 side up", "adds C1")
+        page.get_by_role("button", name="Apply rule").click()
+        page.get_by_text(re.compile("applied Rp1")).wait_for(timeout=20_000)
+        assert [s["rule"] for s in _save(page, design)["derivation"]] == ["Rp1"]
+        page.get_by_role("button", name="Undo").click()
+        page.get_by_text(re.compile("undid Rp1")).wait_for(timeout=20_000)
+        assert _save(page, design)["derivation"] == []
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)

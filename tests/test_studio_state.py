@@ -8,10 +8,11 @@ import shutil
 import pytest
 
 from conftest import ROOT
+from handloom.derivation import derive
 from handloom.design import Step
 from handloom.design_file import CoverRecord, load_design
 from handloom.shape import Edit
-from handloom.studio_state import StudioError, StudioState, Update
+from handloom.studio_state import Snapshot, StudioError, StudioState, Update
 
 EXAMPLES = ROOT / "examples"
 
@@ -21,6 +22,16 @@ def egg(tmp_path) -> StudioState:
     path = tmp_path / "egg.json"
     shutil.copy(EXAMPLES / "egg.json", path)
     return StudioState.open(path)
+
+
+def test_a_palm_cell_lists_the_rules_that_close_the_palm():
+    design, _ = load_design(ROOT / "examples" / "wing_screw.json")
+    open_palm = derive(design.grammar, design.steps[:-1])
+    state = StudioState(Snapshot(open_palm))
+    cell = next(n.name for n in open_palm.nodes.values() if n.cell is not None)
+    assert "Rf2 at P" in [a.step.describe() for a in state.rules_at(cell)]
+    state.apply(next(a.step for a in state.rules_at(cell) if a.step.at == "P"))
+    assert state.current.design.complete
 
 
 def test_rules_apply_and_undo_redo_in_a_new_design():

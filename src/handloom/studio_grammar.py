@@ -50,7 +50,7 @@ class GrammarPanel:
         if node is None:
             self.selected_text.content = "Nothing selected."
         else:
-            self.selected_text.content = f"Selected **{node}**: {len(here)} rule application(s)"
+            self.selected_text.content = f"{len(here)} rule application(s) at {node}"
 
     def chosen(self) -> Step:
         step = self.steps.get(self.rule_choice.value)
@@ -78,17 +78,20 @@ class GrammarPanel:
             self.preview_text.content = f"Preview: **would be refused**: {error}"
             return
         meshes = self.studio.cache.meshes(
-            made.assembly, made.shape.points, frozenset(made.added), forget=False
+            made.assembly, made.shape.points, made.touched, forget=False
         )
-        for mesh in meshes:
-            name = f"/preview/{mesh.node.replace(' ', '_')}"
-            self.preview_handles.append(self.studio.add_mesh(name, mesh, PREVIEW_OPACITY))
+        for mesh in meshes:  # what would be new or would change
+            now = self.studio.parts.get(mesh.node)
+            if now is None or now[1] != mesh.version:
+                name = f"/preview/{mesh.node.replace(' ', '_')}"
+                self.preview_handles.append(self.studio.add_mesh(name, mesh, PREVIEW_OPACITY))
         design = made.snapshot.design
-        added = ", ".join(
-            f"{name} ({design.node(name).symbol})" for name in made.added
-        )  # fmt: skip
-        closes = " and closes the palm" if made.palm_closed else ""
-        self.preview_text.content = f"Preview: adds {added or 'nothing'}{closes} (see-through)."
+        said = [f"adds {', '.join(f'{n} ({design.node(n).symbol})' for n in made.added)}"]
+        said = said if made.added else []
+        said += [f"turns {old} into {new}" for old, new in made.relabelled]
+        said += ["closes the palm"] if made.palm_closed else []
+        shown = " (drawn see-through)" if self.preview_handles else ""
+        self.preview_text.content = f"Preview: {', '.join(said) or 'changes no part'}{shown}."
 
     def apply(self) -> Update:
         return self.studio.state.apply(self.chosen())

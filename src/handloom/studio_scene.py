@@ -21,7 +21,8 @@ from handloom.print_parts import _place, to_trimesh
 from handloom.render import GREEN, GREY, YELLOW
 
 SCALE = 0.001  # the hand is in mm; viser's camera is set for metres
-REFINE = 3.0  # mm: edges short enough that the cage map bends them smoothly
+REFINE = 5.0  # mm: edges short enough that the cage map bends them smoothly, few enough
+# (about 85,000 triangles for a paper hand) that a browser without a GPU keeps up
 
 
 @dataclass(frozen=True)

@@ -140,6 +140,8 @@ class Studio:
         self.state.finish_live_edit()
         self.grammar.selected(node)
         self.shape.selected(node)
+        if node is not None:
+            self.message.content = f"Selected {node}: {self.grammar.selected_text.content}"
 
     def _click_handler(self, node: str) -> Callable[[Any], None]:
         return self.handler(lambda: self.select(node))
@@ -178,10 +180,10 @@ class Studio:
         meshes = self.cache.meshes(self.state.assembly, self.state.shape.points)
         points = np.vstack([m.vertices for m in meshes]) * SCALE
         lo, hi = points.min(axis=0), points.max(axis=0)
-        centre, size = (lo + hi) / 2, float(np.linalg.norm(hi - lo)) + 0.05
+        centre, distance = (lo + hi) / 2, 0.8 * float(np.linalg.norm(hi - lo)) + 0.02
         camera = self.server.initial_camera
         camera.look_at = tuple(centre)
-        camera.position = tuple(centre + np.array([0.0, -0.5, 0.7]) * size)
+        camera.position = tuple(centre + np.array([0.0, -0.35, 0.94]) * distance)
         camera.up = (0.0, 1.0, 0.0)
 
     def _on_update(self, update: Update) -> None:

@@ -54,6 +54,7 @@ class ShapePanel:
         self.lines: Any = None
         self.quiet = False  # set while the panel itself moves a slider
         self.editing = False  # set while a slider's or handle's edit is being made
+        self.editing_text = gui.add_markdown("Select a part to show its cage.")
         self.target = gui.add_dropdown("Edits act on", [PART, FINGER])
         self.target.on_update(studio.handler(lambda: self.selected(studio.selected)))
         self.direction = gui.add_dropdown("Shear and bend", ["across", "through"])
@@ -88,6 +89,11 @@ class ShapePanel:
         assembly = self.studio.state.assembly
         points = self.studio.state.shape.points
         ids = set(self.nodes(node))
+        names = ", ".join(assembly.placed[n].name for n in sorted(ids))
+        self.editing_text.content = (
+            f"Cage of {names}: drag a handle, or move a slider." if ids
+            else "Select a part to show its cage."
+        )  # fmt: skip
         segments = []
         for owner, cell in assembly.cage.cells:
             if owner in ids:

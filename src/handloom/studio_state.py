@@ -61,7 +61,7 @@ class Update:
 @dataclass(frozen=True)
 class Preview:
     """A rule application worked out but not applied: the document it would make, the parts it
-    adds (by name), and the components it touches (to redraw)."""
+    adds and relabels (by name), and the components it touches (to redraw)."""
 
     step: Step
     snapshot: Snapshot
@@ -69,6 +69,7 @@ class Preview:
     shape: Shape
     touched: frozenset[str]
     added: tuple[str, ...]
+    relabelled: tuple[tuple[str, str], ...]  # (old name, new name)
     palm_closed: bool
 
 
@@ -142,10 +143,13 @@ class StudioState:
     # -- grammar ------------------------------------------------------------------------------
 
     def rules_at(self, node: str) -> list[Application]:
-        """The rule applications that apply at a node (or at ``P``, the palm)."""
-        return [
-            a for a in applicable_steps(self.current.design) if a.step.at.lower() == node.lower()
-        ]
+        """The rule applications that apply at a node; at a palm cell, also those at ``P``
+        (the palm as a whole: closing it)."""
+        design = self.current.design
+        here = {node.lower()}
+        if node.lower() != "p" and design.node(node).cell is not None:
+            here.add("p")
+        return [a for a in applicable_steps(design) if a.step.at.lower() in here]
 
     def preview(self, step: Step) -> Preview:
         """What applying ``step`` would make, checked as :meth:`apply` checks it, without
@@ -178,6 +182,7 @@ class StudioState:
                            sensors=kept_sensors(updated, self.current.sensors))  # fmt: skip
         made = Preview(step, snapshot, assembly, moved, frozenset(touched),
                        tuple(updated.nodes[i].name for i in change.added),
+                       tuple((f"{old}{i}", f"{new}{i}") for i, old, new in change.relabelled),
                        bool(change.palm_closed))  # fmt: skip
         self._preview = ((self.current, step), made)
         return made

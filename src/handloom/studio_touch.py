@@ -25,6 +25,7 @@ class TouchPanel:
         self.studio = studio
         self.shown: tuple[CoverKnit, Any] | None = None  # the cover drawn, and its mesh
         self.handle: Any = None
+        self.hidden = False  # the designer chose to show no cover
         self.cover_name = gui.add_text("Cover name", "cover1")
         self.cover_from = gui.add_text("From part", "")
         self.cover_to = gui.add_text("To part (optional)", "")
@@ -64,7 +65,9 @@ class TouchPanel:
         sensors = self.studio.state.current.sensors
         names = [c.name for c in sensors.covers] if sensors else []
         keep = show if show is not None else self.cover_choice.value
-        self.cover_choice.options = names or [NO_COVER]
+        if keep == NO_COVER and show is None and not self.shown and not self.hidden and names:
+            keep = names[0]  # a design's first cover is shown when it opens
+        self.cover_choice.options = [*names, NO_COVER]  # (none) hides the cover
         if keep in names and self.cover_choice.value != keep:
             self.cover_choice.value = keep  # type: ignore[misc]  # draws it
             return
@@ -84,7 +87,11 @@ class TouchPanel:
         sensors = state.current.sensors
         name = self.cover_choice.value
         if sensors is None or name not in [c.name for c in sensors.covers]:
-            self.report.content = "No cover yet: select a part, pick sides, *Add cover*."
+            self.hidden = bool(sensors and sensors.covers)
+            self.report.content = (
+                "No cover shown." if self.hidden
+                else "No cover yet: select a part, pick sides, *Add cover*."
+            )  # fmt: skip
             self.pattern.content = ""
             return
         single = sensors.model_copy(update={"covers": tuple(c for c in sensors.covers
