@@ -142,3 +142,10 @@ def test_cover_pattern_pictures_are_what_the_build_draws(tmp_path, name):
     made = tmp_path / f"{name}-cover.png"
     pattern_png(first, made)
     _check_rendered(made)
+
+
+def test_every_picture_the_docs_show_is_shipped():
+    pages = [ROOT / "README.md", *sorted(DOCS.glob("*.md"))]
+    for page in pages:
+        for link in re.findall(r"!\[[^\]]*\]\(([^)\s]+)\)", page.read_text()):
+            assert (page.parent / link).exists(), f"{page.name} shows {link}, which is missing"

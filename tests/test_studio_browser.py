@@ -8,6 +8,7 @@ part, handle or stitch, so they hit what a designer would click."""
 from __future__ import annotations
 
 import json
+import os
 import re
 import shutil
 import socket
@@ -75,13 +76,21 @@ def _open(browser, url: str):
     return page
 
 
-def _not_blank(page, path: Path) -> None:
+def _not_blank(page, path: Path, picture: str | None = None) -> None:
+    """Screenshot the page and check the scene is not blank; with HANDLOOM_UPDATE_DOCS=1
+    (``make docs``), the screenshot also becomes docs/images/``picture``."""
     page.screenshot(path=str(path))
     from PIL import Image
 
     pixels = np.asarray(Image.open(path).convert("L"), dtype=float)
     scene = pixels[200:, 100:900]  # leave out the software-WebGL notice and the panel
     assert scene.std() > 5, f"{path.name} is blank"
+    if picture is not None and os.environ.get("HANDLOOM_UPDATE_DOCS") == "1":
+        notice = page.get_by_text("Software WebGL rendering detected")
+        if notice.count():  # the notice's close button, for a clean picture
+            notice.locator("xpath=../..").get_by_role("button").first.click()
+            time.sleep(1)
+        page.screenshot(path=str(ROOT / "docs" / "images" / picture))
 
 
 def _wait(condition: Callable[[], bool], what: str, timeout: float = 30.0) -> None:
@@ -204,7 +213,7 @@ def test_reshape_sense_undo_save_and_export_a_paper_hand(browser, tmp_path):
         state = studio.state
         page.get_by_role("tab", name="Shape").click()
         _click_part(page, studio, "t12")  # a fingertip without its cover drawn
-        _not_blank(page, tmp_path / "shape.png")
+        _not_blank(page, tmp_path / "shape.png", "studio-shape.png")
         # drag the handle nearest the camera along its x arrow
         camera = _camera(studio)
         assembly = state.assembly
@@ -232,7 +241,7 @@ def test_reshape_sense_undo_save_and_export_a_paper_hand(browser, tmp_path):
         # toggle a sensing stitch: one on the shown cover, facing the camera
         page.get_by_role("tab", name="Touch").click()
         page.get_by_text(re.compile(r"cover \*?\*?finger1")).first.wait_for(timeout=20_000)
-        _not_blank(page, tmp_path / "touch.png")
+        _not_blank(page, tmp_path / "touch.png", "studio-touch.png")
         knit, _ = studio.touch.shown
         asked = set(knit.record.sensing)
         eye = camera.position / SCALE
