@@ -12,7 +12,9 @@ messages), p50 and p95 in ms, through the same handlers the browser's events cal
 * drag: one cage control point of a fingertip moved by 0.2 mm, as one drag (joints settled,
   the shape checks run on what moved, the touched parts redrawn, the handle put where the
   point went);
-* slider: the fingertip lengthened, as one slider gesture.
+* slider: the fingertip lengthened, as one slider gesture;
+* stitch click: a stitch of the shown cover clicked on, then off, then the next one (checked as
+  a build checks it, the cover and its flat pattern redrawn).
 
 Side by side in the same run: redrawing every component from the cache, for scale.
 
@@ -32,6 +34,7 @@ import numpy as np
 from handloom.derivation import derive
 from handloom.design import with_locks
 from handloom.design_file import load_design
+from handloom.studio_scene import SCALE
 from handloom.studio_server import Studio
 from handloom.studio_state import Snapshot, StudioState
 
@@ -117,6 +120,25 @@ def main() -> None:
             assert "Refused" not in studio.message.content, studio.message.content
 
         slider_times = _timed(slide)
+        touch = studio.touch
+        studio.do(touch.show_cover)
+        assert touch.shown is not None
+        knit = touch.shown[0]
+        middle = len(knit.mesh.courses) // 2
+        palmar = [s for s in knit.mesh.stitches if s.side == "palmar" and s.kind == "knit"]
+        inner = sorted(s.needle for s in palmar)
+        low, high = inner[len(inner) // 4], inner[3 * len(inner) // 4]
+        plain = [s for s in palmar if abs(s.course - middle) <= 6 and low <= s.needle <= high]
+        chosen = [plain[k * len(plain) // (EVENTS // 2)] for k in range(EVENTS // 2)]
+
+        def click_stitch(i: int) -> None:  # one stitch on, then off; then the next one
+            stitch = chosen[i // 2]
+            origin = (stitch.position + 20 * stitch.normal) * SCALE
+            assert studio.do(lambda: touch.toggle_at(origin, -stitch.normal)), (
+                studio.message.content
+            )
+
+        toggle_times = _timed(click_stitch)
         redraw_times = []
         for _ in range(10):
             studio.parts.clear()  # forget what was sent: everything is sent again
@@ -133,6 +155,7 @@ def main() -> None:
         "rule_event_without_preview": _percentiles(cold_times),
         "drag_event": _percentiles(drag_times),
         "slider_event": _percentiles(slider_times),
+        "stitch_click_event": _percentiles(toggle_times),
         "redraw_everything": _percentiles(redraw_times),
         "aims_ms": {"rule_p95": 50, "drag_p95": 30},
     }, indent=2))  # fmt: skip

@@ -105,3 +105,16 @@ def test_every_view_hears_each_update(egg):
     assert [u.what for u in heard[0]] == ["shape widen", "undid shape widen"]
     assert heard[0] == heard[1]
     assert "t9" in heard[0][0].nodes and heard[0][1].all
+
+
+def test_covers_kept_between_toggles_are_the_covers_a_build_makes(egg):
+    from handloom.knit_files import knit_covers
+
+    egg.toggle_stitch("finger1", 30, 26)
+    egg.toggle_stitch("finger1", 31, 26)
+    kept = knit_covers(egg.assembly, egg.shape, egg.current.sensors, cache=egg.knit_cache())
+    fresh = knit_covers(egg.assembly, egg.shape, egg.current.sensors)
+    assert [k.programs for k in kept] == [k.programs for k in fresh]
+    assert [k.dat for k in kept] == [k.dat for k in fresh]
+    egg.edit_shape(Edit(op="lengthen", part="t9", by=1.1))
+    assert not egg.knit_cache().covers, "a new shape starts a new cache"

@@ -6,7 +6,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from handloom.assembly import Assembly
 from handloom.cover import Array, CoverError, CoverSpec, Pattern, knit_points, unfold
@@ -36,6 +36,15 @@ class CoverKnit:
         return f"{self.record.name}-{layer}"
 
 
+@dataclass
+class KnitCache:
+    """Covers made for one assembly and shape, by record, and their stitch meshes, by record
+    without its sensing stitches."""
+
+    covers: dict[str, CoverKnit] = field(default_factory=dict)
+    meshes: dict[str, StitchMesh] = field(default_factory=dict)
+
+
 def cover_spec(record: CoverRecord) -> CoverSpec:
     if record.palm and (record.start or record.end):
         raise CoverError(f"cover {record.name}: give either palm cells or a finger chain")
@@ -55,8 +64,11 @@ def knit_cover(
     record: CoverRecord,
     settings: KnitSettings | None = None,
     title: str = "",
+    mesh: StitchMesh | None = None,
 ) -> CoverKnit:
-    mesh = cover_mesh(assembly, points, record)
+    """One cover made: ``mesh``, if given, is its stitch mesh already made (it does not depend
+    on the sensing stitches)."""
+    mesh = cover_mesh(assembly, points, record) if mesh is None else mesh
     matrix = sensor_matrix(mesh, list(record.sensing))
     programs = {layer: knitout(mesh, matrix, layer, settings, title) for layer in LAYERS}
     dat = {layer: encode(passes(programs[layer])) for layer in LAYERS}
@@ -69,15 +81,32 @@ def knit_covers(
     sensors: SensorsRecord | None,
     settings: KnitSettings | None = None,
     title: str = "",
+    cache: KnitCache | None = None,
 ) -> list[CoverKnit]:
+    """Every cover's pattern, stitch mesh, sensing matrix and programs. ``cache`` keeps covers
+    (and stitch meshes) already made for this same assembly and shape (the caller's to keep
+    so), by record."""
     if sensors is None or not sensors.covers:
         return []
     names = [c.name.lower() for c in sensors.covers]
     twice = sorted({n for n in names if names.count(n) > 1})
     if twice:
         raise CoverError(f"two covers are named {twice[0]}: cover names must differ")
-    points = knit_points(assembly, shape)
-    return [knit_cover(assembly, points, c, settings, title) for c in sensors.covers]
+    cache = KnitCache() if cache is None else cache
+    meshes = cache.meshes
+    made: list[CoverKnit] = []
+    points: Array | None = None
+    for cover in sensors.covers:
+        key = f"{cover.model_dump_json()} {settings!r} {title}"
+        if key not in cache.covers:
+            points = knit_points(assembly, shape) if points is None else points
+            # the stitch mesh is the same whichever stitches sense: a toggle reuses it
+            fabric = f"mesh {cover.model_copy(update={'sensing': ()}).model_dump_json()}"
+            if fabric not in meshes:
+                meshes[fabric] = cover_mesh(assembly, points, cover)
+            cache.covers[key] = knit_cover(assembly, points, cover, settings, title, meshes[fabric])
+        made.append(cache.covers[key])
+    return made
 
 
 def expected_run(mesh: StitchMesh) -> tuple[int, int, int]:

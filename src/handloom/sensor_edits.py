@@ -10,7 +10,7 @@ from __future__ import annotations
 from handloom.assembly import Assembly
 from handloom.cover import CoverError, knit_points
 from handloom.design_file import CoverRecord, ReadoutRecord, SensorsRecord
-from handloom.knit_files import CoverKnit, cover_mesh, knit_covers
+from handloom.knit_files import CoverKnit, KnitCache, cover_mesh, knit_covers
 from handloom.sensor_map import sensor_map
 from handloom.sensor_selection import grid_selection
 from handloom.shape import Shape
@@ -33,19 +33,23 @@ def _replace(sensors: SensorsRecord, index: int, cover: CoverRecord) -> SensorsR
 
 
 def checked(
-    assembly: Assembly, shape: Shape | None, sensors: SensorsRecord, only: str | None = None
+    assembly: Assembly,
+    shape: Shape | None,
+    sensors: SensorsRecord,
+    only: str | None = None,
+    cache: KnitCache | None = None,
 ) -> list[CoverKnit]:
     """Every cover made as a build makes it; raises if one cannot be. With ``only``, just that
     cover must be made (others that no longer fit the design are left for their own edits), and
     the read-out must hold it with every cover that can be made."""
     if only is None:
-        covers = knit_covers(assembly, shape, sensors)
+        covers = knit_covers(assembly, shape, sensors, cache=cache)
     else:
         covers = []
         for cover in sensors.covers:
             single = sensors.model_copy(update={"covers": (cover,)})
             try:
-                covers += knit_covers(assembly, shape, single)
+                covers += knit_covers(assembly, shape, single, cache=cache)
             except CoverError:
                 if cover.name.lower() == only.lower():
                     raise
@@ -91,13 +95,19 @@ def sensing_changes(
 
 
 def add_cover(
-    assembly: Assembly, shape: Shape | None, sensors: SensorsRecord | None, cover: CoverRecord
+    assembly: Assembly,
+    shape: Shape | None,
+    sensors: SensorsRecord | None,
+    cover: CoverRecord,
+    cache: KnitCache | None = None,
 ) -> SensorsRecord:
+    """``sensors`` with ``cover`` added, checked as a build makes it (``cache``: covers made
+    before for this same assembly and shape, as :func:`knit_covers` keeps them)."""
     sensors = sensors or SensorsRecord()
     if any(c.name.lower() == cover.name.lower() for c in sensors.covers):
         raise CoverError(f"there is a cover {cover.name} already: remove it or pick another name")
     updated = sensors.model_copy(update={"covers": (*sensors.covers, cover)})
-    checked(assembly, shape, updated, only=cover.name)
+    checked(assembly, shape, updated, only=cover.name, cache=cache)
     return updated
 
 
@@ -114,9 +124,10 @@ def select(
     name: str,
     stitches: list[Stitch],
     toggle: bool = False,
+    cache: KnitCache | None = None,
 ) -> SensorsRecord:
     """Add ``stitches`` to the cover's sensing points (with ``toggle``, a chosen one is dropped
-    instead)."""
+    instead); ``cache`` as for :func:`add_cover`."""
     index = _find(sensors, name)
     cover = sensors.covers[index]
     chosen = list(cover.sensing)
@@ -127,7 +138,7 @@ def select(
         else:
             chosen.append(stitch)
     updated = _replace(sensors, index, cover.model_copy(update={"sensing": tuple(sorted(chosen))}))
-    checked(assembly, shape, updated, only=name)
+    checked(assembly, shape, updated, only=name, cache=cache)
     return updated
 
 

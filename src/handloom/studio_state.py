@@ -28,6 +28,7 @@ from handloom.design_file import (
 )
 from handloom.errors import HandloomError
 from handloom.grammar import REFERENCE_GRAMMAR, reference_grammar
+from handloom.knit_files import KnitCache
 from handloom.shape import Edit, Shape, apply_edit, moved_nodes
 from handloom.shape_record import edits_from_record, record_from_shape, shape_from_record
 
@@ -82,9 +83,10 @@ class StudioState:
     redo_stack: list[tuple[Snapshot, str]] = field(default_factory=list)
     listeners: list[Callable[[Update], None]] = field(default_factory=list)
     _assembly: tuple[Design, Assembly] | None = None
-    _shape: tuple[Snapshot, Shape] | None = None
+    _shape: tuple[Design, ShapeRecord | None, Shape] | None = None  # checked once per shape
     _preview: tuple[tuple[Snapshot, Step], Preview] | None = None
     _live: tuple[str, Snapshot, ShapeRecord | None, Shape] | None = None  # name, now, base
+    _knits: tuple[Design, ShapeRecord | None, KnitCache] | None = None
 
     # -- files ------------------------------------------------------------------------------
 
@@ -135,10 +137,20 @@ class StudioState:
 
     @property
     def shape(self) -> Shape:
-        if self._shape is None or self._shape[0] is not self.current:
-            shape = shape_from_record(self.assembly, self.current.shape, "the Studio")
-            self._shape = (self.current, shape)
-        return self._shape[1]
+        known, record = self._shape, self.current.shape
+        if known is None or known[0] is not self.current.design or known[1] is not record:
+            known = (self.current.design, record,
+                     shape_from_record(self.assembly, record, "the Studio"))  # fmt: skip
+            self._shape = known
+        return known[2]
+
+    def knit_cache(self) -> KnitCache:
+        """Covers made for the current assembly and shape (a toggle remakes only its cover)."""
+        design, shape = self.current.design, self.current.shape
+        known = self._knits
+        if known is None or known[0] is not design or known[1] is not shape:
+            known = self._knits = (design, shape, KnitCache())
+        return known[2]
 
     # -- grammar ------------------------------------------------------------------------------
 
@@ -191,10 +203,8 @@ class StudioState:
         made = self.preview(step)
         covers_changed = made.snapshot.sensors != self.current.sensors
         self._commit(made.snapshot, step.describe())
-        self._assembly, self._shape = (
-            (made.snapshot.design, made.assembly),
-            (self.current, made.shape),
-        )
+        self._assembly = (made.snapshot.design, made.assembly)
+        self._shape = (made.snapshot.design, made.snapshot.shape, made.shape)
         update = Update(f"applied {step.describe()}", made.touched, all=made.palm_closed,
                         sensors=covers_changed)  # fmt: skip
         return self._tell(update)
@@ -229,7 +239,7 @@ class StudioState:
             self._commit(snapshot, f"shape {edit.op}")
         if live is not None:
             self._live = (live, self.current, base_record, base)
-        self._shape = (self.current, moved)
+        self._shape = (self.current.design, record, moved)
         names = frozenset(assembly.placed[n].name for n in changed)
         return self._tell(Update(f"shape {edit.op}", names, shape=True))
 
@@ -243,7 +253,7 @@ class StudioState:
         from handloom.sensor_edits import add_cover
 
         sensors = self._checked(lambda: add_cover(self.assembly, self.shape, self.current.sensors,
-                                                  cover))  # fmt: skip
+                                                  cover, self.knit_cache()))  # fmt: skip
         self._commit(replace(self.current, sensors=sensors), f"cover {cover.name}")
         return self._tell(Update(f"added cover {cover.name}", sensors=True))
 
@@ -263,7 +273,7 @@ class StudioState:
             raise StudioError("there are no covers: add one first")
         sensors = self._checked(
             lambda: select(self.assembly, self.shape, self.current.sensors,  # type: ignore[arg-type]
-                           cover, [(course, needle)], toggle=True)
+                           cover, [(course, needle)], toggle=True, cache=self.knit_cache())
         )  # fmt: skip
         self._commit(replace(self.current, sensors=sensors), f"toggle {cover} {course},{needle}")
         return self._tell(Update(f"toggled course {course}, needle {needle} of {cover}",

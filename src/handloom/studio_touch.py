@@ -96,7 +96,7 @@ class TouchPanel:
             return
         single = sensors.model_copy(update={"covers": tuple(c for c in sensors.covers
                                                              if c.name == name)})  # fmt: skip
-        knit = knit_covers(state.assembly, state.shape, single)[0]
+        knit = knit_covers(state.assembly, state.shape, single, cache=state.knit_cache())[0]
         mesh = cover_trimesh(knit)
         self.handle = self.studio.server.scene.add_mesh_trimesh("/cover", mesh, scale=SCALE)
         self.handle.on_click(self._clicked)
