@@ -8,6 +8,7 @@ fixed (one rule application a line) so files diff well; load then save gives bac
 from __future__ import annotations
 
 import json
+import re
 from dataclasses import replace
 from pathlib import Path
 from typing import Annotated, Any, Final, Literal
@@ -284,18 +285,28 @@ def kept_shape(design: Design, shape: ShapeRecord | None) -> ShapeRecord | None:
 
 
 def kept_sensors(design: Design, sensors: SensorsRecord | None) -> SensorsRecord | None:
-    """The covers whose components are all still in the design (an undo may remove some)."""
+    """The covers whose components are all still in the design (an undo may remove some). A
+    component a rule relabelled keeps its number (Q8 becomes a8), and its covers follow it."""
     if sensors is None:
         return None
     names = {n.name.lower() for n in design.nodes.values()}
 
-    def present(cover: CoverRecord) -> bool:
-        used = [cover.start, cover.end, *cover.palm]
-        return all(name is None or name.lower() in names for name in used)
+    def now(name: str | None) -> str | None:
+        if name is None:
+            return None
+        match = re.fullmatch(r"[A-Za-z]+(\d+)", name)
+        if match is None:
+            return name if name.lower() in names else ""
+        node = design.nodes.get(int(match.group(1)))
+        return node.name if node is not None else ""
 
-    return SensorsRecord(
-        readout=sensors.readout, covers=tuple(c for c in sensors.covers if present(c))
-    )
+    kept = []
+    for cover in sensors.covers:
+        start, end, palm = now(cover.start), now(cover.end), [now(c) for c in cover.palm]
+        if "" in (start, end, *palm):
+            continue  # a component it covers is gone
+        kept.append(cover.model_copy(update={"start": start, "end": end, "palm": tuple(palm)}))
+    return SensorsRecord(readout=sensors.readout, covers=tuple(kept))
 
 
 def load_design(path: str | Path) -> tuple[Design, DesignRecord]:

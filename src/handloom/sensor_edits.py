@@ -61,22 +61,25 @@ def sensing_changes(
     before: tuple[Assembly, Shape | None],
     after: tuple[Assembly, Shape | None],
     sensors: SensorsRecord | None,
-    path: str = "DESIGN",
+    path: str | None = "DESIGN",
+    renamed: SensorsRecord | None = None,
 ) -> list[str]:
     """What a change of shape or derivation did to the sensing stitches: covers that can no
     longer be made, and stitches that now lie on another component or side (they are stored by
-    course and needle, so they move with the stitch mesh)."""
+    course and needle, so they move with the stitch mesh). ``renamed``: the same covers, in the
+    same order, as the changed design names their parts (a rule may relabel them)."""
     if sensors is None:
         return []
     notes = []
-    for cover in sensors.covers:
+    later = renamed.covers if renamed is not None else sensors.covers
+    for cover, now in zip(sensors.covers, later, strict=True):
         single = sensors.model_copy(update={"covers": (cover,)})
         try:
             old = knit_covers(*before, single)[0]
         except CoverError:
             continue  # it was broken before: nothing new to say
         try:
-            new = knit_covers(*after, single)[0]
+            new = knit_covers(*after, single.model_copy(update={"covers": (now,)}))[0]
         except CoverError as error:
             notes.append(f"{error}; choose its sensing stitches again")
             continue
@@ -86,10 +89,10 @@ def sensing_changes(
             if a is None or b is None or (a.node, a.side) != (b.node, b.side):
                 moved += 1
         if moved:
+            check = f"; check them with `handloom sensors {path} show`" if path else ""
             notes.append(
                 f"cover {cover.name}: {moved} of its {len(cover.sensing)} sensing stitches now "
-                "lie on another part of the hand (they follow the stitch mesh); check them with "
-                f"`handloom sensors {path} show`"
+                f"lie on another part of the hand (they follow the stitch mesh){check}"
             )
     return notes
 

@@ -86,7 +86,7 @@ class Shape:
         """The nodes whose cage differs from rest."""
         out = []
         for node_id, index in assembly.cage.index.items():
-            if not np.allclose(self.points[index], assembly.cage.points[index], atol=1e-9):
+            if not np.allclose(self.points[index], assembly.cage.points[index], rtol=0, atol=1e-9):
                 out.append(node_id)
         return out
 

@@ -90,8 +90,12 @@ class GrammarPanel:
         said = said if made.added else []
         said += [f"turns {old} into {new}" for old, new in made.relabelled]
         said += ["closes the palm"] if made.palm_closed else []
+        said += [f"remakes cover {name}" for name in sorted(made.covers)]
         shown = " (drawn see-through)" if self.preview_handles else ""
-        self.preview_text.content = f"Preview: {', '.join(said) or 'changes no part'}{shown}."
+        notes = "".join(f"\n\n- {note}" for note in made.notes)
+        self.preview_text.content = (
+            f"Preview: {', '.join(said) or 'changes no part'}{shown}.{notes}"
+        )
 
     def apply(self) -> Update:
         return self.studio.state.apply(self.chosen())
@@ -100,5 +104,5 @@ class GrammarPanel:
         if update.all or (update.nodes and not update.shape):  # the derivation changed
             self.graph.content = self._graph_html()
             self.selected(self.studio.selected)
-        elif update.shape and self.preview_handles:  # the preview follows once a drag pauses
+        elif update.shape and self.steps:  # the preview follows once a drag pauses
             self.studio.later("preview", self.show_preview)

@@ -14,6 +14,7 @@ from __future__ import annotations
 import contextlib
 import re
 import threading
+import traceback
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -22,7 +23,7 @@ import numpy as np
 
 from handloom.errors import HandloomError
 from handloom.studio_scene import SCALE, ComponentMesh, SceneCache
-from handloom.studio_state import StudioState, Update
+from handloom.studio_state import StudioError, StudioState, Update
 
 LATER = 0.3  # s: how long a drag pauses before the slow views follow it
 
@@ -52,6 +53,7 @@ class Studio:
         self.cache = SceneCache()
         self.timers: dict[str, threading.Timer] = {}
         self.stopped = False
+        self.discard: tuple[object, Path] | None = None  # Open was pressed once over unsaved work
         gui = self.server.gui
         self.status = gui.add_markdown(self._title())
         self.message = gui.add_markdown("Click a green part to grow the hand from it.")
@@ -99,6 +101,10 @@ class Studio:
             except HandloomError as error:
                 self.message.content = f"**Refused:** {error}"
                 return False
+            except Exception as error:  # a handler must not fail where nobody sees it
+                traceback.print_exc()
+                self.message.content = f"**Failed:** {type(error).__name__}: {error}"
+                return False
         with self.lock:
             if isinstance(result, Update):
                 self.message.content = result.what
@@ -129,8 +135,17 @@ class Studio:
         self.state.save(Path(self.path_text.value))
         return Update(f"saved {self.state.path}")
 
-    def _reopen(self) -> None:
-        self.state.reopen(Path(self.path_text.value))
+    def _reopen(self) -> Update:
+        """Open the named file; with unsaved changes, only when asked twice."""
+        path = Path(self.path_text.value)
+        if self.state.dirty and self.discard != (self.state.current, path):
+            self.discard = (self.state.current, path)
+            raise StudioError(
+                "this design has unsaved changes: Save it first, or press Open again to "
+                f"discard them and open {path}"
+            )
+        self.discard = None
+        return self.state.reopen(path)
 
     # -- selection ----------------------------------------------------------------------------
 

@@ -54,10 +54,13 @@ class ShapePanel:
         self.lines: Any = None
         self.quiet = False  # set while the panel itself moves a slider
         self.editing = False  # set while a slider's or handle's edit is being made
+        self.dragging: int | None = None  # the control point whose handle is being dragged
         self.editing_text = gui.add_markdown("Select a part to show its cage.")
         self.target = gui.add_dropdown("Edits act on", [PART, FINGER])
         self.target.on_update(studio.handler(lambda: self.selected(studio.selected)))
         self.direction = gui.add_dropdown("Shear and bend", ["across", "through"])
+        # a new direction is a new edit: the shear or bend made so far is kept
+        self.direction.on_update(studio.handler(self._end_slider_edits))
         self.sliders = {}
         for op, (low, high, step, neutral) in SLIDERS.items():
             label = f"{op} (mm)" if op in ("shear", "bend") else f"{op} (×)"
@@ -122,38 +125,44 @@ class ShapePanel:
                 )
                 handle.on_update(self._drag_handler(vertex))
                 self.handles[vertex] = handle
-            elif not np.allclose(handle.position, at, atol=1e-9):
+            elif vertex != self.dragging and not np.allclose(handle.position, at, atol=1e-9):
                 handle.position = at
 
     # -- dragging a handle ----------------------------------------------------------------------
+    # viser stores each pose the browser sends in the handle before it calls back, and the
+    # callbacks may run late or out of order: each reads the handle's latest pose, and the
+    # panel never writes a pose back into a handle being dragged unless a move was refused.
 
     def _drag_handler(self, vertex: int) -> Any:
         def dragged(event: Any) -> None:
-            handle = self.handles.get(vertex)
-            if handle is None:
-                return
-            # handlers may run out of order on viser's thread pool: the handle's position now
-            # is the latest one the browser sent
+            phase = getattr(event, "phase", "update")
             with self.studio.lock:
+                handle = self.handles.get(vertex)
+                if handle is None:
+                    return
+                self.dragging = vertex if phase != "end" else None
                 self.drag(vertex, np.array(handle.position) / SCALE)
-                if getattr(event, "phase", "update") == "end":
+                if phase == "end":
                     self.studio.state.finish_live_edit()
+                    self.selected(self.studio.selected, keep_live=True)  # handles where points are
 
         return dragged
 
     def drag(self, vertex: int, to: np.ndarray) -> None:
-        """Move a cage control point (mm); a refused move puts the handle back."""
+        """Move a cage control point (mm) as part of one drag; a refused move puts the handle
+        back where the point is."""
         state = self.studio.state
-        if np.allclose(state.shape.points[vertex], to, atol=1e-9):
+        if np.array_equal(state.shape.points[vertex], to):
             return
+        self._end_slider_edits()
         edit = Edit(op="move", vertex=vertex, to=(float(to[0]), float(to[1]), float(to[2])))
         self.editing = True
         try:
-            self.studio.do(lambda: state.edit_shape(edit, live=f"move {vertex}"))
+            done = self.studio.do(lambda: state.edit_shape(edit, live=f"move {vertex}"))
         finally:
             self.editing = False
         handle = self.handles.get(vertex)
-        if handle is not None:
+        if not done and handle is not None:
             handle.position = state.shape.points[vertex] * SCALE
 
     # -- the named edits as sliders -----------------------------------------------------------
@@ -163,11 +172,20 @@ class ShapePanel:
             self._set_quietly(op, SLIDERS[op][3])
         self.studio.state.finish_live_edit()
 
+    def _end_slider_edits(self, but: str | None = None) -> None:
+        """End the sliders' edits in progress (all, or all but ``but``'s): they keep their
+        effect, and their sliders return to neutral."""
+        done = [o for o, v in self.accepted.items() if o != but and v != SLIDERS[o][3]]
+        if done:
+            self.studio.state.finish_live_edit()
+            for op in done:
+                self._set_quietly(op, SLIDERS[op][3])
+
     def _slider_handler(self, op: str) -> Any:
         def moved(_event: object) -> None:
             if self.quiet:
                 return
-            with self.studio.lock:
+            with self.studio.lock:  # the slider's latest value, as for a handle's pose
                 self.slide(op, float(self.sliders[op].value))
 
         return moved
@@ -175,13 +193,11 @@ class ShapePanel:
     def slide(self, op: str, value: float) -> None:
         """Make the edit ``op`` by ``value`` on the selected part (or finger), replacing this
         slider's edit in progress; refused, the slider goes back to its last accepted value.
-        Moving another slider first ends the earlier one's edit: it keeps its effect and its
-        slider returns to neutral."""
-        done_elsewhere = [o for o, v in self.accepted.items() if o != op and v != SLIDERS[o][3]]
-        if done_elsewhere:
-            self.studio.state.finish_live_edit()
-            for other in done_elsewhere:
-                self._set_quietly(other, SLIDERS[other][3])
+        Moving another slider (or a handle) first ends the earlier one's edit: it keeps its
+        effect and its slider returns to neutral."""
+        if value == self.accepted[op]:
+            return  # made already (a late callback for a value handled before)
+        self._end_slider_edits(but=op)
         self.editing = True
         try:
             done = self.studio.do(
@@ -189,7 +205,10 @@ class ShapePanel:
             )
         finally:
             self.editing = False
-        self._set_quietly(op, value if done else self.accepted[op])
+        if done:
+            self.accepted[op] = value
+        else:
+            self._set_quietly(op, self.accepted[op])
 
     def _set_quietly(self, op: str, value: float) -> None:
         self.accepted[op] = value

@@ -59,6 +59,29 @@ class Update:
     sensors: bool = False
 
 
+def covers_over(design: Design, sensors: SensorsRecord | None, names: set[str]) -> frozenset[str]:
+    """The covers that run over any of the named components: palm covers on those cells, and
+    finger covers whose chain (from its start, down to its end or the tips) holds one."""
+    if sensors is None:
+        return frozenset()
+    lowered = {n.lower() for n in names}
+    out = set()
+    for cover in sensors.covers:
+        if {c.lower() for c in cover.palm} & lowered:
+            out.add(cover.name)
+        if cover.start is None:
+            continue
+        stack = [design.node(cover.start)]
+        while stack:
+            node = stack.pop()
+            if node.name.lower() in lowered:
+                out.add(cover.name)
+                break
+            if cover.end is None or node.name.lower() != cover.end.lower():
+                stack.extend(child for _, child in design.ordered_children(node))
+    return frozenset(out)
+
+
 @dataclass(frozen=True)
 class Preview:
     """A rule application worked out but not applied: the document it would make, the parts it
@@ -72,6 +95,8 @@ class Preview:
     added: tuple[str, ...]
     relabelled: tuple[tuple[str, str], ...]  # (old name, new name)
     palm_closed: bool
+    covers: frozenset[str] = frozenset()  # the covers over what it touches: they are remade
+    notes: tuple[str, ...] = ()  # what that does to their sensing stitches
 
 
 @dataclass
@@ -94,7 +119,11 @@ class StudioState:
     def open(cls, path: Path) -> StudioState:
         design, record = load_design(path)
         snapshot = Snapshot(design, record.grammar, record.shape, record.sensors)
-        return cls(snapshot, Path(path), saved=snapshot)
+        made = cls(snapshot, Path(path), saved=snapshot)
+        # a shape the file's cage cannot make is refused here, naming the file, not later
+        made._shape = (design, record.shape, shape_from_record(made.assembly, record.shape,
+                                                               str(path)))  # fmt: skip
+        return made
 
     @classmethod
     def new(cls) -> StudioState:
@@ -118,13 +147,16 @@ class StudioState:
         self._tell(Update("saved"))
         return target
 
-    def reopen(self, path: Path) -> None:
-        """Open another file in place (the views redraw everything)."""
+    def reopen(self, path: Path) -> Update:
+        """Open another file in place (the views redraw everything). A file that cannot be
+        opened whole is refused, and this document stays as it was."""
         other = StudioState.open(path)
         self.current, self.path, self.saved = other.current, other.path, other.saved
+        self._assembly, self._shape = other._assembly, other._shape
         self.undo_stack.clear()
         self.redo_stack.clear()
-        self._tell(Update(f"opened {path}", all=True, shape=True, sensors=True))
+        self._live = None
+        return self._tell(Update(f"opened {path}", all=True, shape=True, sensors=True))
 
     # -- derived data -------------------------------------------------------------------------
 
@@ -186,27 +218,54 @@ class StudioState:
                 "shape first"
             ) from error
         touched = {updated.nodes[i].name for i in change.added}
-        touched |= {f"{new}{i}" for i, _, new in change.relabelled}
+        # a relabelled part is drawn anew under its new name, and its old one taken away
+        touched |= {f"{name}{i}" for i, old, new in change.relabelled for name in (old, new)}
         target = updated.nodes.get(next(iter(change.added), -1))
         if target is not None and target.parent is not None:
             touched.add(updated.nodes[target.parent].name)
-        snapshot = replace(self.current, design=updated, shape=shape,
-                           sensors=kept_sensors(updated, self.current.sensors))  # fmt: skip
+        sensors = kept_sensors(updated, self.current.sensors)
+        covered = covers_over(updated, sensors, touched)
+        notes = self._cover_notes(covered, sensors, assembly, moved)
+        snapshot = replace(self.current, design=updated, shape=shape, sensors=sensors)
         made = Preview(step, snapshot, assembly, moved, frozenset(touched),
                        tuple(updated.nodes[i].name for i in change.added),
                        tuple((f"{old}{i}", f"{new}{i}") for i, old, new in change.relabelled),
-                       bool(change.palm_closed))  # fmt: skip
+                       bool(change.palm_closed), covered, tuple(notes))  # fmt: skip
         self._preview = ((self.current, step), made)
         return made
 
+    def _cover_notes(
+        self, covered: frozenset[str], sensors: SensorsRecord | None, assembly: Assembly,
+        moved: Shape,
+    ) -> list[str]:  # fmt: skip
+        """What a rule does to the covers over the parts it touches: they follow relabelled
+        parts, and their sensing stitches may land elsewhere on the remade stitch mesh."""
+        before = self.current.sensors
+        if not covered or before is None or sensors is None:
+            return []
+        from handloom.sensor_edits import sensing_changes
+
+        old = {c.name: c for c in before.covers}
+        pairs = [(old[c.name], c) for c in sensors.covers if c.name in covered and c.name in old]
+        was = before.model_copy(update={"covers": tuple(a for a, _ in pairs)})
+        now = sensors.model_copy(update={"covers": tuple(b for _, b in pairs)})
+        renamed = [
+            f"cover {b.name} now starts at {b.start}" + (f" and ends at {b.end}" if b.end else "")
+            for a, b in pairs
+            if (a.start, a.end) != (b.start, b.end)
+        ]
+        changes = sensing_changes((self.assembly, self.shape), (assembly, moved), was,
+                                  None, renamed=now)  # fmt: skip
+        return renamed + changes
+
     def apply(self, step: Step) -> Update:
         made = self.preview(step)
-        covers_changed = made.snapshot.sensors != self.current.sensors
+        covers_changed = made.snapshot.sensors != self.current.sensors or bool(made.covers)
         self._commit(made.snapshot, step.describe())
         self._assembly = (made.snapshot.design, made.assembly)
         self._shape = (made.snapshot.design, made.snapshot.shape, made.shape)
-        update = Update(f"applied {step.describe()}", made.touched, all=made.palm_closed,
-                        sensors=covers_changed)  # fmt: skip
+        said = "; ".join([f"applied {step.describe()}", *made.notes])
+        update = Update(said, made.touched, all=made.palm_closed, sensors=covers_changed)
         return self._tell(update)
 
     # -- shape --------------------------------------------------------------------------------
