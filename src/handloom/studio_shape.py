@@ -87,6 +87,8 @@ class ShapePanel:
         the update is the panel's own edit in progress."""
         if not (keep_live and self.editing):
             self._reset_sliders()
+        if not keep_live:
+            self.dragging = None  # a drag whose end never came (a tab closed mid-drag)
         from handloom.cage import CELL_FACES
 
         assembly = self.studio.state.assembly
