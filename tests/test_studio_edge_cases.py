@@ -208,3 +208,121 @@ def test_a_move_of_a_micrometre_at_a_joint_is_saved_and_reopens(tmp_path):
     state.save()
     again = StudioState.open(tmp_path / "egg.json")  # every moved part's cage was written
     assert np.allclose(again.shape.points, state.shape.points, rtol=0, atol=1e-4)
+
+
+def test_save_after_a_refused_open_saves_the_design_to_its_own_file(tmp_path):
+    with _studio(_egg(tmp_path)) as studio:
+        studio.select("t9")
+        studio.shape.sliders["lengthen"].value = 1.1
+        other = tmp_path / "scissors.json"
+        shutil.copy(ROOT / "examples" / "scissors.json", other)
+        before = other.read_bytes()
+        studio.path_text.value = str(other)
+        studio.do(studio._reopen)
+        assert "press Save to save it to" in studio.message.content
+        studio.do(studio._save)
+        assert other.read_bytes() == before, "the file to open is not overwritten"
+        assert not studio.state.dirty and studio.state.path == tmp_path / "egg.json"
+        studio.do(studio._reopen)
+        assert studio.state.path == other
+
+
+def test_a_cover_named_by_a_bare_number_is_stored_by_its_name(tmp_path):
+    from handloom.design_file import CoverRecord
+
+    state = _egg(tmp_path)
+    state.add_cover(
+        CoverRecord.model_validate({"name": "extra", "start": "7", "end": "8", "sides": ["palmar"]})
+    )
+    state.save()
+    _, record = load_design(tmp_path / "egg.json")
+    extra = next(c for c in record.sensors.covers if c.name == "extra")
+    assert (extra.start, extra.end) == ("j7", "a8")
+
+
+def test_a_refusal_mid_gesture_keeps_the_value_sent_after_it(tmp_path):
+    with _studio(_egg(tmp_path)) as studio:
+        studio.select("t9")
+        slider = studio.shape.sliders["shear"]
+        pool = studio.server._thread_executor
+
+        def browser(value: float) -> list:
+            slider._impl.value = value
+            return [pool.submit(callback, None) for callback in slider._impl.update_cb]
+
+        for done in browser(8.0):
+            done.result()
+        refused = browser(30.0)  # a knife edge: refused
+        time.sleep(0.003)
+        last = browser(9.0)  # sent while 30 is being checked
+        for done in refused + last:
+            done.result()
+        edit = studio.state.current.shape.edits[-1]
+        assert (edit.op, edit.by) == ("shear", 9.0)
+        assert slider.value == 9.0
+
+
+def test_a_drag_whose_end_comes_before_its_last_move_still_settles(tmp_path):
+    from types import SimpleNamespace
+
+    with _studio(_egg(tmp_path)) as studio:
+        studio.select("t9")
+        shape = studio.shape
+        vertex = sorted(shape.handles)[-1]
+        handle = shape.handles[vertex]
+        start = studio.state.shape.points[vertex].copy()
+        callback = handle._impl_aux.update_cb[0]
+        handle._impl.position = (start + np.array([1.0, 0, 0])) * SCALE  # as viser stores it
+        callback(SimpleNamespace(phase="update"))
+        handle._impl.position = (start + np.array([2.0, 0, 0])) * SCALE  # as viser stores it
+        callback(SimpleNamespace(phase="end"))  # ahead of the last move's callback
+        callback(SimpleNamespace(phase="update"))
+        time.sleep(1.0)  # the drag has paused
+        assert shape.dragging is None
+        assert len(studio.state.undo_stack) == 1, "one drag, one step"
+        studio.do(studio.state.undo)
+        assert np.allclose(np.array(shape.handles[vertex].position) / SCALE, start)
+
+
+def test_a_second_click_on_apply_applies_nothing_unchosen():
+    with _studio(StudioState.new()) as studio:
+        studio.select("W0")
+        grammar = studio.grammar
+        assert studio.do(grammar.apply)
+        assert not studio.do(grammar.apply), "the list asks for the next rule"
+        assert len(studio.state.current.design.steps) == 1
+        assert studio.selected == "W0"
+
+
+def test_the_selection_follows_the_part_a_rule_relabels(tmp_path):
+    egg, _ = load_design(ROOT / "examples" / "egg.json")
+    k = next(i for i, s in enumerate(egg.steps) if s.rule == "Rf12" and s.at == "Q8")
+    with _studio(StudioState(Snapshot(derive(egg.grammar, egg.steps[:k])))) as studio:
+        studio.select("Q8")
+        grammar = studio.grammar
+        grammar.rule_choice.value = next(o for o in grammar.rule_choice.options
+                                         if o.startswith("Rf12"))  # fmt: skip
+        studio.do(grammar.apply)
+        assert studio.selected == "a8"
+        studio.do(studio.state.undo)
+        assert studio.selected == "Q8"
+
+
+def test_a_new_design_has_nothing_to_save_until_it_changes():
+    state = StudioState.new()
+    assert not state.dirty
+    state.apply(Step(rule="Rp1", at="W0", side="up"))
+    assert state.dirty
+
+
+def test_the_covers_kept_are_bounded(tmp_path):
+    from handloom.knit_files import KnitCache, knit_covers
+
+    state = _egg(tmp_path)
+    cache = KnitCache(limit=3)
+    sensors = state.current.sensors
+    for n in range(5):
+        cover = sensors.covers[0].model_copy(update={"sensing": ((30, 20 + n),)})
+        knit_covers(state.assembly, state.shape,
+                    sensors.model_copy(update={"covers": (cover,)}), cache=cache)  # fmt: skip
+    assert len(cache.covers) == 3 and len(cache.meshes) == 1

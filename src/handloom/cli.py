@@ -18,6 +18,7 @@ from rich.text import Text
 from handloom.derivation import Application, applicable_steps, apply_step, changed_parts, derive
 from handloom.design import Design, Step, empty_design, with_locks
 from handloom.design_file import (
+    CoverRecord,
     SensorsRecord,
     ShapeRecord,
     format_record,
@@ -91,23 +92,40 @@ def _save(path: Path, design: Design, grammar_ref: str) -> None:
     sensors = _loaded_sensors.get(path)
     kept = kept_sensors(design, sensors)
     if sensors is not None and kept is not None:
+        now = {cover.name: cover for cover in kept.covers}
         for cover in sensors.covers:
-            if cover not in kept.covers:
+            after = now.get(cover.name)
+            if after is None:
                 err.print(
-                    f"warning: sensor cover {cover.name} is dropped: a component it names is gone "
-                    "(or was renamed by the rule)"
+                    f"warning: sensor cover {cover.name} is dropped: a component it names is gone"
                 )
-        _warn_about_sensing(path, design, shape, kept)
+            elif (after.start, after.end, after.palm) != (cover.start, cover.end, cover.palm):
+                err.print(f"note: sensor cover {cover.name} follows its relabelled parts: "
+                          f"{_cover_span(after)}")  # fmt: skip
+        was = sensors.model_copy(update={"covers": tuple(c for c in sensors.covers
+                                                         if c.name in now)})  # fmt: skip
+        _warn_about_sensing(path, design, shape, was, kept)
     try:
         save_design(path, design, grammar_ref, shape, sensors)
     except OSError as error:
         _fail(f"{path}: cannot write the design file: {error.strerror}")
 
 
+def _cover_span(cover: CoverRecord) -> str:
+    if cover.palm:
+        return "cells " + ", ".join(cover.palm)
+    return f"from {cover.start}" + (f" to {cover.end}" if cover.end else "")
+
+
 def _warn_about_sensing(
-    path: Path, design: Design, shape: ShapeRecord | None, sensors: SensorsRecord
+    path: Path,
+    design: Design,
+    shape: ShapeRecord | None,
+    sensors: SensorsRecord,
+    renamed: SensorsRecord,
 ) -> None:
-    """Say (before writing) what a rule command does to the sensing stitches."""
+    """Say (before writing) what a rule command does to the sensing stitches (``sensors`` as the
+    file names the covers' parts, ``renamed`` as the changed design does)."""
     if not sensors.covers or not path.exists():
         return
     from handloom.assembly import assemble
@@ -121,7 +139,7 @@ def _warn_about_sensing(
         before = shape_from_record(old, old_record.shape, str(path)) if old_record.shape else None
         trimmed = kept_shape(design, shape)
         after = shape_from_record(new, trimmed, str(path)) if trimmed else None
-        notes = sensing_changes((old, before), (new, after), sensors, str(path))
+        notes = sensing_changes((old, before), (new, after), sensors, str(path), renamed)
     except HandloomError:
         return  # a design that does not load or assemble says so elsewhere
     for note in notes:

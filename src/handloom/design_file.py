@@ -294,7 +294,7 @@ def kept_sensors(design: Design, sensors: SensorsRecord | None) -> SensorsRecord
     def now(name: str | None) -> str | None:
         if name is None:
             return None
-        match = re.fullmatch(r"[A-Za-z]+(\d+)", name)
+        match = re.fullmatch(r"[A-Za-z]*(\d+)", name)  # j7, or 7
         if match is None:
             return name if name.lower() in names else ""
         node = design.nodes.get(int(match.group(1)))

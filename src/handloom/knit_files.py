@@ -43,6 +43,7 @@ class KnitCache:
 
     covers: dict[str, CoverKnit] = field(default_factory=dict)
     meshes: dict[str, StitchMesh] = field(default_factory=dict)
+    limit: int = 32  # covers kept (each holds its programs): the oldest go first
 
 
 def cover_spec(record: CoverRecord) -> CoverSpec:
@@ -105,6 +106,8 @@ def knit_covers(
             if fabric not in meshes:
                 meshes[fabric] = cover_mesh(assembly, points, cover)
             cache.covers[key] = knit_cover(assembly, points, cover, settings, title, meshes[fabric])
+            while len(cache.covers) > cache.limit:
+                del cache.covers[next(iter(cache.covers))]
         made.append(cache.covers[key])
     return made
 

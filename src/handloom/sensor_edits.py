@@ -107,6 +107,13 @@ def add_cover(
     """``sensors`` with ``cover`` added, checked as a build makes it (``cache``: covers made
     before for this same assembly and shape, as :func:`knit_covers` keeps them)."""
     sensors = sensors or SensorsRecord()
+    design = assembly.design
+    named = {  # the parts as the design names them (a bare number, or any case, is accepted)
+        "start": design.node(cover.start).name if cover.start else None,
+        "end": design.node(cover.end).name if cover.end else None,
+        "palm": tuple(design.node(cell).name for cell in cover.palm),
+    }
+    cover = cover.model_copy(update=named)
     if any(c.name.lower() == cover.name.lower() for c in sensors.covers):
         raise CoverError(f"there is a cover {cover.name} already: remove it or pick another name")
     updated = sensors.model_copy(update={"covers": (*sensors.covers, cover)})

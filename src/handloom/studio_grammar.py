@@ -14,6 +14,7 @@ if TYPE_CHECKING:
     from handloom.studio_server import Studio
 
 NO_RULE = "(select a green part)"
+CHOOSE = "(choose the next rule)"
 PREVIEW_OPACITY = 0.45
 
 
@@ -38,11 +39,14 @@ class GrammarPanel:
 
         return panel_svg(render_svg(self.studio.state.current.design), "handloom-graph")
 
-    def selected(self, node: str | None) -> None:
-        """List the rule applications at ``node``; the first is previewed."""
+    def selected(self, node: str | None, choose_first: bool = True) -> None:
+        """List the rule applications at ``node``; the first is previewed, or (after a rule,
+        so that a second click on Apply applies nothing unchosen) none is chosen."""
         here = self.studio.state.rules_at(node) if node is not None else []
         self.steps = {a.step.describe(): a.step for a in here}
         options = list(self.steps) or [NO_RULE if node is None else "(no rule applies here)"]
+        if self.steps and not choose_first:
+            options = [CHOOSE, *options]
         self.rule_choice.options = options
         if self.rule_choice.value != options[0]:
             self.rule_choice.value = options[0]  # type: ignore[misc]  # previews it
@@ -103,6 +107,6 @@ class GrammarPanel:
     def updated(self, update: Update) -> None:
         if update.all or (update.nodes and not update.shape):  # the derivation changed
             self.graph.content = self._graph_html()
-            self.selected(self.studio.selected)
-        elif update.shape and self.steps:  # the preview follows once a drag pauses
-            self.studio.later("preview", self.show_preview)
+            self.selected(self.studio.selected, choose_first=False)
+        elif (update.shape or update.sensors) and self.steps:  # the preview follows, once a
+            self.studio.later("preview", self.show_preview)  # drag pauses

@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from handloom.design import Design
 from handloom.errors import HandloomError
 from handloom.studio_scene import SCALE, ComponentMesh, SceneCache
 from handloom.studio_state import StudioError, StudioState, Update
@@ -33,6 +34,13 @@ def panel_svg(svg: str, css_class: str) -> str:
     svg = re.sub(r'<svg([^>]*?) width="[^"]*" height="[^"]*"', r'<svg\1 width="100%"', svg,
                  count=1)  # fmt: skip
     return f'<div class="{css_class}">{svg}</div>'
+
+
+def _same_node(design: Design, name: str) -> str | None:
+    """The node's name now: a rule may have relabelled it (Q8 became a8: the number stays)."""
+    match = re.fullmatch(r"[A-Za-z]*(\d+)", name)
+    node = design.nodes.get(int(match.group(1))) if match else None
+    return node.name if node is not None else None
 
 
 class Studio:
@@ -52,6 +60,7 @@ class Studio:
         self.parts: dict[str, tuple[Any, int]] = {}  # piece name → (scene handle, version)
         self.cache = SceneCache()
         self.timers: dict[str, threading.Timer] = {}
+        self.notes: list[str] = []
         self.stopped = False
         self.discard: tuple[object, Path] | None = None  # Open was pressed once over unsaved work
         gui = self.server.gui
@@ -96,6 +105,7 @@ class Studio:
         """Run one panel action (holding the Studio's lock, unless the action takes it only
         where it needs it); a refusal is shown, not raised. True if it went through."""
         with self.lock if locked else contextlib.nullcontext():
+            self.notes = []
             try:
                 result = action()
             except HandloomError as error:
@@ -108,8 +118,15 @@ class Studio:
         with self.lock:
             if isinstance(result, Update):
                 self.message.content = result.what
+            if self.notes:  # what the views could not follow
+                self.message.content += "".join(f"\n\n**Note:** {note}" for note in self.notes)
             self.status.content = self._title()
         return True
+
+    def note(self, text: str) -> None:
+        """Say something with the outcome of the action under way (a view that could not
+        follow an edit that went through)."""
+        self.notes.append(text)
 
     def handler(self, action: Callable[[], Any], locked: bool = True) -> Callable[[Any], None]:
         """A viser callback that runs ``action`` as :meth:`do` runs it."""
@@ -132,7 +149,13 @@ class Studio:
             timer.start()
 
     def _save(self) -> Update:
-        self.state.save(Path(self.path_text.value))
+        target = Path(self.path_text.value)
+        pending = self.discard[1] if self.discard is not None else None
+        if pending is not None and target == pending and self.state.path is not None:
+            # "Save it first": the design goes to its own file, not over the one to open
+            self.state.save(self.state.path)
+            return Update(f"saved {self.state.path}; press Open to open {pending}")
+        self.state.save(target)
         return Update(f"saved {self.state.path}")
 
     def _reopen(self) -> Update:
@@ -140,12 +163,20 @@ class Studio:
         path = Path(self.path_text.value)
         if self.state.dirty and self.discard != (self.state.current, path):
             self.discard = (self.state.current, path)
+            keep = (
+                f"press Save to save it to {self.state.path} first" if self.state.path
+                else "to keep it, type a new name in File and Save it first"
+            )  # fmt: skip
             raise StudioError(
-                "this design has unsaved changes: Save it first, or press Open again to "
-                f"discard them and open {path}"
+                f"this design has unsaved changes: {keep}, or press Open again to discard "
+                f"them and open {path}"
             )
         self.discard = None
-        return self.state.reopen(path)
+        try:
+            return self.state.reopen(path)
+        except HandloomError:
+            self.path_text.value = str(self.state.path or "hand.json")  # type: ignore[misc]
+            raise
 
     # -- selection ----------------------------------------------------------------------------
 
@@ -207,13 +238,13 @@ class Studio:
         elif update.nodes:
             self.redraw(update.nodes)  # a rule or a shape edit: just the parts it touched
         if self.selected is not None:  # a rule may relabel it, an undo may take it away
-            try:
-                self.selected = self.state.current.design.node(self.selected).name
-            except HandloomError:
-                self.selected = None
-        self.grammar.updated(update)
-        self.shape.selected(self.selected, keep_live=True)  # joints settle: handles follow
-        self.touch.updated(update)
+            self.selected = _same_node(self.state.current.design, self.selected)
+        try:
+            self.grammar.updated(update)
+            self.shape.selected(self.selected, keep_live=True)  # joints settle: handles follow
+            self.touch.updated(update)
+        except HandloomError as error:  # the edit went through: a view could not follow it
+            self.note(str(error))
 
     def stop(self) -> None:
         with self.lock:

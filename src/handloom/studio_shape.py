@@ -136,19 +136,24 @@ class ShapePanel:
     # panel never writes a pose back into a handle being dragged unless a move was refused.
 
     def _drag_handler(self, vertex: int) -> Any:
-        def dragged(event: Any) -> None:
-            phase = getattr(event, "phase", "update")
+        def dragged(_event: Any) -> None:
+            # whatever the phase: even "end" may come before the last "update"
             with self.studio.lock:
                 handle = self.handles.get(vertex)
                 if handle is None:
                     return
-                self.dragging = vertex if phase != "end" else None
+                self.dragging = vertex
                 self.drag(vertex, np.array(handle.position) / SCALE)
-                if phase == "end":
-                    self.studio.state.finish_live_edit()
-                    self.selected(self.studio.selected, keep_live=True)  # handles where points are
+                self.studio.later(f"drag {vertex}", lambda: self._dropped(vertex))
 
         return dragged
+
+    def _dropped(self, vertex: int) -> None:
+        """A drag has paused: it is one edit, and the handles go where the points are."""
+        if self.dragging == vertex:
+            self.dragging = None
+            self.studio.state.finish_live_edit()
+            self.selected(self.studio.selected, keep_live=True)
 
     def drag(self, vertex: int, to: np.ndarray) -> None:
         """Move a cage control point (mm) as part of one drag; a refused move puts the handle
@@ -164,8 +169,8 @@ class ShapePanel:
         finally:
             self.editing = False
         handle = self.handles.get(vertex)
-        if not done and handle is not None:
-            handle.position = state.shape.points[vertex] * SCALE
+        if not done and handle is not None and np.allclose(handle.position, to * SCALE):
+            handle.position = state.shape.points[vertex] * SCALE  # unless a newer pose came
 
     # -- the named edits as sliders -----------------------------------------------------------
 
@@ -209,7 +214,7 @@ class ShapePanel:
             self.editing = False
         if done:
             self.accepted[op] = value
-        else:
+        elif self.sliders[op].value == value:  # back, unless a newer value came meanwhile
             self._set_quietly(op, self.accepted[op])
 
     def _set_quietly(self, op: str, value: float) -> None:

@@ -127,7 +127,8 @@ class StudioState:
 
     @classmethod
     def new(cls) -> StudioState:
-        return cls(Snapshot(empty_design(reference_grammar())))
+        empty = Snapshot(empty_design(reference_grammar()))
+        return cls(empty, saved=empty)  # nothing to save until something is done
 
     @property
     def dirty(self) -> bool:

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from handloom.errors import HandloomError
 from handloom.studio_scene import SCALE
 from handloom.studio_state import StudioError, Update
 
@@ -96,7 +97,13 @@ class TouchPanel:
             return
         single = sensors.model_copy(update={"covers": tuple(c for c in sensors.covers
                                                              if c.name == name)})  # fmt: skip
-        knit = knit_covers(state.assembly, state.shape, single, cache=state.knit_cache())[0]
+        try:
+            knit = knit_covers(state.assembly, state.shape, single, cache=state.knit_cache())[0]
+        except HandloomError as error:  # the design changed under it: say so, keep going
+            self.report.content = f"**Cover {name} cannot be made now:** {error}"
+            self.pattern.content = ""
+            self.studio.note(str(error))
+            return
         mesh = cover_trimesh(knit)
         self.handle = self.studio.server.scene.add_mesh_trimesh("/cover", mesh, scale=SCALE)
         self.handle.on_click(self._clicked)
