@@ -199,8 +199,9 @@ class StudioState:
     def preview(self, step: Step) -> Preview:
         """What applying ``step`` would make, checked as :meth:`apply` checks it, without
         applying it; :class:`StudioError` says why it would be refused."""
-        if self._preview is not None and self._preview[0] == (self.current, step):
-            return self._preview[1]
+        known = self._preview
+        if known is not None and known[0][0] is self.current and known[0][1] == step:
+            return known[1]
         design = self.current.design
         try:
             updated, change = apply_step(design, step)
