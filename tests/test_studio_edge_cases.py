@@ -187,12 +187,22 @@ def test_errors_that_are_not_refusals_are_shown_too(tmp_path):
         assert studio.message.content.startswith("**Failed:**")
 
 
-def test_a_refused_preview_is_worked_out_again_after_a_shape_edit(tmp_path):
-    with _studio(_egg(tmp_path)) as studio:
-        studio.select("t9")
-        studio.grammar.steps = {"a rule": Step(rule="Rf12", at="Q8")}  # as if one were listed
-        studio.shape.sliders["lengthen"].value = 1.1
-        assert "preview" in studio.timers, "the preview is redone once the gesture pauses"
+def test_a_preview_that_draws_nothing_is_worked_out_again_after_a_shape_edit():
+    wing, _ = load_design(ROOT / "examples" / "wing_screw.json")
+    with _studio(StudioState(Snapshot(derive(wing.grammar, wing.steps[:-1])))) as studio:
+        cell = next(n.name for n in studio.state.current.design.nodes.values() if n.cell)
+        studio.select(cell)
+        grammar = studio.grammar
+        assert grammar.preview_text.content == "Preview: closes the palm."
+        assert not grammar.preview_handles
+        vertex = max(studio.shape.handles)
+        studio.shape.drag(vertex, studio.state.shape.points[vertex] * 1.002)
+        assert "shape move" in studio.message.content, studio.message.content
+        assert grammar.drawn[0] is not studio.state.current, "shown for the shape before"
+        deadline = time.time() + 10
+        while grammar.drawn[0] is not studio.state.current and time.time() < deadline:
+            time.sleep(0.05)
+        assert grammar.drawn[0] is studio.state.current, "worked out again once it paused"
 
 
 def test_a_move_of_a_micrometre_at_a_joint_is_saved_and_reopens(tmp_path):

@@ -111,6 +111,12 @@ class Design:
             raise UnknownNode(f"node {number} is {node.name}, not {name}")
         return node
 
+    def node_now(self, name: str) -> Node | None:
+        """The node a name (or bare id) named, under whatever symbol it has now (a rule may
+        relabel Q8 as a8: the number stays), or None if there is no such node."""
+        match = re.fullmatch(r"[A-Za-z]*([0-9]{1,9})", name.strip())
+        return self.nodes.get(int(match.group(1))) if match else None
+
     def _names_hint(self) -> str:
         names = [n.name for n in self.nodes.values()]
         return ", ".join(names[:12]) + (", …" if len(names) > 12 else "")

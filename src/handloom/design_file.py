@@ -8,7 +8,6 @@ fixed (one rule application a line) so files diff well; load then save gives bac
 from __future__ import annotations
 
 import json
-import re
 from dataclasses import replace
 from pathlib import Path
 from typing import Annotated, Any, Final, Literal
@@ -289,15 +288,11 @@ def kept_sensors(design: Design, sensors: SensorsRecord | None) -> SensorsRecord
     component a rule relabelled keeps its number (Q8 becomes a8), and its covers follow it."""
     if sensors is None:
         return None
-    names = {n.name.lower() for n in design.nodes.values()}
 
-    def now(name: str | None) -> str | None:
+    def now(name: str | None) -> str | None:  # "" for a component that is gone
         if name is None:
             return None
-        match = re.fullmatch(r"[A-Za-z]*(\d+)", name)  # j7, or 7
-        if match is None:
-            return name if name.lower() in names else ""
-        node = design.nodes.get(int(match.group(1)))
+        node = design.node_now(name)
         return node.name if node is not None else ""
 
     kept = []

@@ -90,8 +90,8 @@ class GrammarPanel:
                 name = f"/preview/{mesh.node.replace(' ', '_')}"
                 self.preview_handles.append(self.studio.add_mesh(name, mesh, PREVIEW_OPACITY))
         design = made.snapshot.design
-        said = [f"adds {', '.join(f'{n} ({design.node(n).symbol})' for n in made.added)}"]
-        said = said if made.added else []
+        added = ", ".join(f"{n} ({design.node(n).symbol})" for n in made.added)
+        said = [f"adds {added}"] if made.added else []
         said += [f"turns {old} into {new}" for old, new in made.relabelled]
         said += ["closes the palm"] if made.palm_closed else []
         said += [f"remakes cover {name}" for name in sorted(made.covers)]

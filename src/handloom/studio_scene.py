@@ -9,6 +9,7 @@ product per piece, and after a rule only the new or changed components are built
 
 from __future__ import annotations
 
+from collections.abc import Hashable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -30,8 +31,7 @@ class ComponentMesh:
     node: str  # "j7 body", "j7 pin", …
     faces: NDArray[np.int64]
     colour: tuple[int, int, int]
-    terminal: bool
-    version: int  # equal versions, equal meshes
+    version: Hashable  # equal versions, equal meshes
     cage_map: CageMap
     cage_points: NDArray[np.float64]  # the component's control points now
 
@@ -75,12 +75,12 @@ class SceneCache:
             if key not in self.bound:
                 self.bound[key] = self._bind(assembly, node_id)
             now = points[index]
-            version = hash((key, placed.terminal, now.tobytes()))
+            version = (key, placed.terminal, now.tobytes())
             colour = _rgb(YELLOW if placed.terminal else GREEN)
             for label, faces, cage_map in self.bound[key]:
                 out.append(ComponentMesh(
                     f"{placed.name} {label}", faces, _rgb(GREY) if label == "pin" else colour,
-                    placed.terminal, hash((version, label)), cage_map, now,
+                    (version, label), cage_map, now,
                 ))  # fmt: skip
         if only is None and forget:  # forget what the design no longer has
             self.bound = {k: v for k, v in self.bound.items() if k in keep}

@@ -15,13 +15,12 @@ import contextlib
 import re
 import threading
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Hashable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from handloom.design import Design
 from handloom.errors import HandloomError
 from handloom.studio_scene import SCALE, ComponentMesh, SceneCache
 from handloom.studio_state import StudioError, StudioState, Update
@@ -34,13 +33,6 @@ def panel_svg(svg: str, css_class: str) -> str:
     svg = re.sub(r'<svg([^>]*?) width="[^"]*" height="[^"]*"', r'<svg\1 width="100%"', svg,
                  count=1)  # fmt: skip
     return f'<div class="{css_class}">{svg}</div>'
-
-
-def _same_node(design: Design, name: str) -> str | None:
-    """The node's name now: a rule may have relabelled it (Q8 became a8: the number stays)."""
-    match = re.fullmatch(r"[A-Za-z]*(\d+)", name)
-    node = design.nodes.get(int(match.group(1))) if match else None
-    return node.name if node is not None else None
 
 
 class Studio:
@@ -57,7 +49,7 @@ class Studio:
         self.server = viser.ViserServer(host=host, port=port, verbose=False)
         self.lock = threading.RLock()  # one edit at a time, whichever tab it comes from
         self.selected: str | None = None
-        self.parts: dict[str, tuple[Any, int]] = {}  # piece name → (scene handle, version)
+        self.parts: dict[str, tuple[Any, Hashable]] = {}  # piece name → (scene handle, version)
         self.cache = SceneCache()
         self.timers: dict[str, threading.Timer] = {}
         self.notes: list[str] = []
@@ -238,7 +230,8 @@ class Studio:
         elif update.nodes:
             self.redraw(update.nodes)  # a rule or a shape edit: just the parts it touched
         if self.selected is not None:  # a rule may relabel it, an undo may take it away
-            self.selected = _same_node(self.state.current.design, self.selected)
+            node = self.state.current.design.node_now(self.selected)
+            self.selected = node.name if node is not None else None
         try:
             self.grammar.updated(update)
             self.shape.selected(self.selected, keep_live=True)  # joints settle: handles follow
