@@ -53,7 +53,7 @@ examples: $(STAMP)
 	for hand in $(HANDS); do $(BIN)/handloom example $$hand -o examples/$$hand.json || exit 1; done
 
 docs: $(STAMP)
-	HANDLOOM_UPDATE_DOCS=1 $(BIN)/pytest -q tests/test_docs.py tests/test_studio_browser.py
+	HANDLOOM_UPDATE_DOCS=1 $(BIN)/pytest -q tests/test_docs.py tests/test_architecture.py tests/test_studio_browser.py
 
 clean:
 	rm -rf $(VENV) build .pytest_cache .mypy_cache .ruff_cache .hypothesis

@@ -13,14 +13,14 @@ import json
 import tempfile
 from pathlib import Path
 
-from handloom.assembly import Assembly, assemble
-from handloom.build import build
-from handloom.cable_checks import blocked_cables
-from handloom.cables import route_cables
-from handloom.dimensions import DEFAULT_PRINTER, PRINTERS
-from handloom.paper_hands import PAPER_HANDS
-from handloom.part_checks import check_part, intersections
-from handloom.print_parts import print_parts
+from handloom.make.build import build
+from handloom.paper.hands import PAPER_HANDS
+from handloom.parts.assembly import Assembly, assemble
+from handloom.parts.cable_checks import blocked_cables
+from handloom.parts.cables import route_cables
+from handloom.parts.checks import check_part, intersections
+from handloom.parts.dimensions import DEFAULT_PRINTER, PRINTERS
+from handloom.parts.print_parts import print_parts
 from timing import median_seconds
 
 REPEATS = 3

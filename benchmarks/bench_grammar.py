@@ -18,10 +18,10 @@ import sys
 from functools import partial
 from pathlib import Path
 
-from handloom.derivation import applicable_steps, apply_step, derive
-from handloom.design_space import count_design_space
-from handloom.grammar import reference_grammar
-from handloom.paper_hands import PAPER_HANDS
+from handloom.grammar.derivation import applicable_steps, apply_step, derive
+from handloom.grammar.design_space import count_design_space
+from handloom.grammar.rules import reference_grammar
+from handloom.paper.hands import PAPER_HANDS
 from timing import median_seconds
 
 

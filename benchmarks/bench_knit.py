@@ -14,13 +14,13 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from handloom.assembly import assemble
 from handloom.design_file import load_design
-from handloom.knit_files import LAYERS, CoverKnit, check_on_machine, knit_covers
-from handloom.knitout_passes import passes
-from handloom.pattern_svg import pattern_svg
-from handloom.sensor_map import sensor_map
-from handloom.shape_record import shape_from_record
+from handloom.knit.carriage_passes import passes
+from handloom.knit.pattern_svg import pattern_svg
+from handloom.knit.programs import LAYERS, CoverKnit, check_on_machine, knit_covers
+from handloom.knit.sensor_map import sensor_map
+from handloom.parts.assembly import assemble
+from handloom.shape.record import shape_from_record
 from timing import median_seconds
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"

@@ -16,12 +16,13 @@ import json
 
 import numpy as np
 
-from handloom.assembly import assemble
-from handloom.cage_map import bind
-from handloom.deformed_parts import REFINE, _cells_of
-from handloom.paper_hands import PAPER_HANDS
-from handloom.print_parts import print_parts, to_trimesh
-from handloom.shape import Edit, apply_edit, rest_shape
+from handloom.paper.hands import PAPER_HANDS
+from handloom.parts.assembly import assemble
+from handloom.parts.print_parts import print_parts, to_trimesh
+from handloom.shape.cage_map import bind
+from handloom.shape.control_points import rest_shape
+from handloom.shape.deformed_parts import REFINE, _cells_of
+from handloom.shape.edits import Edit, apply_edit
 from timing import median_seconds
 
 REPEATS = 41

@@ -31,12 +31,12 @@ from pathlib import Path
 
 import numpy as np
 
-from handloom.derivation import derive
-from handloom.design import with_locks
 from handloom.design_file import load_design
-from handloom.studio_scene import SCALE
-from handloom.studio_server import Studio
-from handloom.studio_state import Snapshot, StudioState
+from handloom.grammar.derivation import derive
+from handloom.grammar.design import with_locks
+from handloom.studio.scene import SCALE
+from handloom.studio.server import Studio
+from handloom.studio.state import Snapshot, StudioState
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 EVENTS = 50

@@ -6,11 +6,11 @@ from pathlib import Path
 
 import pytest
 
-from handloom.design import Step
-from handloom.grammar import Grammar, reference_grammar
+from handloom.grammar.design import Step
+from handloom.grammar.rules import Grammar, reference_grammar
 
 ROOT = Path(__file__).resolve().parent.parent
-REFERENCE_TOML = ROOT / "src" / "handloom" / "data" / "reference_grammar.toml"
+REFERENCE_TOML = ROOT / "src" / "handloom" / "grammar" / "reference_grammar.toml"
 
 
 @pytest.fixture(scope="session")

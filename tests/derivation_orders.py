@@ -11,8 +11,8 @@ import random
 import re
 from dataclasses import replace
 
-from handloom.derivation import apply_step, check_step
-from handloom.design import Design, Step, empty_design
+from handloom.grammar.derivation import apply_step, check_step
+from handloom.grammar.design import Design, Step, empty_design
 
 Path = tuple[str, ...]
 

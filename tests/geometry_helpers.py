@@ -5,13 +5,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cache
 
-from handloom.assembly import Assembly, assemble
-from handloom.cable_checks import blocked_cables
-from handloom.design import Design
-from handloom.dimensions import DEFAULT_PRINTER, PRINTERS
-from handloom.paper_hands import PAPER_HANDS
-from handloom.part_checks import PartReport, check_part, intersections
-from handloom.print_parts import PartsResult, print_parts
+from handloom.grammar.design import Design
+from handloom.paper.hands import PAPER_HANDS
+from handloom.parts.assembly import Assembly, assemble
+from handloom.parts.cable_checks import blocked_cables
+from handloom.parts.checks import PartReport, check_part, intersections
+from handloom.parts.dimensions import DEFAULT_PRINTER, PRINTERS
+from handloom.parts.print_parts import PartsResult, print_parts
 
 
 @dataclass(frozen=True)

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from handloom.assembly import MatingError, assemble
-from handloom.design import ROOT
-from handloom.dimensions import DIMENSIONS
-from handloom.frames import apply
-from handloom.paper_hands import PAPER_HANDS
+from handloom.grammar.design import ROOT
+from handloom.paper.hands import PAPER_HANDS
+from handloom.parts.assembly import MatingError, assemble
+from handloom.parts.dimensions import DIMENSIONS
+from handloom.parts.frames import apply
 
 HANDS = list(PAPER_HANDS)
 
@@ -92,7 +92,7 @@ def test_a_locked_joint_fuses_its_parts() -> None:
 def test_faces_that_do_not_meet_are_refused() -> None:
     from dataclasses import replace
 
-    import handloom.assembly as assembly_module
+    import handloom.parts.assembly as assembly_module
 
     design = PAPER_HANDS["wing_screw"].design()
     a = assemble(design)
@@ -106,9 +106,9 @@ def test_faces_that_do_not_meet_are_refused() -> None:
 
 
 def test_partial_designs_assemble_and_render() -> None:
-    from handloom.derivation import derive
-    from handloom.hand_model import hand_meshes
-    from handloom.render import GREEN, YELLOW
+    from handloom.grammar.derivation import derive
+    from handloom.make.hand_model import hand_meshes
+    from handloom.make.render import GREEN, YELLOW
 
     full = PAPER_HANDS["egg"].design()
     partial = derive(full.grammar, full.steps[:9])
@@ -123,7 +123,7 @@ def test_partial_designs_assemble_and_render() -> None:
 def test_the_hand_cage_is_closed_and_the_knitting_surface_runs_across_mating_faces(
     hand: str,
 ) -> None:
-    from handloom.hand_model import cage_mesh, knitting_mesh
+    from handloom.make.hand_model import cage_mesh, knitting_mesh
 
     a = assemble(PAPER_HANDS[hand].design())
     cage = cage_mesh(a)

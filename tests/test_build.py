@@ -11,12 +11,12 @@ import pytest
 import trimesh
 
 from geometry_helpers import checked_paper_hand
-from handloom import solids
-from handloom.build import IncompleteDesign, build
-from handloom.derivation import derive
-from handloom.dimensions import DIMENSIONS, PRINTERS
-from handloom.paper_hands import PAPER_HANDS
-from handloom.part_checks import check_part, intersections, lay_flat, wall_thickness
+from handloom.grammar.derivation import derive
+from handloom.make.build import IncompleteDesign, build
+from handloom.paper.hands import PAPER_HANDS
+from handloom.parts import solids
+from handloom.parts.checks import check_part, intersections, lay_flat, wall_thickness
+from handloom.parts.dimensions import DIMENSIONS, PRINTERS
 
 HANDS = list(PAPER_HANDS)
 
@@ -159,7 +159,7 @@ def test_identical_parts_are_counted_and_mirror_images_are_not(tmp_path: Path) -
 
 
 def test_same_shape_is_up_to_rotation_not_reflection() -> None:
-    from handloom.part_identity import same_shape
+    from handloom.make.identical_parts import same_shape
 
     base = trimesh.creation.box((30, 10, 5))
     notch = trimesh.creation.box((4, 4, 6))
@@ -177,9 +177,9 @@ def test_same_shape_is_up_to_rotation_not_reflection() -> None:
 
 
 def test_joints_report_how_far_they_really_turn() -> None:
-    from handloom.assembly import assemble
-    from handloom.joint_ranges import free_ranges
-    from handloom.print_parts import print_parts
+    from handloom.parts.assembly import assemble
+    from handloom.parts.joint_ranges import free_ranges
+    from handloom.parts.print_parts import print_parts
 
     egg = assemble(PAPER_HANDS["egg"].design())
     ranges = free_ranges(egg, print_parts(egg))

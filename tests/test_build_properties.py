@@ -9,12 +9,12 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from geometry_helpers import check_design
-from handloom.collisions import cage_collisions, change_collides
-from handloom.derivation import changed_parts
-from handloom.design import Design
-from handloom.dimensions import DEFAULT_PRINTER, DIMENSIONS, PRINTERS
-from handloom.grammar import reference_grammar
-from handloom.random_derivation import random_design
+from handloom.grammar.derivation import changed_parts
+from handloom.grammar.design import Design
+from handloom.grammar.random_derivation import random_design
+from handloom.grammar.rules import reference_grammar
+from handloom.parts.collisions import cage_collisions, change_collides
+from handloom.parts.dimensions import DEFAULT_PRINTER, DIMENSIONS, PRINTERS
 
 GRAMMAR = reference_grammar()
 

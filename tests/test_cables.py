@@ -6,16 +6,16 @@ import numpy as np
 import pytest
 
 from geometry_helpers import checked_paper_hand
-from handloom import solids
-from handloom.assembly import assemble
-from handloom.cable_checks import blocked_cables
-from handloom.cables import CableRoutingError, route_cables
-from handloom.derivation import derive
-from handloom.design import Step
-from handloom.dimensions import DIMENSIONS
-from handloom.frames import apply
-from handloom.paper_hands import PAPER_HANDS
-from handloom.print_parts import placed_pieces
+from handloom.grammar.derivation import derive
+from handloom.grammar.design import Step
+from handloom.paper.hands import PAPER_HANDS
+from handloom.parts import solids
+from handloom.parts.assembly import assemble
+from handloom.parts.cable_checks import blocked_cables
+from handloom.parts.cables import CableRoutingError, route_cables
+from handloom.parts.dimensions import DIMENSIONS
+from handloom.parts.frames import apply
+from handloom.parts.print_parts import placed_pieces
 
 HANDS = list(PAPER_HANDS)
 
@@ -81,7 +81,7 @@ def test_cable_lengths_follow_the_routed_path() -> None:
 
 
 def test_too_many_joints_in_one_finger_is_a_clear_error(grammar: object) -> None:
-    from handloom.grammar import Grammar
+    from handloom.grammar.rules import Grammar
 
     assert isinstance(grammar, Grammar)
     steps = [Step("Rp2", "W0", side="up"), Step("Rf3", "k1")]

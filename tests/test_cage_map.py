@@ -6,8 +6,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from handloom.cage import box_cell, trilinear
-from handloom.cage_map import bind, invert, jacobian_bounds
+from handloom.parts.cage import box_cell, trilinear
+from handloom.shape.cage_map import bind, invert, jacobian_bounds
 
 CELL = box_cell((0, 0, 0), (24, 30, 24))
 
@@ -44,7 +44,7 @@ def test_two_cells_sharing_a_face_stay_glued_after_any_move(seed: int) -> None:
 
 
 def test_the_fold_check_sees_inside_the_cell_not_only_the_corners() -> None:
-    from handloom.cage_map import _derivatives
+    from handloom.shape.cage_map import _derivatives
 
     rng = np.random.default_rng(3)
     grid = np.array(

@@ -113,7 +113,7 @@ def test_undo_drops_a_lock_whose_joint_it_takes_back(tmp_path):
 
 def test_a_user_grammar_is_found_from_the_design_files_folder(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    grammar = (ROOT / "src" / "handloom" / "data" / "reference_grammar.toml").read_text()
+    grammar = (ROOT / "src" / "handloom" / "grammar" / "reference_grammar.toml").read_text()
     Path("mine.toml").write_text(grammar)
     Path("designs").mkdir()
     run("new", "designs/hand.json", "--grammar", "mine.toml")
@@ -179,7 +179,7 @@ def test_count_json():
 
 
 def test_messages_with_brackets_are_printed_as_they_are(tmp_path):
-    grammar = (ROOT / "src" / "handloom" / "data" / "reference_grammar.toml").read_text()
+    grammar = (ROOT / "src" / "handloom" / "grammar" / "reference_grammar.toml").read_text()
     broken = grammar.replace(
         "[options.branches]\nvalues = [2, 3]", "[options.spare]\nvalues = [2, 3]"
     )

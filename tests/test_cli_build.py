@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 
 from conftest import ROOT
 from handloom.cli import app
-from handloom.slicer import SlicerError, find_slicer, parse_gcode_estimates
+from handloom.make.slicer import SlicerError, find_slicer, parse_gcode_estimates
 
 runner = CliRunner()
 
@@ -124,9 +124,9 @@ def test_build_slice_adds_print_time_and_material(tmp_path: Path) -> None:
 
 
 def test_random_designs_from_the_cli_do_not_collide(tmp_path: Path) -> None:
-    from handloom.assembly import assemble
-    from handloom.collisions import cage_collisions
     from handloom.design_file import load_design
+    from handloom.parts.assembly import assemble
+    from handloom.parts.collisions import cage_collisions
 
     for seed in (1, 3):
         path = tmp_path / f"r{seed}.json"

@@ -107,10 +107,10 @@ def test_model_shows_the_covers_on_the_hand(tmp_path):
     scene = trimesh.load(out)
     covers = {name: g for name, g in scene.geometry.items() if name.startswith("cover ")}
     assert set(covers) == {f"cover finger{i}" for i in range(1, 5)}
-    from handloom.assembly import assemble
-    from handloom.cover_model import LIFT
-    from handloom.hand_model import knitting_mesh
-    from handloom.shape_record import shape_from_record
+    from handloom.knit.cover_model import LIFT
+    from handloom.make.hand_model import knitting_mesh
+    from handloom.parts.assembly import assemble
+    from handloom.shape.record import shape_from_record
 
     design, record = load_design(EXAMPLES / "egg.json")
     assembly = assemble(design)

@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 import trimesh
 
-from handloom.cage import CELL_FACES, inside_cell
-from handloom.component_library import builtin_model
-from handloom.component_model import ComponentModel
-from handloom.dimensions import DIMENSIONS
-from handloom.print_parts import to_trimesh
+from handloom.parts.cage import CELL_FACES, inside_cell
+from handloom.parts.component_library import builtin_model
+from handloom.parts.component_model import ComponentModel
+from handloom.parts.dimensions import DIMENSIONS
+from handloom.parts.print_parts import to_trimesh
 
 COMPONENTS = [
     ("wrist", None, False),
@@ -42,7 +42,7 @@ def model(component: str, branches: int | None, locked: bool) -> ComponentModel:
 
 
 def test_all_thirteen_reference_components_have_models(grammar: object) -> None:
-    from handloom.grammar import Grammar
+    from handloom.grammar.rules import Grammar
 
     assert isinstance(grammar, Grammar)
     components = set(grammar.spec.components)

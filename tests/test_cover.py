@@ -8,12 +8,12 @@ import pytest
 import trimesh
 
 from conftest import ROOT
-from handloom.assembly import assemble
-from handloom.cover import CoverError, CoverSpec, knit_points, unfold
 from handloom.design_file import load_design
-from handloom.hand_model import knitting_mesh
-from handloom.shape_record import shape_from_record
-from handloom.stitch_mesh import Gauge, stitch_mesh
+from handloom.knit.cover import CoverError, CoverSpec, knit_points, unfold
+from handloom.knit.stitch_mesh import Gauge, stitch_mesh
+from handloom.make.hand_model import knitting_mesh
+from handloom.parts.assembly import assemble
+from handloom.shape.record import shape_from_record
 
 ALL_AROUND = ("left", "palmar", "right", "tip")
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 import pytest
 
 from conftest import s
-from handloom.derivation import applicable_steps, apply_step, check_step, derive
-from handloom.design import empty_design
 from handloom.errors import RuleNotApplicable, UnknownNode
+from handloom.grammar.derivation import applicable_steps, apply_step, check_step, derive
+from handloom.grammar.design import empty_design
 
 EGG_PALM = [
     s("Rp1", "W0", side="up"),

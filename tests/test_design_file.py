@@ -11,15 +11,15 @@ import pytest
 from conftest import ROOT
 from handloom.design_file import load_design, save_design
 from handloom.errors import DesignFileError
-from handloom.paper_hands import PAPER_HANDS
+from handloom.paper.hands import PAPER_HANDS
 
 EXAMPLES = ROOT / "examples"
 
 
 @pytest.mark.parametrize("name", list(PAPER_HANDS))
 def test_shipped_examples_are_the_recipes_and_round_trip_byte_for_byte(name, tmp_path):
-    from handloom.paper_sensors import paper_sensors_record
-    from handloom.paper_shapes import paper_shape_record
+    from handloom.paper.sensors import paper_sensors_record
+    from handloom.paper.shapes import paper_shape_record
 
     shipped = EXAMPLES / f"{name}.json"
     design, record = load_design(shipped)
@@ -135,7 +135,7 @@ def test_a_failed_write_leaves_the_old_file_whole(tmp_path, monkeypatch):
 
 
 def test_a_design_with_a_user_grammar_finds_it_beside_the_file(tmp_path):
-    grammar_text = (ROOT / "src" / "handloom" / "data" / "reference_grammar.toml").read_text()
+    grammar_text = (ROOT / "src" / "handloom" / "grammar" / "reference_grammar.toml").read_text()
     (tmp_path / "mine.toml").write_text(grammar_text.replace('name = "reference"', 'name = "mine"'))
     document = _egg_document()
     document["grammar"] = "mine.toml"

@@ -7,10 +7,10 @@ from functools import cache
 import pytest
 
 from conftest import REFERENCE_TOML, s
-from handloom.derivation import applicable_steps, apply_step, derive
-from handloom.design import Design
-from handloom.design_space import count_design_space, finger_choices, finger_table
-from handloom.grammar import Grammar, parse_grammar, reference_grammar
+from handloom.grammar.derivation import applicable_steps, apply_step, derive
+from handloom.grammar.design import Design
+from handloom.grammar.design_space import count_design_space, finger_choices, finger_table
+from handloom.grammar.rules import Grammar, parse_grammar, reference_grammar
 
 GRAMMAR = reference_grammar()
 # Fewer option values keep the enumeration small enough to reach the joint rules (3 segments).

@@ -16,8 +16,8 @@ from typer.testing import CliRunner
 
 from conftest import ROOT
 from handloom.cli import app
-from handloom.graph_svg import render_svg
-from handloom.paper_hands import PAPER_HANDS
+from handloom.grammar.graph_svg import render_svg
+from handloom.paper.hands import PAPER_HANDS
 
 DOCS = ROOT / "docs"
 IMAGES = DOCS / "images"
@@ -109,12 +109,12 @@ def test_readme_opens_with_the_two_commands():
 def test_paper_hand_build_pictures_are_what_the_build_renders(tmp_path, name):
     """The paper's hands, shaped as in the paper, built into parts."""
 
-    from handloom.assembly import assemble
-    from handloom.deformed_parts import deform_parts
-    from handloom.hand_model import hand_meshes
-    from handloom.paper_shapes import paper_shape
-    from handloom.print_parts import print_parts
-    from handloom.render import render_png
+    from handloom.make.hand_model import hand_meshes
+    from handloom.make.render import render_png
+    from handloom.paper.shapes import paper_shape
+    from handloom.parts.assembly import assemble
+    from handloom.parts.print_parts import print_parts
+    from handloom.shape.deformed_parts import deform_parts
 
     design = PAPER_HANDS[name].design()
     assembly = assemble(design)
@@ -129,11 +129,11 @@ def test_paper_hand_build_pictures_are_what_the_build_renders(tmp_path, name):
 def test_cover_pattern_pictures_are_what_the_build_draws(tmp_path, name):
     """docs/knitting.md shows each paper hand's first sensor cover, flat."""
 
-    from handloom.assembly import assemble
     from handloom.design_file import load_design
-    from handloom.knit_files import knit_covers
-    from handloom.pattern_picture import pattern_png
-    from handloom.shape_record import shape_from_record
+    from handloom.knit.pattern_png import pattern_png
+    from handloom.knit.programs import knit_covers
+    from handloom.parts.assembly import assemble
+    from handloom.shape.record import shape_from_record
 
     design, record = load_design(ROOT / "examples" / f"{name}.json")
     assembly = assemble(design)

@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 
 from conftest import REFERENCE_TOML, s
-from handloom.derivation import apply_step, derive
 from handloom.errors import GrammarError
-from handloom.grammar import load_grammar, parse_grammar
+from handloom.grammar.derivation import apply_step, derive
+from handloom.grammar.rules import load_grammar, parse_grammar
 
 
 def test_reference_grammar_has_the_13_components_and_22_rules(grammar):

@@ -7,9 +7,9 @@ import xml.etree.ElementTree as ET
 import pytest
 
 from conftest import s
-from handloom.derivation import derive
-from handloom.graph_svg import NON_TERMINAL, TERMINAL, render_svg
-from handloom.paper_hands import PAPER_HANDS
+from handloom.grammar.derivation import derive
+from handloom.grammar.graph_svg import NON_TERMINAL, TERMINAL, render_svg
+from handloom.paper.hands import PAPER_HANDS
 
 SVG = "{http://www.w3.org/2000/svg}"
 

@@ -8,18 +8,18 @@ import numpy as np
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from handloom.assembly import Assembly, assemble
-from handloom.collisions import change_collides
-from handloom.cover import CoverError, knit_points
-from handloom.dat_file import decode
-from handloom.derivation import changed_parts
 from handloom.design_file import CoverRecord, ReadoutRecord
-from handloom.grammar import reference_grammar
-from handloom.knit_files import LAYERS, check_on_machine, cover_mesh, knit_cover
-from handloom.knitout_passes import passes
-from handloom.random_derivation import random_design
-from handloom.sensor_map import sensor_map
-from handloom.sensor_matrix import sensor_matrix
+from handloom.grammar.derivation import changed_parts
+from handloom.grammar.random_derivation import random_design
+from handloom.grammar.rules import reference_grammar
+from handloom.knit.carriage_passes import passes
+from handloom.knit.cover import CoverError, knit_points
+from handloom.knit.dat import decode
+from handloom.knit.programs import LAYERS, check_on_machine, cover_mesh, knit_cover
+from handloom.knit.sensor_map import sensor_map
+from handloom.knit.sensor_matrix import sensor_matrix
+from handloom.parts.assembly import Assembly, assemble
+from handloom.parts.collisions import change_collides
 
 GRAMMAR = reference_grammar()
 # Derandomized so CI sees the same examples each run; each runs real programs on the machine.

@@ -9,9 +9,10 @@ import struct
 import pytest
 
 from conftest import ROOT
-from handloom.assembly import assemble
-from handloom.cover import knit_points
-from handloom.dat_file import (
+from handloom.design_file import CoverRecord, load_design
+from handloom.knit.carriage_passes import OP_COLOURS, operations, passes
+from handloom.knit.cover import knit_points
+from handloom.knit.dat import (
     BOTTOM_ROWS,
     FIXED,
     LEFT,
@@ -22,11 +23,10 @@ from handloom.dat_file import (
     encode,
     read_image,
 )
-from handloom.design_file import CoverRecord, load_design
-from handloom.knit_files import LAYERS, check_on_machine, expected_run, knit_cover
-from handloom.knit_machine import KnittingProgramError, run_on_machine
-from handloom.knitout_passes import OP_COLOURS, operations, passes
-from handloom.shape_record import shape_from_record
+from handloom.knit.programs import LAYERS, check_on_machine, expected_run, knit_cover
+from handloom.knit.virtual_machine import KnittingProgramError, run_on_machine
+from handloom.parts.assembly import assemble
+from handloom.shape.record import shape_from_record
 
 
 def _knit(hand: str, **cover):

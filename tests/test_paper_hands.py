@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from handloom.paper_hands import PAPER_HANDS
+from handloom.paper.hands import PAPER_HANDS
 
 EGG_FINGER = ["Rf3", "Rf9", "Rf10", "Rf8", "Rf12", "Rf10", "Rf8", "Rf12", "Rf11"]
 BOTTLE_LOWER = ["Rf3", "Rf7", "Rf5", "Rf14", "Rf14", "Rf14", "Rf15"]

@@ -11,13 +11,13 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from derivation_orders import reordered
-from handloom.derivation import applicable_steps, apply_step, derive
-from handloom.design import Design, Step
 from handloom.design_file import format_record, load_design, record_from_design, save_design
 from handloom.errors import RuleNotApplicable
-from handloom.grammar import reference_grammar
-from handloom.paper_hands import PAPER_HANDS
-from handloom.random_derivation import random_design
+from handloom.grammar.derivation import applicable_steps, apply_step, derive
+from handloom.grammar.design import Design, Step
+from handloom.grammar.random_derivation import random_design
+from handloom.grammar.rules import reference_grammar
+from handloom.paper.hands import PAPER_HANDS
 
 GRAMMAR = reference_grammar()
 SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])

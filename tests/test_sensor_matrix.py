@@ -10,11 +10,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from conftest import ROOT
-from handloom.assembly import assemble
-from handloom.cover import CoverError, CoverSpec, knit_points, unfold
 from handloom.design_file import load_design
-from handloom.sensor_matrix import MAX_COLUMNS, sensor_matrix
-from handloom.stitch_mesh import StitchMesh, stitch_mesh
+from handloom.knit.cover import CoverError, CoverSpec, knit_points, unfold
+from handloom.knit.sensor_matrix import MAX_COLUMNS, sensor_matrix
+from handloom.knit.stitch_mesh import StitchMesh, stitch_mesh
+from handloom.parts.assembly import assemble
 
 
 def _mesh() -> StitchMesh:
@@ -100,7 +100,7 @@ def test_selections_it_cannot_realise_say_why():
 
 
 def test_both_loops_of_an_increase_face_are_one_sensing_point():
-    from handloom.shape_record import shape_from_record
+    from handloom.shape.record import shape_from_record
 
     design, record = load_design(ROOT / "examples" / "egg.json")
     assembly = assemble(design)

@@ -8,13 +8,15 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from handloom.assembly import assemble
-from handloom.deformed_parts import deform_parts
-from handloom.dimensions import DEFAULT_PRINTER, DIMENSIONS, PRINTERS
-from handloom.paper_hands import PAPER_HANDS
-from handloom.part_checks import check_part, intersections
-from handloom.print_parts import print_parts
-from handloom.shape import Edit, ShapeRefused, apply_edit, finger_nodes, pin_roundness, rest_shape
+from handloom.paper.hands import PAPER_HANDS
+from handloom.parts.assembly import assemble
+from handloom.parts.checks import check_part, intersections
+from handloom.parts.dimensions import DEFAULT_PRINTER, DIMENSIONS, PRINTERS
+from handloom.parts.print_parts import print_parts
+from handloom.shape.control_points import ShapeRefused, rest_shape
+from handloom.shape.deformed_parts import deform_parts
+from handloom.shape.edits import Edit, apply_edit, finger_nodes
+from handloom.shape.joints import pin_roundness
 
 EGG = assemble(PAPER_HANDS["egg"].design())
 SCISSORS = assemble(PAPER_HANDS["scissors"].design())
@@ -142,8 +144,8 @@ def test_random_legal_edits_keep_parts_printable_and_faces_shared(
 
 @pytest.mark.parametrize("hand", list(PAPER_HANDS))
 def test_the_shaped_paper_hands_build_into_printable_parts(hand: str, tmp_path) -> None:  # type: ignore[no-untyped-def]
-    from handloom.build import build
-    from handloom.paper_shapes import paper_shape
+    from handloom.make.build import build
+    from handloom.paper.shapes import paper_shape
 
     design = PAPER_HANDS[hand].design()
     shape = paper_shape(hand, design)

@@ -10,12 +10,14 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from conftest import ROOT
-from handloom.shape import ShapeRefused, check_shape, settle_joints
+from handloom.shape.checks import check_shape
+from handloom.shape.control_points import ShapeRefused
+from handloom.shape.joints import settle_joints
 
 
 @pytest.fixture(scope="module")
 def egg():
-    from handloom.studio_state import StudioState
+    from handloom.studio.state import StudioState
 
     state = StudioState.open(ROOT / "examples" / "egg.json")
     return state.assembly, state.shape.points

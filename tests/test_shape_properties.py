@@ -7,17 +7,18 @@ import numpy as np
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from handloom.assembly import Assembly, assemble
-from handloom.collisions import change_collides
-from handloom.deformed_parts import deform_parts
-from handloom.derivation import changed_parts
-from handloom.design import Design
-from handloom.dimensions import DEFAULT_PRINTER, DIMENSIONS, PRINTERS
-from handloom.grammar import reference_grammar
-from handloom.part_checks import check_part, intersections
-from handloom.print_parts import print_parts
-from handloom.random_derivation import random_design
-from handloom.shape import Edit, ShapeRefused, apply_edit, finger_nodes, rest_shape
+from handloom.grammar.derivation import changed_parts
+from handloom.grammar.design import Design
+from handloom.grammar.random_derivation import random_design
+from handloom.grammar.rules import reference_grammar
+from handloom.parts.assembly import Assembly, assemble
+from handloom.parts.checks import check_part, intersections
+from handloom.parts.collisions import change_collides
+from handloom.parts.dimensions import DEFAULT_PRINTER, DIMENSIONS, PRINTERS
+from handloom.parts.print_parts import print_parts
+from handloom.shape.control_points import ShapeRefused, rest_shape
+from handloom.shape.deformed_parts import deform_parts
+from handloom.shape.edits import Edit, apply_edit, finger_nodes
 
 GRAMMAR = reference_grammar()
 # Derandomized: CI sees the same examples every run (these build real parts, so few run);
@@ -107,7 +108,7 @@ def test_illegal_edits_on_random_designs_are_refused_and_change_nothing(
     node_id = data.draw(st.sampled_from(finger_parts))
     index = assembly.cage.index[node_id]
     if kind == "squeeze":  # a part with thin walls (next to channels, skins) squeezed to 0.25
-        from handloom.shape import _least_stretch
+        from handloom.shape.checks import _least_stretch
 
         thin = [
             n for n, least in _least_stretch(assembly).items() if least > 0.25 and n in finger_parts

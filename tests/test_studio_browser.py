@@ -23,11 +23,11 @@ import numpy as np
 import pytest
 
 from conftest import ROOT
-from handloom.derivation import derive
 from handloom.design_file import load_design, save_design
-from handloom.studio_scene import SCALE
-from handloom.studio_server import Studio
-from handloom.studio_state import StudioState
+from handloom.grammar.derivation import derive
+from handloom.studio.scene import SCALE
+from handloom.studio.server import Studio
+from handloom.studio.state import StudioState
 
 CHROMIUM = Path("/usr/bin/chromium")
 FLAGS = [

@@ -15,12 +15,12 @@ from pathlib import Path
 import numpy as np
 
 from conftest import ROOT
-from handloom.derivation import derive
-from handloom.design import Step
 from handloom.design_file import load_design
-from handloom.studio_scene import SCALE, SceneCache
-from handloom.studio_server import Studio
-from handloom.studio_state import Snapshot, StudioState
+from handloom.grammar.derivation import derive
+from handloom.grammar.design import Step
+from handloom.studio.scene import SCALE, SceneCache
+from handloom.studio.server import Studio
+from handloom.studio.state import Snapshot, StudioState
 
 
 def _port() -> int:
@@ -206,7 +206,7 @@ def test_a_preview_that_draws_nothing_is_worked_out_again_after_a_shape_edit():
 
 
 def test_a_move_of_a_micrometre_at_a_joint_is_saved_and_reopens(tmp_path):
-    from handloom.shape import Edit
+    from handloom.shape.edits import Edit
 
     state = _egg(tmp_path)
     assembly = state.assembly
@@ -326,7 +326,7 @@ def test_a_new_design_has_nothing_to_save_until_it_changes():
 
 
 def test_the_covers_kept_are_bounded(tmp_path):
-    from handloom.knit_files import KnitCache, knit_covers
+    from handloom.knit.programs import KnitCache, knit_covers
 
     state = _egg(tmp_path)
     cache = KnitCache(limit=3)

@@ -9,10 +9,10 @@ from contextlib import contextmanager
 import pytest
 
 from conftest import ROOT
-from handloom.design import Step
 from handloom.design_file import load_design
-from handloom.studio_server import Studio
-from handloom.studio_state import StudioState
+from handloom.grammar.design import Step
+from handloom.studio.server import Studio
+from handloom.studio.state import StudioState
 
 
 @contextmanager
@@ -96,7 +96,7 @@ def test_a_paper_hand_opens_and_exports_with_its_covers(tmp_path):
 
 
 def test_touch_mode_shows_a_cover_and_clicking_toggles_a_stitch(tmp_path):
-    from handloom.studio_server import SCALE
+    from handloom.studio.server import SCALE
 
     with _paper_studio(tmp_path, "egg", 18440) as studio:
         touch = studio.touch
@@ -129,7 +129,7 @@ def test_touch_mode_shows_a_cover_and_clicking_toggles_a_stitch(tmp_path):
 def test_dragging_a_cage_handle_reshapes_or_snaps_back(tmp_path):
     import numpy as np
 
-    from handloom.studio_server import SCALE
+    from handloom.studio.server import SCALE
 
     with _paper_studio(tmp_path, "egg", 18460) as studio:
         studio.select("t9")
@@ -179,7 +179,7 @@ def test_sliders_edit_live_and_a_gesture_is_one_undo(tmp_path):
 
 
 def _length(state, node: str) -> float:
-    from handloom.shape import _frame
+    from handloom.shape.edits import _frame
 
     assembly = state.assembly
     return _frame(assembly, state.shape.points, assembly.design.node(node).id)[4]

@@ -8,11 +8,11 @@ import shutil
 import pytest
 
 from conftest import ROOT
-from handloom.derivation import derive
-from handloom.design import Step
 from handloom.design_file import CoverRecord, load_design
-from handloom.shape import Edit
-from handloom.studio_state import Snapshot, StudioError, StudioState, Update
+from handloom.grammar.derivation import derive
+from handloom.grammar.design import Step
+from handloom.shape.edits import Edit
+from handloom.studio.state import Snapshot, StudioError, StudioState, Update
 
 EXAMPLES = ROOT / "examples"
 
@@ -108,7 +108,7 @@ def test_every_view_hears_each_update(egg):
 
 
 def test_covers_kept_between_toggles_are_the_covers_a_build_makes(egg):
-    from handloom.knit_files import knit_covers
+    from handloom.knit.programs import knit_covers
 
     egg.toggle_stitch("finger1", 30, 26)
     egg.toggle_stitch("finger1", 31, 26)

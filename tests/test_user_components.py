@@ -12,7 +12,7 @@ from conftest import ROOT
 from geometry_helpers import check_design
 from handloom.design_file import load_design
 from handloom.errors import HandloomError
-from handloom.grammar import load_grammar
+from handloom.grammar.rules import load_grammar
 
 EXAMPLE = ROOT / "examples" / "components"
 

@@ -9,7 +9,7 @@ import sys
 from collections import Counter
 
 from handloom import reference_grammar
-from handloom.random_derivation import random_design
+from handloom.grammar.random_derivation import random_design
 
 
 def main() -> None:

@@ -6,7 +6,7 @@
 from __future__ import annotations
 
 from handloom import reference_grammar
-from handloom.design_space import count_design_space, finger_table
+from handloom.grammar.design_space import count_design_space, finger_table
 
 
 def main() -> None:

@@ -8,12 +8,12 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from handloom.assembly import assemble
-from handloom.build import build
-from handloom.dimensions import DEFAULT_PRINTER, PRINTERS
-from handloom.paper_hands import PAPER_HANDS
-from handloom.part_checks import check_part
-from handloom.print_parts import print_parts
+from handloom.make.build import build
+from handloom.paper.hands import PAPER_HANDS
+from handloom.parts.assembly import assemble
+from handloom.parts.checks import check_part
+from handloom.parts.dimensions import DEFAULT_PRINTER, PRINTERS
+from handloom.parts.print_parts import print_parts
 
 
 def main() -> None:

@@ -1,19 +1,20 @@
 """handloom: cable-driven, tactile-sensing robot hands, from grammar rules to manufacturing files.
 
-The library is a pipeline of small stages over plain data: a grammar (``grammar``), a derivation
-(``derivation``) that builds a design graph (``design``), stored in design files
-(``design_file``). The CLI (``cli``) is a thin shell over these.
+The library is a pipeline of stages over plain data, one package each, in this order:
+
+1. ``grammar``: rules as data → a design graph (``derivation``, ``design``);
+2. ``parts``: the design graph → an assembly of placed components and printed parts;
+3. ``shape``: cage edits → the deformed assembly, kept manufacturable;
+4. ``knit``: sensor covers → stitch meshes, sensing matrices, knitout and DAT;
+5. ``make``: everything → the fabrication package (``build``);
+
+with ``paper`` (the paper's four hands), and ``studio`` and ``cli``, thin shells over the
+library. Below them all: ``errors``, ``files`` (atomic writes) and ``design_file`` (the JSON a
+design is saved as). ``docs/architecture.md`` draws the stages and the data between them.
+
+This module is the public API of the grammar stage, re-exported for ``from handloom import ...``.
 """
 
-from handloom.derivation import (
-    Application,
-    Change,
-    applicable_steps,
-    apply_step,
-    check_step,
-    derive,
-)
-from handloom.design import Design, Joint, Node, Step, empty_design
 from handloom.errors import (
     DesignFileError,
     GrammarError,
@@ -21,7 +22,16 @@ from handloom.errors import (
     RuleNotApplicable,
     UnknownNode,
 )
-from handloom.grammar import Grammar, load_grammar, reference_grammar
+from handloom.grammar.derivation import (
+    Application,
+    Change,
+    applicable_steps,
+    apply_step,
+    check_step,
+    derive,
+)
+from handloom.grammar.design import Design, Joint, Node, Step, empty_design
+from handloom.grammar.rules import Grammar, load_grammar, reference_grammar
 
 __all__ = [
     "Application",

@@ -22,12 +22,12 @@ from pydantic import (
     field_validator,
 )
 
-from handloom.derivation import apply_step
-from handloom.design import Design, Step, empty_design
 from handloom.errors import DesignFileError, HandloomError
 from handloom.files import read_text, write_text_atomic
-from handloom.grammar import REFERENCE_GRAMMAR, Grammar, load_grammar
-from handloom.grid import Side
+from handloom.grammar.derivation import apply_step
+from handloom.grammar.design import Design, Step, empty_design
+from handloom.grammar.palm_grid import Side
+from handloom.grammar.rules import REFERENCE_GRAMMAR, Grammar, load_grammar
 
 SCHEMA_VERSION: Final = 1
 

@@ -8,164 +8,47 @@ import os
 import sys
 from dataclasses import replace
 from pathlib import Path
-from typing import Annotated, NoReturn
+from typing import Annotated
 
 import typer
-from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from handloom.derivation import Application, applicable_steps, apply_step, changed_parts, derive
-from handloom.design import Design, Step, empty_design, with_locks
+from handloom.cli.app import DesignArg, JsonOpt, app, fail, out
+from handloom.cli.design_io import load, loaded_sensors, loaded_shapes, save
 from handloom.design_file import (
-    CoverRecord,
     SensorsRecord,
     ShapeRecord,
     format_record,
-    kept_sensors,
-    kept_shape,
-    load_design,
     record_from_design,
-    save_design,
 )
-from handloom.design_space import count_design_space, finger_table
 from handloom.errors import HandloomError
 from handloom.files import write_text_atomic
-from handloom.grammar import REFERENCE_GRAMMAR, load_grammar
-from handloom.graph_svg import render_svg
-from handloom.grid import Side
-from handloom.paper_hands import PAPER_HANDS
-from handloom.random_derivation import random_design
-from handloom.summary import change_summary, palm_map, summarize
-
-app = typer.Typer(
-    name="handloom",
-    help="Design cable-driven, tactile-sensing robot hands: grammar rules to manufacturing files.",
-    no_args_is_help=True,
-    add_completion=False,
-    pretty_exceptions_enable=False,
+from handloom.grammar.derivation import (
+    Application,
+    applicable_steps,
+    apply_step,
+    changed_parts,
+    derive,
 )
-# markup=False: paths and messages (``$.derivation[3]``, ``[options]``) are printed as they are.
-out = Console(highlight=False, soft_wrap=True, markup=False)
-err = Console(stderr=True, highlight=False, soft_wrap=True, markup=False)
+from handloom.grammar.design import Design, Step, empty_design, with_locks
+from handloom.grammar.design_space import count_design_space, finger_table
+from handloom.grammar.graph_svg import render_svg
+from handloom.grammar.palm_grid import Side
+from handloom.grammar.random_derivation import random_design
+from handloom.grammar.rules import REFERENCE_GRAMMAR, load_grammar
+from handloom.grammar.summary import change_summary, palm_map, summarize
+from handloom.paper.hands import PAPER_HANDS
 
-
-@app.callback()
-def _consoles() -> None:
-    # Made per invocation so that the terminal width (COLUMNS) of this run is the one used.
-    global out, err
-    out = Console(highlight=False, soft_wrap=True, markup=False)
-    err = Console(stderr=True, highlight=False, soft_wrap=True, markup=False)
-
-
-DesignArg = Annotated[Path, typer.Argument(help="The design file (JSON).", show_default=False)]
-JsonOpt = Annotated[bool, typer.Option("--json", help="Print JSON instead of text.")]
 MAX_COUNT_GRID = 3
 MAX_COUNT_SEGMENTS = 8  # eight segments already give hands of over 5,000 digits
-
-
-def _fail(message: str, code: int = 1) -> NoReturn:
-    err.print(Text.assemble(("error:", "bold red"), " ", message))
-    raise typer.Exit(code)
-
-
-# The shape section of the file each command loaded, so a command that changes the derivation
-# keeps the shape of the components that remain (per path: one invocation, one design file).
-_loaded_shapes: dict[Path, ShapeRecord | None] = {}
-_loaded_sensors: dict[Path, SensorsRecord | None] = {}  # kept through rule commands
-
-
-def _load(path: Path) -> tuple[Design, str]:
-    try:
-        design, record = load_design(path)
-    except HandloomError as error:
-        _fail(str(error))
-    _loaded_shapes[path] = record.shape
-    _loaded_sensors[path] = record.sensors
-    return design, record.grammar
-
-
-def _save(path: Path, design: Design, grammar_ref: str) -> None:
-    shape = _loaded_shapes.get(path)
-    if shape is not None and shape.cage:
-        _check_shape_still_fits(path, design, shape)
-    sensors = _loaded_sensors.get(path)
-    kept = kept_sensors(design, sensors)
-    if sensors is not None and kept is not None:
-        now = {cover.name: cover for cover in kept.covers}
-        for cover in sensors.covers:
-            after = now.get(cover.name)
-            if after is None:
-                err.print(
-                    f"warning: sensor cover {cover.name} is dropped: a component it names is gone"
-                )
-            elif (after.start, after.end, after.palm) != (cover.start, cover.end, cover.palm):
-                err.print(f"note: sensor cover {cover.name} follows its relabelled parts: "
-                          f"{_cover_span(after)}")  # fmt: skip
-        was = sensors.model_copy(update={"covers": tuple(c for c in sensors.covers
-                                                         if c.name in now)})  # fmt: skip
-        _warn_about_sensing(path, design, shape, was, kept)
-    try:
-        save_design(path, design, grammar_ref, shape, sensors)
-    except OSError as error:
-        _fail(f"{path}: cannot write the design file: {error.strerror}")
-
-
-def _cover_span(cover: CoverRecord) -> str:
-    if cover.palm:
-        return "cells " + ", ".join(cover.palm)
-    return f"from {cover.start}" + (f" to {cover.end}" if cover.end else "")
-
-
-def _warn_about_sensing(
-    path: Path,
-    design: Design,
-    shape: ShapeRecord | None,
-    sensors: SensorsRecord,
-    renamed: SensorsRecord,
-) -> None:
-    """Say (before writing) what a rule command does to the sensing stitches (``sensors`` as the
-    file names the covers' parts, ``renamed`` as the changed design does)."""
-    if not sensors.covers or not path.exists():
-        return
-    from handloom.assembly import assemble
-    from handloom.sensor_edits import sensing_changes
-    from handloom.shape_record import shape_from_record
-
-    try:
-        old_design, old_record = load_design(path)
-        old = assemble(old_design)
-        new = assemble(design)
-        before = shape_from_record(old, old_record.shape, str(path)) if old_record.shape else None
-        trimmed = kept_shape(design, shape)
-        after = shape_from_record(new, trimmed, str(path)) if trimmed else None
-        notes = sensing_changes((old, before), (new, after), sensors, str(path), renamed)
-    except HandloomError:
-        return  # a design that does not load or assemble says so elsewhere
-    for note in notes:
-        err.print(f"warning: {note}")
-
-
-def _check_shape_still_fits(path: Path, design: Design, shape: ShapeRecord) -> None:
-    """Refuse (before writing) a derivation change that the design's shape cannot follow."""
-    from handloom.assembly import assemble
-    from handloom.shape_record import shape_from_record
-
-    trimmed = kept_shape(design, shape)
-    try:
-        shape_from_record(assemble(design), trimmed, str(path))
-    except HandloomError as error:
-        _fail(
-            f"{error}\n  the design's shape does not fit the new derivation; the file is "
-            f"unchanged. Reset the shape first: handloom shape {path} reset"
-        )
 
 
 def _write(path: Path, text: str) -> None:
     try:
         write_text_atomic(path, text)
     except OSError as error:
-        _fail(f"{path}: cannot write the file: {error.strerror}")
+        fail(f"{path}: cannot write the file: {error.strerror}")
 
 
 def _grouped(applications: list[Application]) -> list[tuple[str, str, str, str]]:
@@ -202,11 +85,11 @@ def example(
     """Write one of the four hands of the paper as a design file, with the paper's shape."""
     if name is None:
         for hand in PAPER_HANDS.values():
-            out.print(f"{hand.name:14} {hand.title}")
+            out().print(f"{hand.name:14} {hand.title}")
         return
     found = PAPER_HANDS.get(name.replace("-", "_"))
     if found is None:
-        _fail(f"no example '{name}'; the examples are {', '.join(PAPER_HANDS)}")
+        fail(f"no example '{name}'; the examples are {', '.join(PAPER_HANDS)}")
     hand = found
     design = hand.design()
     shape = None if rest else _paper_shape_record(hand.name, design)
@@ -215,22 +98,22 @@ def example(
         sys.stdout.write(format_record(record_from_design(design, shape=shape, sensors=sensors)))
         return
     path = output or Path(f"{hand.name}.json")
-    _loaded_shapes[path] = shape
-    _loaded_sensors[path] = sensors
-    _save(path, design, REFERENCE_GRAMMAR)
-    out.print(f"wrote {path}: {hand.title} ({len(design.steps)} rule applications)")
+    loaded_shapes[path] = shape
+    loaded_sensors[path] = sensors
+    save(path, design, REFERENCE_GRAMMAR)
+    out().print(f"wrote {path}: {hand.title} ({len(design.steps)} rule applications)")
 
 
 def _paper_sensors_record(
     name: str, design: Design, shape: ShapeRecord | None
 ) -> SensorsRecord | None:
-    from handloom.paper_sensors import paper_sensors_record
+    from handloom.paper.sensors import paper_sensors_record
 
     return paper_sensors_record(name, design, shape)
 
 
 def _paper_shape_record(name: str, design: Design) -> ShapeRecord | None:
-    from handloom.paper_shapes import paper_shape_record  # geometry: imported only when needed
+    from handloom.paper.shapes import paper_shape_record
 
     return paper_shape_record(name, design)
 
@@ -245,22 +128,22 @@ def new(
 ) -> None:
     """Start an empty design: the wrist (W) alone."""
     if path.exists() and not force:
-        _fail(f"{path} exists; pass --force to overwrite it")
+        fail(f"{path} exists; pass --force to overwrite it")
     try:
         loaded = load_grammar(grammar)
     except HandloomError as error:
-        _fail(str(error))
+        fail(str(error))
     reference = grammar
     if grammar != REFERENCE_GRAMMAR:  # the design file finds its grammar from its own folder
         reference = os.path.relpath(Path(grammar).resolve(), path.resolve().parent)
-    _save(path, empty_design(loaded), reference)
-    out.print(f"wrote {path}: an empty design; next: handloom rules {path}")
+    save(path, empty_design(loaded), reference)
+    out().print(f"wrote {path}: an empty design; next: handloom rules {path}")
 
 
 @app.command()
 def rules(path: DesignArg, as_json: JsonOpt = False) -> None:
     """List the rules that can be applied to a design, with their targets and options."""
-    design, _ = _load(path)
+    design, _ = load(path)
     applications = applicable_steps(design)
     if as_json:
         rows = [
@@ -272,13 +155,13 @@ def rules(path: DesignArg, as_json: JsonOpt = False) -> None:
             }
             for a in applications
         ]
-        out.print_json(json.dumps(rows))
+        out().print_json(json.dumps(rows))
         return
     if design.complete:
-        out.print(f"{path} is complete: no rule applies. Next: handloom show {path}")
+        out().print(f"{path} is complete: no rule applies. Next: handloom show {path}")
         return
     if not applications:
-        out.print(
+        out().print(
             f"{path} is a dead end: no rule applies, yet {', '.join(design.open_symbols())} "
             "are open. Undo a step (handloom undo) and try another."
         )
@@ -288,8 +171,8 @@ def rules(path: DesignArg, as_json: JsonOpt = False) -> None:
         table.add_column(column)
     for row in _grouped(applications):
         table.add_row(*row)
-    out.print(table)
-    out.print(f"apply one with: handloom apply {path} RULE --at NODE [options]")
+    out().print(table)
+    out().print(f"apply one with: handloom apply {path} RULE --at NODE [options]")
 
 
 @app.command()
@@ -307,15 +190,15 @@ def apply(
     as_json: JsonOpt = False,
 ) -> None:
     """Apply a rule to a design file, in place. A rule that does not apply changes nothing."""
-    design, grammar_ref = _load(path)
+    design, grammar_ref = load(path)
     rule = rule.strip()
     if rule not in design.grammar.rules:
-        _fail(f"{rule}: no such rule; the grammar has {', '.join(design.grammar.rules)}")
+        fail(f"{rule}: no such rule; the grammar has {', '.join(design.grammar.rules)}")
     if at is None:
         targets = sorted({a.step.at for a in applicable_steps(design) if a.step.rule == rule})
         if len(targets) != 1:
             hint = f": it applies at {', '.join(targets)}" if targets else ""
-            _fail(f"{rule}: say where with --at{hint}")
+            fail(f"{rule}: say where with --at{hint}")
         at = targets[0]
     step = Step(rule=rule, at=at, side=side, turn=turn, branches=branches)
     try:
@@ -332,13 +215,13 @@ def apply(
                 + ": "
                 + ", ".join(sorted({f"{r} {o}".strip() for r, _, o, _ in _grouped(here)}))
             )
-        _fail(f"{error}{hint}")
-    from handloom.collisions import change_collides  # geometry: imported only when needed
+        fail(f"{error}{hint}")
+    from handloom.parts.collisions import change_collides
 
     collision = change_collides(updated, changed_parts(change))
     if collision is not None:
-        _fail(f"{step.describe()}: {collision}; the design is unchanged")
-    _save(path, updated, grammar_ref)
+        fail(f"{step.describe()}: {collision}; the design is unchanged")
+    save(path, updated, grammar_ref)
     if as_json:
         sys.stdout.write(json.dumps(change_summary(updated, change), indent=2) + "\n")
         return
@@ -351,9 +234,9 @@ def apply(
         parts.append("relabelled " + ", ".join(relabelled))
     if change.palm_closed:
         parts.append("closed the palm")
-    out.print("; ".join(parts))
+    out().print("; ".join(parts))
     if updated.complete:
-        out.print(f"the design is complete. Next: handloom show {path}")
+        out().print(f"the design is complete. Next: handloom show {path}")
 
 
 @app.command()
@@ -362,14 +245,14 @@ def undo(
     steps: Annotated[int, typer.Option(min=1, help="How many rule applications to take back.")] = 1,
 ) -> None:
     """Take back the last rule applications of a design file."""
-    design, grammar_ref = _load(path)
+    design, grammar_ref = load(path)
     if steps > len(design.steps):
-        _fail(f"{path} has {len(design.steps)} rule applications; cannot undo {steps}")
+        fail(f"{path} has {len(design.steps)} rule applications; cannot undo {steps}")
     kept = design.steps[: len(design.steps) - steps]
     previous = with_locks(derive(design.grammar, kept), design.locked)
-    _save(path, previous, grammar_ref)
+    save(path, previous, grammar_ref)
     taken = ", ".join(s.describe() for s in design.steps[len(kept) :])
-    out.print(f"undid {taken}")
+    out().print(f"undid {taken}")
 
 
 @app.command()
@@ -379,43 +262,43 @@ def lock(
     unlock: Annotated[bool, typer.Option("--unlock", help="Drive the joint again.")] = False,
 ) -> None:
     """Lock a joint (no motor drives it) or unlock it."""
-    design, grammar_ref = _load(path)
+    design, grammar_ref = load(path)
     try:
         target = design.node(node)
     except HandloomError as error:
-        _fail(str(error))
+        fail(str(error))
     if design.grammar.component_of(target.symbol).joint is None:
-        _fail(
+        fail(
             f"{target.name} is not a joint; joints are {', '.join(j.node for j in design.joints())}"
         )
     locked = design.locked - {target.id} if unlock else design.locked | {target.id}
-    _save(path, replace(design, locked=locked), grammar_ref)
-    out.print(f"{target.name} is {'driven' if unlock else 'locked'}")
+    save(path, replace(design, locked=locked), grammar_ref)
+    out().print(f"{target.name} is {'driven' if unlock else 'locked'}")
 
 
 @app.command()
 def show(path: DesignArg, as_json: JsonOpt = False) -> None:
     """Summarize a design: completeness, canonical key, parts, fingertips, joints."""
-    design, _ = _load(path)
+    design, _ = load(path)
     summary = summarize(design)
     if as_json:
         sys.stdout.write(json.dumps(summary, indent=2) + "\n")
         return
     state = ("complete", "green") if summary["complete"] else "open: " + ", ".join(summary["open"])
-    out.print(
+    out().print(
         Text.assemble((str(path), "bold"), "  ", state, f"  ({summary['steps']} rule applications)")
     )
-    out.print("parts    " + "  ".join(f"{s}×{n}" for s, n in summary["counts"].items()))
-    out.print(f"fingers  {summary['fingers']} fingertip(s)")
+    out().print("parts    " + "  ".join(f"{s}×{n}" for s, n in summary["counts"].items()))
+    out().print(f"fingers  {summary['fingers']} fingertip(s)")
     if summary["joints"]:
-        out.print("joints")
+        out().print("joints")
         for joint in summary["joints"]:
             driven = "driven" if joint["driven"] else "locked"
-            out.print(f"  {joint['node']:6} {joint['type']:18} {driven}")
-    out.print("palm (distal side up)")
+            out().print(f"  {joint['node']:6} {joint['type']:18} {driven}")
+    out().print("palm (distal side up)")
     for line in palm_map(design):
-        out.print("  " + line)
-    out.print(f"key      {summary['key']}", soft_wrap=True)
+        out().print("  " + line)
+    out().print(f"key      {summary['key']}", soft_wrap=True)
 
 
 @app.command()
@@ -424,9 +307,9 @@ def graph(
     output: Annotated[Path, typer.Option("-o", "--output", help="The SVG file to write.")],
 ) -> None:
     """Draw the design graph as SVG: non-terminals green, terminals yellow, palm on its grid."""
-    design, _ = _load(path)
+    design, _ = load(path)
     _write(output, render_svg(design, title=path.stem))
-    out.print(f"wrote {output}")
+    out().print(f"wrote {output}")
 
 
 def _scientific(number: int) -> str:
@@ -475,15 +358,15 @@ def count(
         }
         sys.stdout.write(json.dumps(payload, indent=2) + "\n")
         return
-    out.print("distinct fingers by segments (the paper: about 10^8 for three segments)")
+    out().print("distinct fingers by segments (the paper: about 10^8 for three segments)")
     for n, c in table:
-        out.print(f"  {n:2}  {_scientific(c)}" + (f"  ({c})" if 10**6 <= c < 10**40 else ""))
-    out.print(f"distinct complete palms in a {grid} × {grid} window: {result.palms}")
-    out.print(
+        out().print(f"  {n:2}  {_scientific(c)}" + (f"  ({c})" if 10**6 <= c < 10**40 else ""))
+    out().print(f"distinct complete palms in a {grid} × {grid} window: {result.palms}")
+    out().print(
         f"distinct hands, {grid} × {grid} palm, at most {fingers} fingers of at most "
         f"{segments} segments: {_scientific(result.hands)}  (the paper: at least 10^49)"
     )
-    out.print(f"  exactly {result.hands}", soft_wrap=True)
+    out().print(f"  exactly {result.hands}", soft_wrap=True)
 
 
 @app.command("random")
@@ -495,7 +378,7 @@ def random_(
     ] = 24,
 ) -> None:
     """Write a random complete design whose parts do not collide."""
-    from handloom.collisions import change_collides
+    from handloom.parts.collisions import change_collides
 
     design = random_design(
         load_grammar(REFERENCE_GRAMMAR),
@@ -503,24 +386,7 @@ def random_(
         size=size,
         veto=lambda d, change: change_collides(d, changed_parts(change)),
     )
-    _save(output, design, REFERENCE_GRAMMAR)
-    out.print(f"wrote {output}: {len(design.nodes)} parts, {len(design.fingertips())} fingertip(s)")
-
-
-def main() -> None:
-    app()
-
-
-def _register_make_commands() -> None:
-    from handloom.cli_make import register
-    from handloom.cli_sensors import register as register_sensors
-    from handloom.cli_shape import register as register_shape
-    from handloom.cli_studio import register as register_studio
-
-    register(app)
-    register_shape(app)
-    register_sensors(app)
-    register_studio(app)
-
-
-_register_make_commands()
+    save(output, design, REFERENCE_GRAMMAR)
+    out().print(
+        f"wrote {output}: {len(design.nodes)} parts, {len(design.fingertips())} fingertip(s)"
+    )

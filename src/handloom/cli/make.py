@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Annotated, NoReturn
+from typing import Annotated
 
 import trimesh
 import typer
-from rich.console import Console
 from rich.progress import (
     BarColumn,
     MofNCompleteColumn,
@@ -19,21 +18,10 @@ from rich.progress import (
 )
 from rich.text import Text
 
+from handloom.cli.app import consoles, fail
 from handloom.design_file import load_design
-from handloom.dimensions import DEFAULT_PRINTER, PRINTERS
 from handloom.errors import HandloomError
-
-
-def _consoles() -> tuple[Console, Console]:
-    return (
-        Console(highlight=False, soft_wrap=True, markup=False),
-        Console(stderr=True, highlight=False, soft_wrap=True, markup=False),
-    )
-
-
-def _fail(err: Console, message: str, code: int = 1) -> NoReturn:
-    err.print(Text.assemble(("error:", "bold red"), " ", message))
-    raise typer.Exit(code)
+from handloom.parts.dimensions import DEFAULT_PRINTER, PRINTERS
 
 
 def register(app: typer.Typer) -> None:
@@ -67,17 +55,17 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Build a complete design: parts/*.stl, hand.glb, bom.csv, assembly.md, report.json;
         with sensor covers, knit/*.k, knit/*.dat, knit/*.svg and sensor_map.json."""
-        from handloom.build import build
+        from handloom.make.build import build
 
-        out, err = _consoles()
+        out, err = consoles()
         if output.exists() and not output.is_dir():
-            _fail(err, f"{output}: exists and is not a folder")
+            fail(f"{output}: exists and is not a folder")
         if printer not in PRINTERS:
-            _fail(err, f"unknown printer '{printer}': choose one of {', '.join(PRINTERS)}")
+            fail(f"unknown printer '{printer}': choose one of {', '.join(PRINTERS)}")
         try:
             design, record = load_design(path)
-            from handloom.assembly import assemble
-            from handloom.shape_record import shape_from_record
+            from handloom.parts.assembly import assemble
+            from handloom.shape.record import shape_from_record
 
             shape = (
                 shape_from_record(assemble(design), record.shape, str(path))
@@ -85,7 +73,7 @@ def register(app: typer.Typer) -> None:
                 else None
             )
         except HandloomError as error:
-            _fail(err, str(error))
+            fail(str(error))
         columns = (
             TextColumn("{task.description:<20}"),
             BarColumn(),
@@ -114,9 +102,9 @@ def register(app: typer.Typer) -> None:
                     check_knitting=check_knitting,
                 )
         except HandloomError as error:
-            _fail(err, str(error))
+            fail(str(error))
         except OSError as error:
-            _fail(err, f"{error.filename or output}: cannot write: {error.strerror}")
+            fail(f"{error.filename or output}: cannot write: {error.strerror}")
         if as_json:
             out.print(json.dumps(json.loads((output / "report.json").read_text()), indent=2))
         else:
@@ -161,25 +149,25 @@ def register(app: typer.Typer) -> None:
         ] = False,
     ) -> None:
         """Write a viewable 3D model of any design, partial or complete (non-terminals green)."""
-        from handloom.assembly import assemble
         from handloom.files import write_bytes_atomic
-        from handloom.hand_model import hand_meshes, hand_scene
-        from handloom.render import render_png
+        from handloom.make.hand_model import hand_meshes, hand_scene
+        from handloom.make.render import render_png
+        from handloom.parts.assembly import assemble
 
-        out, err = _consoles()
+        out = consoles()[0]
         kind = output.suffix.lower().lstrip(".")
         if kind not in ("glb", "stl", "obj", "ply"):
-            _fail(err, f"{output}: write a .glb, .stl, .obj or .ply file")
+            fail(f"{output}: write a .glb, .stl, .obj or .ply file")
         try:
-            from handloom.shape_record import shape_from_record
+            from handloom.shape.record import shape_from_record
 
             design, record = load_design(path)
             assembly = assemble(design)
             shape = shape_from_record(assembly, record.shape, str(path)) if record.shape else None
             scene = hand_scene(assembly, cage=cage, knit=knit, shape=shape)
             if covers:
-                from handloom.cover_model import cover_trimesh
-                from handloom.knit_files import knit_covers
+                from handloom.knit.cover_model import cover_trimesh
+                from handloom.knit.programs import knit_covers
 
                 for cover in knit_covers(assembly, shape, record.sensors):
                     name = f"cover {cover.record.name}"
@@ -192,9 +180,9 @@ def register(app: typer.Typer) -> None:
             if picture is not None:
                 render_png([(m, c) for _, m, c in hand_meshes(assembly, shape=shape)], picture)
         except HandloomError as error:
-            _fail(err, str(error))
+            fail(str(error))
         except OSError as error:
-            _fail(err, f"{error.filename or output}: cannot write: {error.strerror}")
+            fail(f"{error.filename or output}: cannot write: {error.strerror}")
         state = (
             "complete" if design.complete else f"partial: {', '.join(design.open_symbols())} open"
         )

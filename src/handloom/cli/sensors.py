@@ -11,7 +11,7 @@ import typer
 from pydantic import ValidationError
 from rich.console import Console
 
-from handloom.cli_make import _consoles, _fail
+from handloom.cli.app import consoles, fail
 from handloom.errors import HandloomError
 
 OPS = ("cover", "select", "deselect", "remove", "readout", "show")
@@ -97,18 +97,18 @@ def register(app: typer.Typer) -> None:
         ] = None,
     ) -> None:
         """Wrap fingers in knitted sensor covers and choose their sensing stitches."""
-        from handloom import sensor_edits as edits
-        from handloom.assembly import assemble
         from handloom.design_file import CoverRecord, load_design, save_design
-        from handloom.shape_record import shape_from_record
+        from handloom.knit import sensor_edits as edits
+        from handloom.parts.assembly import assemble
+        from handloom.shape.record import shape_from_record
 
-        out, err = _consoles()
+        out = consoles()[0]
         if op not in OPS:
-            _fail(err, f"unknown operation '{op}': use one of {', '.join(OPS)}")
+            fail(f"unknown operation '{op}': use one of {', '.join(OPS)}")
         if op in ("cover", "select", "deselect", "remove") and not name:
-            _fail(err, f"sensors {op} needs the cover's name, e.g. finger1")
+            fail(f"sensors {op} needs the cover's name, e.g. finger1")
         if op == "readout" and name:
-            _fail(err, f"sensors readout takes no cover name (got {name!r})")
+            fail(f"sensors readout takes no cover name (got {name!r})")
         try:
             design, record = load_design(path)
             assembly = assemble(design)
@@ -156,13 +156,13 @@ def register(app: typer.Typer) -> None:
                 updated = edits.select(assembly, shape, sensors, name, chosen, toggle)
             save_design(path, design, record.grammar, record.shape, updated)
         except HandloomError as error:
-            _fail(err, str(error))
+            fail(str(error))
         except ValidationError as error:  # a cover name, side or number the schema refuses
             first = error.errors()[0]
             field = ".".join(str(part) for part in first["loc"]) or "value"
-            _fail(err, f"{field}: {first['msg']} (got {first.get('input')!r})")
+            fail(f"{field}: {first['msg']} (got {first.get('input')!r})")
         except OSError as error:
-            _fail(err, f"{path}: cannot write the design file: {error.strerror}")
+            fail(f"{path}: cannot write the design file: {error.strerror}")
         _summary(out, path, updated, op, name)
 
 
@@ -191,9 +191,9 @@ def _show(
 ) -> None:
     from handloom.design_file import SensorsRecord
     from handloom.files import write_text_atomic
-    from handloom.pattern_svg import pattern_svg
-    from handloom.sensor_edits import checked
-    from handloom.sensor_map import sensor_map
+    from handloom.knit.pattern_svg import pattern_svg
+    from handloom.knit.sensor_edits import checked
+    from handloom.knit.sensor_map import sensor_map
 
     if not isinstance(sensors, SensorsRecord) or not sensors.covers:
         out.print("no sensor covers: add one with `handloom sensors DESIGN cover NAME --from NODE`")

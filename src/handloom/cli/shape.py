@@ -3,18 +3,13 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, NoReturn
+from typing import Annotated
 
 import typer
-from rich.console import Console
 from rich.text import Text
 
+from handloom.cli.app import consoles, fail
 from handloom.errors import HandloomError
-
-
-def _fail(err: Console, message: str) -> NoReturn:
-    err.print(Text.assemble(("error:", "bold red"), " ", message))
-    raise typer.Exit(1)
 
 
 def register(app: typer.Typer) -> None:
@@ -43,13 +38,13 @@ def register(app: typer.Typer) -> None:
         to: Annotated[str | None, typer.Option(help="move: where, as x,y,z in mm.")] = None,
     ) -> None:
         """Reshape the hand by its cage; an edit that would not print changes nothing."""
-        from handloom.assembly import assemble
         from handloom.design_file import load_design, save_design
-        from handloom.shape import Edit, apply_edit, rest_shape
-        from handloom.shape_record import edits_from_record, record_from_shape, shape_from_record
+        from handloom.parts.assembly import assemble
+        from handloom.shape.control_points import rest_shape
+        from handloom.shape.edits import Edit, apply_edit
+        from handloom.shape.record import edits_from_record, record_from_shape, shape_from_record
 
-        out = Console(highlight=False, soft_wrap=True, markup=False)
-        err = Console(stderr=True, highlight=False, soft_wrap=True, markup=False)
+        out, err = consoles()
         try:
             design, record = load_design(path)
             assembly = assemble(design)
@@ -91,7 +86,7 @@ def register(app: typer.Typer) -> None:
                     try:
                         x, y, z = (float(v) for v in to.split(","))
                     except ValueError:
-                        _fail(err, f"--to {to}: give x,y,z in mm, e.g. --to 0,120,5")
+                        fail(f"--to {to}: give x,y,z in mm, e.g. --to 0,120,5")
                     point = (x, y, z)
                 edit = Edit(
                     op=op,
@@ -107,15 +102,15 @@ def register(app: typer.Typer) -> None:
             shape_record = record_from_shape(assembly, new_shape, new_edits)
             save_design(path, design, record.grammar, shape_record, record.sensors)
         except HandloomError as error:
-            _fail(err, f"{error}; the design is unchanged" if op not in ("show",) else str(error))
+            fail(f"{error}; the design is unchanged" if op not in ("show",) else str(error))
         except OSError as error:
-            _fail(err, f"{error.filename or path}: {error.strerror}")
+            fail(f"{error.filename or path}: {error.strerror}")
         moved = [assembly.placed[n].name for n in new_shape.moved(assembly)]
         out.print(
             f"{op}: reshaped {len(moved)} component(s)" + (f": {', '.join(moved)}" if moved else "")
         )
         if record.sensors is not None and record.sensors.covers and op != "show":
-            from handloom.sensor_edits import sensing_changes
+            from handloom.knit.sensor_edits import sensing_changes
 
             for note in sensing_changes(
                 (assembly, shape), (assembly, new_shape), record.sensors, str(path)

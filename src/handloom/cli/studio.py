@@ -6,9 +6,9 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.console import Console
 from rich.text import Text
 
+from handloom.cli.app import consoles
 from handloom.errors import HandloomError
 
 
@@ -23,11 +23,10 @@ def register(app: typer.Typer) -> None:
         host: Annotated[str, typer.Option(help="The address to serve on.")] = "127.0.0.1",
     ) -> None:
         """Open the Studio: apply rules, reshape and export in the browser."""
-        from handloom.studio_server import Studio
-        from handloom.studio_state import StudioState
+        from handloom.studio.server import Studio
+        from handloom.studio.state import StudioState
 
-        out = Console(highlight=False, soft_wrap=True, markup=False)
-        err = Console(stderr=True, highlight=False, soft_wrap=True, markup=False)
+        out, err = consoles()
         try:
             if path is not None and path.exists():
                 state = StudioState.open(path)

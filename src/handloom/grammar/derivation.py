@@ -12,10 +12,10 @@ import itertools
 from collections.abc import Iterable
 from dataclasses import dataclass, replace
 
-from handloom.design import Design, Node, Step, empty_design, kept_clear, port_facing
 from handloom.errors import RuleNotApplicable, UnknownNode
-from handloom.grammar import PORT_NEXT_FREE, PORT_SIDE, Grammar, RuleSpec, is_terminal
-from handloom.grid import OPPOSITE, Side, format_cell, step
+from handloom.grammar.design import Design, Node, Step, empty_design, kept_clear, port_facing
+from handloom.grammar.palm_grid import OPPOSITE, Side, format_cell, step
+from handloom.grammar.rules import PORT_NEXT_FREE, PORT_SIDE, Grammar, RuleSpec, is_terminal
 
 OPTION_NAMES = ("side", "turn", "branches")
 PROXIMAL = "proximal"

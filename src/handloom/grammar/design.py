@@ -14,8 +14,8 @@ from dataclasses import dataclass, replace
 from typing import Literal
 
 from handloom.errors import UnknownNode
-from handloom.grammar import Grammar, is_terminal
-from handloom.grid import Cell, Side, is_side, step
+from handloom.grammar.palm_grid import Cell, Side, is_side, step
+from handloom.grammar.rules import Grammar, is_terminal
 
 ROOT = 0
 JointType = Literal["pin flexion", "pin ab/adduction", "knuckle adduction"]

@@ -21,9 +21,9 @@ from dataclasses import dataclass, field
 from functools import cache
 from math import comb
 
-from handloom.design import Node, kept_clear
-from handloom.grammar import PORT_NEXT_FREE, PORT_SIDE, Grammar, RuleSpec, is_terminal
-from handloom.grid import OPPOSITE, SIDES, Cell, Side, step
+from handloom.grammar.design import Node, kept_clear
+from handloom.grammar.palm_grid import OPPOSITE, SIDES, Cell, Side, step
+from handloom.grammar.rules import PORT_NEXT_FREE, PORT_SIDE, Grammar, RuleSpec, is_terminal
 
 
 class UnsupportedGrammar(ValueError):

@@ -9,9 +9,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from xml.sax.saxutils import escape
 
-from handloom.design import ROOT, Design, Node, port_facing
-from handloom.grammar import is_terminal
-from handloom.grid import DIRECTION
+from handloom.grammar.design import ROOT, Design, Node, port_facing
+from handloom.grammar.palm_grid import DIRECTION
+from handloom.grammar.rules import is_terminal
 
 CELL = 96.0  # px between palm cells
 STEP = 56.0  # px between finger parts along a finger

@@ -12,9 +12,9 @@ from __future__ import annotations
 import random
 from collections.abc import Callable
 
-from handloom.derivation import Application, Change, applicable_steps, apply_step
-from handloom.design import Design, empty_design
-from handloom.grammar import Grammar, RuleSpec, is_terminal
+from handloom.grammar.derivation import Application, Change, applicable_steps, apply_step
+from handloom.grammar.design import Design, empty_design
+from handloom.grammar.rules import Grammar, RuleSpec, is_terminal
 
 
 def _opened(rule: RuleSpec) -> int:

@@ -1,8 +1,8 @@
 """The grammar as data: load a grammar file, check it, and index it for the derivation engine.
 
-A grammar file is TOML (see ``data/reference_grammar.toml`` and docs/grammar.md). Loading rejects
-unknown keys, unknown symbols and inconsistent rules with a message that names the file, the rule
-and the field.
+A grammar file is TOML (see ``reference_grammar.toml`` beside this module and docs/grammar.md).
+Loading rejects unknown keys, unknown symbols and inconsistent rules with a message that names
+the file, the rule and the field.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from handloom.errors import GrammarError
 from handloom.files import read_text
-from handloom.grid import SIDES, Side, is_side
+from handloom.grammar.palm_grid import SIDES, Side, is_side
 
 REFERENCE_GRAMMAR = "reference"
 PORT_SIDE = "side"
@@ -317,7 +317,7 @@ def _extended(raw: dict[str, Any], source: str) -> dict[str, Any]:
     base_name = raw.pop("extends")
     if base_name != REFERENCE_GRAMMAR:
         raise GrammarError(f"{source}: extends: only '{REFERENCE_GRAMMAR}' can be extended")
-    text = resources.files("handloom.data").joinpath("reference_grammar.toml").read_text("utf-8")
+    text = resources.files("handloom.grammar").joinpath("reference_grammar.toml").read_text("utf-8")
     merged = tomllib.loads(text)
     for table in ("options", "components", "symbols"):
         merged[table] = {**merged[table], **raw.pop(table, {})}
@@ -356,5 +356,5 @@ def load_grammar(name_or_path: str | Path = REFERENCE_GRAMMAR) -> Grammar:
 
 @cache
 def reference_grammar() -> Grammar:
-    text = resources.files("handloom.data").joinpath("reference_grammar.toml").read_text("utf-8")
+    text = resources.files("handloom.grammar").joinpath("reference_grammar.toml").read_text("utf-8")
     return parse_grammar(text, REFERENCE_GRAMMAR)

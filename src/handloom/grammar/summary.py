@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from typing import Any
 
-from handloom.derivation import Change
-from handloom.design import Design
-from handloom.grammar import is_terminal
-from handloom.grid import Cell
+from handloom.grammar.derivation import Change
+from handloom.grammar.design import Design
+from handloom.grammar.palm_grid import Cell
+from handloom.grammar.rules import is_terminal
 
 
 def summarize(design: Design) -> dict[str, Any]:

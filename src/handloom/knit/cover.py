@@ -20,10 +20,10 @@ from typing import Final, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from handloom.assembly import Assembly
-from handloom.cage_map import bind
 from handloom.errors import HandloomError, UnknownNode
-from handloom.shape import Shape
+from handloom.parts.assembly import Assembly
+from handloom.shape.cage_map import bind
+from handloom.shape.control_points import Shape
 
 Array = NDArray[np.float64]
 Side = Literal["left", "palmar", "right", "dorsal", "tip"]

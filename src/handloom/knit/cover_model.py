@@ -8,8 +8,8 @@ from typing import Final
 import numpy as np
 import trimesh
 
-from handloom.cover import pattern_points_to_hand
-from handloom.knit_files import CoverKnit
+from handloom.knit.cover import pattern_points_to_hand
+from handloom.knit.programs import CoverKnit
 
 LIFT: Final = 0.6  # mm off the knitting mesh, so the cover shows over the parts
 RGBA: Final = {

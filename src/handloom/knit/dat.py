@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from handloom.errors import HandloomError
-from handloom.knitout_passes import Pass
+from handloom.knit.carriage_passes import Pass
 
 LEFT: Final = 55
 RIGHT: Final = 55

@@ -21,8 +21,8 @@ import itertools
 from dataclasses import dataclass
 from typing import Final, Literal
 
-from handloom.sensor_matrix import Row, SensorMatrix
-from handloom.stitch_mesh import Course, StitchMesh
+from handloom.knit.sensor_matrix import Row, SensorMatrix
+from handloom.knit.stitch_mesh import Course, StitchMesh
 
 Layer = Literal["rows", "columns"]
 YARN: Final = 1

@@ -6,8 +6,8 @@ import io
 from pathlib import Path
 
 from handloom.files import write_bytes_atomic
-from handloom.knit_files import CoverKnit
-from handloom.pattern_svg import ASKED, COLOURS, COLUMN_FIBRE, ROW_FIBRE, UNASKED
+from handloom.knit.pattern_svg import ASKED, COLOURS, COLUMN_FIBRE, ROW_FIBRE, UNASKED
+from handloom.knit.programs import CoverKnit
 
 
 def pattern_png(knit: CoverKnit, path: Path) -> None:

@@ -7,7 +7,7 @@ from xml.sax.saxutils import escape
 
 import numpy as np
 
-from handloom.knit_files import CoverKnit
+from handloom.knit.programs import CoverKnit
 
 SCALE = 4.0  # px per mm
 MARGIN = 40.0

@@ -8,17 +8,17 @@ from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 
-from handloom.assembly import Assembly
-from handloom.cover import Array, CoverError, CoverSpec, Pattern, knit_points, unfold
-from handloom.dat_file import encode
 from handloom.design_file import CoverRecord, SensorsRecord
 from handloom.errors import HandloomError
-from handloom.knit_machine import MachineRun, run_on_machine
-from handloom.knitout_passes import passes
-from handloom.knitout_writer import TAIL_STITCHES, KnitSettings, Layer, knitout
-from handloom.sensor_matrix import SensorMatrix, sensor_matrix
-from handloom.shape import Shape
-from handloom.stitch_mesh import Gauge, StitchMesh, stitch_mesh
+from handloom.knit.carriage_passes import passes
+from handloom.knit.cover import Array, CoverError, CoverSpec, Pattern, knit_points, unfold
+from handloom.knit.dat import encode
+from handloom.knit.knitout import TAIL_STITCHES, KnitSettings, Layer, knitout
+from handloom.knit.sensor_matrix import SensorMatrix, sensor_matrix
+from handloom.knit.stitch_mesh import Gauge, StitchMesh, stitch_mesh
+from handloom.knit.virtual_machine import MachineRun, run_on_machine
+from handloom.parts.assembly import Assembly
+from handloom.shape.control_points import Shape
 
 LAYERS: tuple[Layer, Layer] = ("rows", "columns")
 

@@ -7,13 +7,13 @@ refused edit raises with the reason and the caller keeps the old record.
 
 from __future__ import annotations
 
-from handloom.assembly import Assembly
-from handloom.cover import CoverError, knit_points
 from handloom.design_file import CoverRecord, ReadoutRecord, SensorsRecord
-from handloom.knit_files import CoverKnit, KnitCache, cover_mesh, knit_covers
-from handloom.sensor_map import sensor_map
-from handloom.sensor_selection import grid_selection
-from handloom.shape import Shape
+from handloom.knit.cover import CoverError, knit_points
+from handloom.knit.programs import CoverKnit, KnitCache, cover_mesh, knit_covers
+from handloom.knit.sensor_map import sensor_map
+from handloom.knit.sensor_selection import grid_selection
+from handloom.parts.assembly import Assembly
+from handloom.shape.control_points import Shape
 
 Stitch = tuple[int, int]
 

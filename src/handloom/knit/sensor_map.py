@@ -13,11 +13,12 @@ from typing import Any
 
 import numpy as np
 
-from handloom.assembly import Assembly
-from handloom.cover import CoverError, pattern_point_to_hand
 from handloom.design_file import ReadoutRecord
-from handloom.knit_files import CoverKnit
-from handloom.shape import ShapeRefused, finger_nodes
+from handloom.knit.cover import CoverError, pattern_point_to_hand
+from handloom.knit.programs import CoverKnit
+from handloom.parts.assembly import Assembly
+from handloom.shape.control_points import ShapeRefused
+from handloom.shape.edits import finger_nodes
 
 
 def _finger_of(assembly: Assembly) -> dict[str, int]:

@@ -16,8 +16,8 @@ from dataclasses import dataclass
 from itertools import product
 from typing import Final, Literal
 
-from handloom.cover import CoverError
-from handloom.stitch_mesh import StitchMesh
+from handloom.knit.cover import CoverError
+from handloom.knit.stitch_mesh import StitchMesh
 
 MAX_COLUMNS: Final = 9  # each column's fibre has its own carrier: 10 carriers, one for the yarn
 

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import math
 
-from handloom.cover import CoverError
-from handloom.stitch_mesh import StitchMesh
+from handloom.knit.cover import CoverError
+from handloom.knit.stitch_mesh import StitchMesh
 
 
 def _nearest(value: float) -> int:

@@ -25,7 +25,7 @@ from typing import Final, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from handloom.cover import CoverError, Pattern, pattern_points_to_hand
+from handloom.knit.cover import CoverError, Pattern, pattern_points_to_hand
 
 Array = NDArray[np.float64]
 StitchKind = Literal["knit", "increase", "decrease"]

@@ -3,21 +3,16 @@ materials, and the steps to put it together."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from typing import TYPE_CHECKING
-
 import trimesh
 
 from handloom.files import write_text_atomic
-from handloom.hand_model import hand_meshes
-from handloom.render import GREY, YELLOW, Colour, render_png
-
-if TYPE_CHECKING:
-    from handloom.build import BuildResult
+from handloom.make.hand_model import hand_meshes
+from handloom.make.package import BuildResult, Progress
+from handloom.make.render import GREY, YELLOW, Colour, render_png
 
 
 def write_assembly_sheet(
-    result: BuildResult, *, title: str, pictures: bool, progress: Callable[[str, int, int], None]
+    result: BuildResult, *, title: str, pictures: bool, progress: Progress
 ) -> None:
     directory = result.directory
     images = directory / "images"
@@ -39,7 +34,7 @@ def write_assembly_sheet(
             progress("rendering pictures", i + 1, total)
             render_png([(part.mesh(), YELLOW)], images / f"{part.name}.png", size=(480, 360))
         if covers:
-            from handloom.pattern_picture import pattern_png
+            from handloom.knit.pattern_png import pattern_png
 
             render_png(meshes + _sensing_marks(result), images / "sensors.png",
                        view=(20.0, -100.0))  # fmt: skip

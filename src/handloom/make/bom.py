@@ -8,8 +8,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from handloom.cables import Cable
-from handloom.dimensions import DIMENSIONS as D
+from handloom.parts.cables import Cable
+from handloom.parts.dimensions import DIMENSIONS as D
 
 
 @dataclass(frozen=True)

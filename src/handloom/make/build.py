@@ -5,87 +5,36 @@ assembly sheet, and a report of every check. The CLI's ``build`` is a thin shell
 from __future__ import annotations
 
 import json
-from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from handloom.assembly import Assembly, assemble
-from handloom.assembly_sheet import write_assembly_sheet
-from handloom.bom import BomRow, cable_rows, to_csv
-from handloom.cable_checks import blocked_cables
-from handloom.collisions import cage_collisions
-from handloom.deformed_parts import deform_parts
-from handloom.design import Design
 from handloom.design_file import SensorsRecord
-from handloom.dimensions import DEFAULT_PRINTER, DIMENSIONS, PRINTERS, Printer
 from handloom.errors import HandloomError
 from handloom.files import write_bytes_atomic, write_text_atomic
-from handloom.hand_model import hand_scene
-from handloom.joint_ranges import free_ranges
-from handloom.knit_files import LAYERS, CoverKnit, check_all_on_machine, knit_covers
-from handloom.knit_machine import MachineRun
-from handloom.part_checks import PartReport, check_part, intersections
-from handloom.part_identity import group_identical
-from handloom.print_parts import PartsResult, StockPin, print_parts, to_trimesh
-from handloom.shape import Shape
-from handloom.slicer import SliceEstimate, slice_part
-
-Progress = Callable[[str, int, int], None]  # (what, done, total)
+from handloom.grammar.design import Design
+from handloom.knit.programs import LAYERS, CoverKnit, check_all_on_machine, knit_covers
+from handloom.knit.virtual_machine import MachineRun
+from handloom.make.assembly_sheet import write_assembly_sheet
+from handloom.make.bom import BomRow, cable_rows, to_csv
+from handloom.make.hand_model import hand_scene
+from handloom.make.identical_parts import group_identical
+from handloom.make.package import BuildResult, Progress
+from handloom.make.slicer import SliceEstimate, slice_part
+from handloom.parts.assembly import Assembly, assemble
+from handloom.parts.cable_checks import blocked_cables
+from handloom.parts.checks import PartReport, check_part, intersections
+from handloom.parts.collisions import cage_collisions
+from handloom.parts.dimensions import DEFAULT_PRINTER, DIMENSIONS, PRINTERS, Printer
+from handloom.parts.joint_ranges import free_ranges
+from handloom.parts.print_parts import PartsResult, StockPin, print_parts, to_trimesh
+from handloom.shape.control_points import Shape
+from handloom.shape.deformed_parts import deform_parts
 
 
 class IncompleteDesign(HandloomError):
     """Only a complete design (no non-terminal left) builds into parts."""
-
-
-@dataclass(frozen=True)
-class BuildResult:
-    directory: Path
-    assembly: Assembly
-    parts: PartsResult
-    reports: tuple[PartReport, ...]
-    overlaps: tuple[tuple[str, str, float], ...]
-    blocked: tuple[tuple[str, str, str, float], ...]
-    collisions: tuple[tuple[str, str, float], ...]
-    free_ranges: dict[str, tuple[float, float]]
-    bom: tuple[BomRow, ...]
-    slices: dict[str, SliceEstimate]
-    knitting: tuple[CoverKnit, ...] = ()
-    knit_problems: tuple[str, ...] = ()
-    machine_runs: dict[str, dict[str, MachineRun]] = field(default_factory=dict)
-
-    def design_counts(self) -> str:
-        counts = self.assembly.design.counts()
-        return ", ".join(f"{n} × {s}" for s, n in counts.items())
-
-    @property
-    def warnings(self) -> list[str]:
-        """What builds but works less than designed: joints that cannot turn their full range."""
-        found = []
-        for joint in self.assembly.joints:
-            free = self.free_ranges.get(joint.node, joint.range)
-            if tuple(free) != tuple(joint.range):
-                found.append(
-                    f"joint {joint.node} turns only {free[0]:g}° to {free[1]:g}° of its "
-                    f"{joint.range[0]:g}° to {joint.range[1]:g}° before its parts hit others"
-                )
-        return found
-
-    @property
-    def problems(self) -> list[str]:
-        found = [
-            f"components {a} and {b} collide ({v:.0f} mm³ of their cages overlap)"
-            for a, b, v in self.collisions
-        ]
-        found += [f"part {r.name}: {p}" for r in self.reports for p in r.problems]
-        found += [f"parts {a} and {b} overlap by {v:.3g} mm³" for a, b, v in self.overlaps]
-        found += [
-            f"the {side} cable of {joint} runs through {part} ({v:.3g} mm³)"
-            for joint, side, part, v in self.blocked
-        ]
-        found += list(self.knit_problems)
-        return found
 
 
 def require_complete(design: Design) -> None:
@@ -213,8 +162,8 @@ def _write_knitting(
 ) -> tuple[list[str], dict[str, dict[str, MachineRun]]]:
     """knit/*.k, *.dat and *.svg for every cover, and sensor_map.json; each program run on the
     virtual machine. Returns the programs the machine refused, and what it made of the rest."""
-    from handloom.pattern_svg import pattern_svg
-    from handloom.sensor_map import sensor_map
+    from handloom.knit.pattern_svg import pattern_svg
+    from handloom.knit.sensor_map import sensor_map
 
     knit_dir = directory / "knit"
     problems: list[str] = []

@@ -6,10 +6,10 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
-from handloom.assembly import Assembly
-from handloom.print_parts import PartsResult, placed_pieces, to_trimesh
-from handloom.render import GREEN, GREY, YELLOW, Colour
-from handloom.shape import Shape
+from handloom.make.render import GREEN, GREY, YELLOW, Colour
+from handloom.parts.assembly import Assembly
+from handloom.parts.print_parts import PartsResult, placed_pieces, to_trimesh
+from handloom.shape.control_points import Shape
 
 
 def hand_meshes(
@@ -36,7 +36,7 @@ def hand_meshes(
 def _through_cage(
     assembly: Assembly, shape: Shape, node_id: int, mesh: trimesh.Trimesh
 ) -> trimesh.Trimesh:
-    from handloom.cage_map import bind
+    from handloom.shape.cage_map import bind
 
     cells = np.array([cell for n, cell in assembly.cage.cells if n == node_id], dtype=np.int64)
     fine = mesh.subdivide_to_size(3.0)
@@ -79,7 +79,7 @@ def _cell_faces(
     cells: list[tuple[int, tuple[int, ...]]], skip: set[frozenset[int]]
 ) -> list[list[int]]:
     """The faces of hexahedral cells (as triangles), leaving out shared and ``skip`` faces."""
-    from handloom.cage import CELL_FACES
+    from handloom.parts.cage import CELL_FACES
 
     counts: dict[frozenset[int], int] = {}
     quads = []
@@ -114,6 +114,6 @@ def knitting_mesh(assembly: Assembly, shape: Shape | None = None) -> trimesh.Tri
         for port in placed.model.ports.values():
             mating.add(frozenset(int(assembly.knit.index[node_id][i]) for i in port.knit_face))
     faces = _cell_faces(list(assembly.knit.cells), mating)
-    from handloom.cover import knit_points
+    from handloom.knit.cover import knit_points
 
     return trimesh.Trimesh(knit_points(assembly, shape), faces, process=False)

@@ -8,8 +8,8 @@ import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
-from handloom.dimensions import DIMENSIONS
 from handloom.errors import HandloomError
+from handloom.parts.dimensions import DIMENSIONS
 
 
 class SlicerError(HandloomError):

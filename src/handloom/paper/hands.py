@@ -9,9 +9,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from handloom.derivation import derive
-from handloom.design import Design, Step, with_locks
-from handloom.grammar import Grammar, reference_grammar
+from handloom.grammar.derivation import derive
+from handloom.grammar.design import Design, Step, with_locks
+from handloom.grammar.rules import Grammar, reference_grammar
 
 
 @dataclass(frozen=True)

@@ -14,13 +14,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Final
 
-from handloom.assembly import assemble
-from handloom.cover import knit_points
-from handloom.design import Design
 from handloom.design_file import CoverRecord, SensorsRecord, ShapeRecord
-from handloom.knit_files import cover_mesh
-from handloom.sensor_selection import grid_selection
-from handloom.shape_record import shape_from_record
+from handloom.grammar.design import Design
+from handloom.knit.cover import knit_points
+from handloom.knit.programs import cover_mesh
+from handloom.knit.sensor_selection import grid_selection
+from handloom.parts.assembly import assemble
+from handloom.shape.record import shape_from_record
 
 WRAP: Final = ("left", "palmar", "right", "tip")
 

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-from handloom.assembly import assemble
-from handloom.design import Design
 from handloom.design_file import ShapeRecord
-from handloom.shape import Edit, Shape, apply_edit, rest_shape
+from handloom.grammar.design import Design
+from handloom.parts.assembly import assemble
+from handloom.shape.control_points import Shape, rest_shape
+from handloom.shape.edits import Edit, apply_edit
 
 PAPER_SHAPES: dict[str, tuple[Edit, ...]] = {
     # A 45 × 60 mm egg: the two outer fingertips become 30 mm pads (1.5 × the 20 mm tip).
@@ -39,6 +40,6 @@ def paper_shape(name: str, design: Design) -> Shape:
 
 def paper_shape_record(name: str, design: Design) -> ShapeRecord | None:
     """The shape section of the paper's hand ``name``, as its example file stores it."""
-    from handloom.shape_record import record_from_shape
+    from handloom.shape.record import record_from_shape
 
     return record_from_shape(assemble(design), paper_shape(name, design), PAPER_SHAPES[name])

@@ -13,13 +13,13 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from handloom.component_model import ComponentModel, Kinematics
-from handloom.components import model_for
-from handloom.design import ROOT, Design, Node
-from handloom.dimensions import DIMENSIONS
 from handloom.errors import HandloomError
-from handloom.frames import Matrix, apply, apply_direction, attach, translation
-from handloom.grammar import is_terminal
+from handloom.grammar.design import ROOT, Design, Node
+from handloom.grammar.rules import is_terminal
+from handloom.parts.catalog import model_for
+from handloom.parts.component_model import ComponentModel, Kinematics
+from handloom.parts.dimensions import DIMENSIONS
+from handloom.parts.frames import Matrix, apply, apply_direction, attach, translation
 
 MATING_TOLERANCE = 1e-6  # mm
 

@@ -7,9 +7,9 @@ from itertools import pairwise
 import manifold3d
 import numpy as np
 
-from handloom import solids
-from handloom.cables import Cable
-from handloom.part_checks import INTERSECTION_TOLERANCE
+from handloom.parts import solids
+from handloom.parts.cables import Cable
+from handloom.parts.checks import INTERSECTION_TOLERANCE
 
 PROBE_RADIUS = 0.3  # mm: well inside a channel (0.9) or a bushing hole (3)
 

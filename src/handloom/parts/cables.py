@@ -16,12 +16,12 @@ import networkx as nx
 import numpy as np
 from numpy.typing import NDArray
 
-from handloom.assembly import Assembly, Placed
-from handloom.component_model import Channel, Lane
-from handloom.design import ROOT
-from handloom.dimensions import DIMENSIONS
 from handloom.errors import HandloomError
-from handloom.frames import apply
+from handloom.grammar.design import ROOT
+from handloom.parts.assembly import Assembly, Placed
+from handloom.parts.component_model import Channel, Lane
+from handloom.parts.dimensions import DIMENSIONS
+from handloom.parts.frames import apply
 
 LANES: tuple[Lane, ...] = tuple(
     (x, z)

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from handloom.component_library import builtin_model
-from handloom.component_model import ComponentModel
 from handloom.errors import HandloomError
-from handloom.grammar import REFERENCE_GRAMMAR, Grammar
+from handloom.grammar.rules import REFERENCE_GRAMMAR, Grammar
+from handloom.parts.component_library import builtin_model
+from handloom.parts.component_model import ComponentModel
 
 
 class UnknownComponentModel(HandloomError):
@@ -18,7 +18,7 @@ def model_for(grammar: Grammar, symbol: str, branches: int | None, locked: bool)
     component = grammar.component_id(symbol)
     spec = grammar.component_of(symbol)
     if spec.model is not None:
-        from handloom.user_components import load_user_component
+        from handloom.parts.user_components import load_user_component
 
         base = Path(".") if grammar.source == REFERENCE_GRAMMAR else Path(grammar.source).parent
         return load_user_component(base / spec.model, component, spec, locked)

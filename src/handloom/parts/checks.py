@@ -11,8 +11,8 @@ import numpy as np
 import trimesh
 from numpy.typing import NDArray
 
-from handloom.dimensions import DIMENSIONS, Printer
-from handloom.frames import Matrix
+from handloom.parts.dimensions import DIMENSIONS, Printer
+from handloom.parts.frames import Matrix
 
 INTERSECTION_TOLERANCE = 1e-3  # mm³: booleans of touching faces leave round-off
 
@@ -172,7 +172,7 @@ def points_outside_cells(
     points: NDArray[np.float64], cells: list[NDArray[np.float64]], tolerance: float
 ) -> int:
     """How many points lie in none of the cells (each an (8, 3) hexahedron with planar faces)."""
-    from handloom.cage import inside_cell
+    from handloom.parts.cage import inside_cell
 
     inside = np.zeros(len(points), dtype=bool)
     for corners in cells:

@@ -6,10 +6,10 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from handloom import solids
-from handloom.assembly import Assembly, assemble
-from handloom.design import Design
-from handloom.frames import apply
+from handloom.grammar.design import Design
+from handloom.parts import solids
+from handloom.parts.assembly import Assembly, assemble
+from handloom.parts.frames import apply
 
 CAGE_TOLERANCE = 1e-3  # mm³
 MATED_TOLERANCE = 0.02  # of the smaller cage's volume, for two cages that share a face

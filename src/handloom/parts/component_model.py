@@ -15,7 +15,7 @@ import manifold3d
 import numpy as np
 from numpy.typing import NDArray
 
-from handloom.frames import Matrix
+from handloom.parts.frames import Matrix
 
 PieceLabel = Literal["body", "proximal", "distal", "pin"]
 

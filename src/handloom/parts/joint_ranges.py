@@ -7,9 +7,9 @@ from __future__ import annotations
 import manifold3d
 import numpy as np
 
-from handloom.assembly import Assembly, KinematicJoint
-from handloom.part_checks import INTERSECTION_TOLERANCE
-from handloom.print_parts import PartsResult
+from handloom.parts.assembly import Assembly, KinematicJoint
+from handloom.parts.checks import INTERSECTION_TOLERANCE
+from handloom.parts.print_parts import PartsResult
 
 BISECTIONS = 7  # the free angle to within range / 2⁷ (under 0.25° for a 30° end)
 

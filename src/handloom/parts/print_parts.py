@@ -12,11 +12,11 @@ import manifold3d
 import numpy as np
 import trimesh
 
-from handloom import solids
-from handloom.assembly import Assembly
-from handloom.cables import Routing, route_cables
-from handloom.dimensions import DIMENSIONS
-from handloom.frames import Matrix
+from handloom.parts import solids
+from handloom.parts.assembly import Assembly
+from handloom.parts.cables import Routing, route_cables
+from handloom.parts.dimensions import DIMENSIONS
+from handloom.parts.frames import Matrix
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,7 @@ import manifold3d
 import numpy as np
 from numpy.typing import NDArray
 
-from handloom.dimensions import DIMENSIONS
+from handloom.parts.dimensions import DIMENSIONS
 
 # manifold3d ships no type information: a solid is typed as Any.
 Solid: TypeAlias = Any  # manifold3d.Manifold

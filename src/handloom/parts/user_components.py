@@ -19,14 +19,14 @@ import trimesh
 from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, ValidationError
 
-from handloom.cage import CELL_FACES, box_cell, inside_cell
-from handloom.component_library import CAGE_HALF, HALF, _cut, _lane_route
-from handloom.component_model import Channel, ComponentModel, Kinematics, Piece, Port
-from handloom.dimensions import DIMENSIONS
 from handloom.errors import HandloomError
 from handloom.files import read_text
-from handloom.frames import frame
-from handloom.grammar import ComponentSpec
+from handloom.grammar.rules import ComponentSpec
+from handloom.parts.cage import CELL_FACES, box_cell, inside_cell
+from handloom.parts.component_geometry import CAGE_HALF, HALF, cut_channels, lane_route
+from handloom.parts.component_model import Channel, ComponentModel, Kinematics, Piece, Port
+from handloom.parts.dimensions import DIMENSIONS
+from handloom.parts.frames import frame
 
 Vector = tuple[float, float, float]
 CONTAINMENT_TOLERANCE = 0.01  # mm
@@ -162,7 +162,7 @@ def _load(path: Path, component: str, grammar_spec: ComponentSpec, _mtime: int) 
 
     def build(channels: tuple[Channel, ...]) -> list[Piece]:
         return [
-            Piece(label, solid if label == "pin" else _cut(solid, channels))  # type: ignore[arg-type]
+            Piece(label, solid if label == "pin" else cut_channels(solid, channels))  # type: ignore[arg-type]
             for label, solid in solids_by_label.items()
         ]
 
@@ -191,7 +191,7 @@ def _load(path: Path, component: str, grammar_spec: ComponentSpec, _mtime: int) 
         knit_cells=cells,
         ports=ports,
         build_pieces=build,
-        route=_lane_route(
+        route=lane_route(
             length, anchor_at=length - DIMENSIONS.anchor_depth if wants_joint else None
         ),
         kinematics=kinematics,

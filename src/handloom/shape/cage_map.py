@@ -14,7 +14,7 @@ import numpy as np
 import scipy.sparse
 from numpy.typing import NDArray
 
-from handloom.cage import trilinear
+from handloom.parts.cage import trilinear
 
 Array = NDArray[np.float64]
 

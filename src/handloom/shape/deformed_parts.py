@@ -13,11 +13,11 @@ import manifold3d
 import numpy as np
 import trimesh
 
-from handloom.assembly import Assembly, KinematicJoint
-from handloom.cables import Cable, Routing
-from handloom.cage_map import bind
-from handloom.print_parts import PartsResult, PrintPart, StockPin, to_trimesh
-from handloom.shape import Shape
+from handloom.parts.assembly import Assembly, KinematicJoint
+from handloom.parts.cables import Cable, Routing
+from handloom.parts.print_parts import PartsResult, PrintPart, StockPin, to_trimesh
+from handloom.shape.cage_map import bind
+from handloom.shape.control_points import Shape
 
 REFINE = 3.0  # mm
 

@@ -10,11 +10,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from handloom.assembly import Assembly
-from handloom.design import ROOT
 from handloom.design_file import EditRecord, ShapeRecord
 from handloom.errors import DesignFileError
-from handloom.shape import Edit, Shape, ShapeRefused, check_shape, rest_shape
+from handloom.grammar.design import ROOT
+from handloom.parts.assembly import Assembly
+from handloom.shape.checks import check_shape
+from handloom.shape.control_points import Shape, ShapeRefused, rest_shape
+from handloom.shape.edits import Edit
 
 AGREE = 1e-5  # mm: shared vertices listed twice must agree this well
 

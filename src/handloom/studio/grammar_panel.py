@@ -4,14 +4,12 @@ one; and the design graph beside the model."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
-from handloom.design import Step
 from handloom.errors import HandloomError
-from handloom.studio_state import Snapshot, StudioError, Update
-
-if TYPE_CHECKING:
-    from handloom.studio_server import Studio
+from handloom.grammar.design import Step
+from handloom.studio.panel_host import PanelHost, panel_svg
+from handloom.studio.state import Snapshot, StudioError, Update
 
 NO_RULE = "(select a green part)"
 CHOOSE = "(choose the next rule)"
@@ -19,7 +17,7 @@ PREVIEW_OPACITY = 0.45
 
 
 class GrammarPanel:
-    def __init__(self, studio: Studio) -> None:
+    def __init__(self, studio: PanelHost) -> None:
         gui = studio.server.gui
         self.studio = studio
         self.steps: dict[str, Step] = {}
@@ -34,8 +32,7 @@ class GrammarPanel:
 
     def _graph_html(self) -> str:
         """The design graph, drawn as `handloom graph` draws it, scaled to the panel."""
-        from handloom.graph_svg import render_svg
-        from handloom.studio_server import panel_svg
+        from handloom.grammar.graph_svg import render_svg
 
         return panel_svg(render_svg(self.studio.state.current.design), "handloom-graph")
 

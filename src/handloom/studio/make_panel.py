@@ -5,16 +5,13 @@ checks' problems and warnings are listed in the panel."""
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
 
-from handloom.studio_state import Update
-
-if TYPE_CHECKING:
-    from handloom.studio_server import Studio
+from handloom.studio.panel_host import PanelHost
+from handloom.studio.state import Update
 
 
 class MakePanel:
-    def __init__(self, studio: Studio) -> None:
+    def __init__(self, studio: PanelHost) -> None:
         gui = studio.server.gui
         self.studio = studio
         self.folder = gui.add_text("Folder", "build/studio")
@@ -27,7 +24,7 @@ class MakePanel:
         self.report = gui.add_markdown("")
 
     def export(self) -> Update:
-        from handloom.build import build
+        from handloom.make.build import build
 
         with self.studio.lock:  # the design as it is now
             state = self.studio.state

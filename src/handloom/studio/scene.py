@@ -16,10 +16,10 @@ import numpy as np
 import trimesh
 from numpy.typing import NDArray
 
-from handloom.assembly import Assembly
-from handloom.cage_map import CageMap, bind
-from handloom.print_parts import _place, to_trimesh
-from handloom.render import GREEN, GREY, YELLOW
+from handloom.make.render import GREEN, GREY, YELLOW
+from handloom.parts.assembly import Assembly
+from handloom.parts.print_parts import _place, to_trimesh
+from handloom.shape.cage_map import CageMap, bind
 
 SCALE = 0.001  # the hand is in mm; viser's camera is set for metres
 REFINE = 5.0  # mm: edges short enough that the cage map bends them smoothly, few enough

@@ -5,14 +5,14 @@ panel's handlers only call the state's methods, one at a time (viser runs handle
 pool); the state tells the server what changed and the server sends just the meshes whose
 version changed. Errors from refused edits are shown in the panel; the design stays as it was.
 
-Each mode's panel is its own module: ``studio_grammar``, ``studio_shape``, ``studio_touch`` and
-``studio_make``.
+Each mode's panel is its own module (``grammar_panel``, ``shape_panel``, ``touch_panel`` and
+``make_panel``), written against :class:`~handloom.studio.panel_host.PanelHost`, which this
+server's :class:`Studio` is.
 """
 
 from __future__ import annotations
 
 import contextlib
-import re
 import threading
 import traceback
 from collections.abc import Callable, Hashable
@@ -22,27 +22,20 @@ from typing import Any
 import numpy as np
 
 from handloom.errors import HandloomError
-from handloom.studio_scene import SCALE, ComponentMesh, SceneCache
-from handloom.studio_state import StudioError, StudioState, Update
+from handloom.studio.scene import SCALE, ComponentMesh, SceneCache
+from handloom.studio.state import StudioError, StudioState, Update
 
 LATER = 0.3  # s: how long a drag pauses before the slow views follow it
-
-
-def panel_svg(svg: str, css_class: str) -> str:
-    """An SVG drawing as panel HTML, scaled to the panel's width."""
-    svg = re.sub(r'<svg([^>]*?) width="[^"]*" height="[^"]*"', r'<svg\1 width="100%"', svg,
-                 count=1)  # fmt: skip
-    return f'<div class="{css_class}">{svg}</div>'
 
 
 class Studio:
     def __init__(self, state: StudioState, host: str = "127.0.0.1", port: int = 8080) -> None:
         import viser
 
-        from handloom.studio_grammar import GrammarPanel
-        from handloom.studio_make import MakePanel
-        from handloom.studio_shape import ShapePanel
-        from handloom.studio_touch import TouchPanel
+        from handloom.studio.grammar_panel import GrammarPanel
+        from handloom.studio.make_panel import MakePanel
+        from handloom.studio.shape_panel import ShapePanel
+        from handloom.studio.touch_panel import TouchPanel
 
         self.state = state
         self.host = host

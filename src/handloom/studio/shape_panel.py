@@ -7,16 +7,15 @@ earlier edit, and a handle's drag is one edit too, so each gesture is one step t
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
-from handloom.shape import Edit, ShapeRefused, finger_nodes
-from handloom.studio_scene import SCALE
-from handloom.studio_state import StudioError
-
-if TYPE_CHECKING:
-    from handloom.studio_server import Studio
+from handloom.shape.control_points import ShapeRefused
+from handloom.shape.edits import Edit, finger_nodes
+from handloom.studio.panel_host import PanelHost
+from handloom.studio.scene import SCALE
+from handloom.studio.state import StudioError
 
 # op: (low, high, step, neutral); factors, or mm at the tip for shear and bend
 SLIDERS: dict[str, tuple[float, float, float, float]] = {
@@ -30,7 +29,7 @@ SLIDERS: dict[str, tuple[float, float, float, float]] = {
 PART, FINGER = "the selected part", "its whole finger"
 
 
-def finger_of(studio: Studio, node: str) -> int | None:
+def finger_of(studio: PanelHost, node: str) -> int | None:
     """The finger (numbered by knuckle, as ``handloom shape --finger`` numbers them) that
     holds a component, or None (a palm cell)."""
     assembly = studio.state.assembly
@@ -47,7 +46,7 @@ def finger_of(studio: Studio, node: str) -> int | None:
 
 
 class ShapePanel:
-    def __init__(self, studio: Studio) -> None:
+    def __init__(self, studio: PanelHost) -> None:
         gui = studio.server.gui
         self.studio = studio
         self.handles: dict[int, Any] = {}  # control point → its transform control
@@ -89,7 +88,7 @@ class ShapePanel:
             self._reset_sliders()
         if not keep_live:
             self.dragging = None  # a drag whose end never came (a tab closed mid-drag)
-        from handloom.cage import CELL_FACES
+        from handloom.parts.cage import CELL_FACES
 
         assembly = self.studio.state.assembly
         points = self.studio.state.shape.points

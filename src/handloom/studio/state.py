@@ -13,10 +13,6 @@ from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from handloom.assembly import Assembly, assemble
-from handloom.collisions import change_collides
-from handloom.derivation import Application, applicable_steps, apply_step, changed_parts
-from handloom.design import Design, Step, empty_design
 from handloom.design_file import (
     CoverRecord,
     SensorsRecord,
@@ -27,10 +23,16 @@ from handloom.design_file import (
     save_design,
 )
 from handloom.errors import HandloomError
-from handloom.grammar import REFERENCE_GRAMMAR, reference_grammar
-from handloom.knit_files import KnitCache
-from handloom.shape import Edit, Shape, apply_edit, moved_nodes
-from handloom.shape_record import edits_from_record, record_from_shape, shape_from_record
+from handloom.grammar.derivation import Application, applicable_steps, apply_step, changed_parts
+from handloom.grammar.design import Design, Step, empty_design
+from handloom.grammar.rules import REFERENCE_GRAMMAR, reference_grammar
+from handloom.knit.programs import KnitCache
+from handloom.parts.assembly import Assembly, assemble
+from handloom.parts.collisions import change_collides
+from handloom.shape.checks import moved_nodes
+from handloom.shape.control_points import Shape
+from handloom.shape.edits import Edit, apply_edit
+from handloom.shape.record import edits_from_record, record_from_shape, shape_from_record
 
 
 class StudioError(HandloomError):
@@ -245,7 +247,7 @@ class StudioState:
         before = self.current.sensors
         if not covered or before is None or sensors is None:
             return []
-        from handloom.sensor_edits import sensing_changes
+        from handloom.knit.sensor_edits import sensing_changes
 
         old = {c.name: c for c in before.covers}
         pairs = [(old[c.name], c) for c in sensors.covers if c.name in covered and c.name in old]
@@ -311,7 +313,7 @@ class StudioState:
     # -- touch --------------------------------------------------------------------------------
 
     def add_cover(self, cover: CoverRecord) -> Update:
-        from handloom.sensor_edits import add_cover
+        from handloom.knit.sensor_edits import add_cover
 
         sensors = self._checked(lambda: add_cover(self.assembly, self.shape, self.current.sensors,
                                                   cover, self.knit_cache()))  # fmt: skip
@@ -319,7 +321,7 @@ class StudioState:
         return self._tell(Update(f"added cover {cover.name}", sensors=True))
 
     def remove_cover(self, name: str) -> Update:
-        from handloom.sensor_edits import remove_cover
+        from handloom.knit.sensor_edits import remove_cover
 
         if self.current.sensors is None:
             raise StudioError("there are no covers")
@@ -328,7 +330,7 @@ class StudioState:
         return self._tell(Update(f"removed cover {name}", sensors=True))
 
     def toggle_stitch(self, cover: str, course: int, needle: int) -> Update:
-        from handloom.sensor_edits import select
+        from handloom.knit.sensor_edits import select
 
         if self.current.sensors is None:
             raise StudioError("there are no covers: add one first")

@@ -9,19 +9,19 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from handloom.errors import HandloomError
-from handloom.studio_scene import SCALE
-from handloom.studio_state import StudioError, Update
+from handloom.studio.panel_host import PanelHost, panel_svg
+from handloom.studio.scene import SCALE
+from handloom.studio.state import StudioError, Update
 
 if TYPE_CHECKING:
-    from handloom.knit_files import CoverKnit
-    from handloom.studio_server import Studio
+    from handloom.knit.programs import CoverKnit
 
 SIDES = ("left", "palmar", "right", "dorsal", "tip")
 NO_COVER = "(none)"
 
 
 class TouchPanel:
-    def __init__(self, studio: Studio) -> None:
+    def __init__(self, studio: PanelHost) -> None:
         gui = studio.server.gui
         self.studio = studio
         self.shown: tuple[CoverKnit, Any] | None = None  # the cover drawn, and its mesh
@@ -75,10 +75,9 @@ class TouchPanel:
         self.show_cover()
 
     def show_cover(self) -> None:
-        from handloom.cover_model import cover_trimesh
-        from handloom.knit_files import knit_covers
-        from handloom.pattern_svg import pattern_svg
-        from handloom.studio_server import panel_svg
+        from handloom.knit.cover_model import cover_trimesh
+        from handloom.knit.pattern_svg import pattern_svg
+        from handloom.knit.programs import knit_covers
 
         if self.handle is not None:
             self.handle.remove()

@@ -1,0 +1,52 @@
+"""What a mode's panel is given by the Studio that holds it: the document, the viser server, the
+shared selection, and the ways to run an action. Panels are written against this protocol, so they
+import nothing from the server that builds them (the server imports the panels)."""
+
+from __future__ import annotations
+
+import re
+import threading
+from collections.abc import Callable, Hashable
+from typing import TYPE_CHECKING, Any, Protocol
+
+from handloom.studio.scene import ComponentMesh, SceneCache
+from handloom.studio.state import StudioState
+
+if TYPE_CHECKING:
+    import viser
+
+
+class PanelHost(Protocol):
+    state: StudioState
+    server: viser.ViserServer
+    lock: threading.RLock
+    selected: str | None
+    parts: dict[str, tuple[Any, Hashable]]  # piece name → (scene handle, version)
+    cache: SceneCache
+
+    def do(self, action: Callable[[], Any], locked: bool = True) -> bool:
+        """Run one action as a panel's handler does; a refusal is shown, not raised."""
+        ...
+
+    def handler(self, action: Callable[[], Any], locked: bool = True) -> Callable[[Any], None]:
+        """A viser callback that runs ``action`` as :meth:`do` runs it."""
+        ...
+
+    def later(self, key: str, action: Callable[[], Any], delay: float = ...) -> None:
+        """Run ``action`` once no call with the same ``key`` has come for ``delay`` seconds."""
+        ...
+
+    def note(self, text: str) -> None:
+        """Say something with the outcome of the action under way."""
+        ...
+
+    def select(self, node: str | None) -> None: ...
+
+    def add_mesh(self, name: str, mesh: ComponentMesh, opacity: float | None = None) -> Any: ...
+
+
+def panel_svg(svg: str, css_class: str) -> str:
+    """An SVG drawing as panel HTML, scaled to the panel's width."""
+    svg = re.sub(r'<svg([^>]*?) width="[^"]*" height="[^"]*"', r'<svg\1 width="100%"', svg,
+                 count=1)  # fmt: skip
+    return f'<div class="{css_class}">{svg}</div>'
