@@ -98,7 +98,8 @@ def layering_problems(root: Path, stages: tuple[tuple[str, ...], ...] = STAGES) 
 
 
 def test_every_import_points_down_the_pipeline_and_none_makes_a_circle():
-    assert layering_problems(PACKAGE) == []
+    problems = layering_problems(PACKAGE)
+    assert not problems, "\n".join(problems)
 
 
 def test_every_module_belongs_to_a_stage():

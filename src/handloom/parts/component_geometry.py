@@ -1,6 +1,8 @@
 """What the built-in components share: the section sizes taken from the dimension table, and the
 small builders of ports, cable channels and channel cuts in a component's own frame."""
 
+from __future__ import annotations
+
 from collections.abc import Callable
 
 import numpy as np

@@ -1,6 +1,8 @@
 """The finger components: shafts (phalanx, solid, adapter, body, empty, fingertips), the pin
 joint between two shafts, and the fork that splits a finger into branches."""
 
+from __future__ import annotations
+
 from collections.abc import Callable
 
 import numpy as np

@@ -1,6 +1,8 @@
 """The palm components: grid cells (the wrist, which mounts on the motor box, and connectors)
 and the knuckles, with or without adduction, that fingers grow from."""
 
+from __future__ import annotations
+
 from collections.abc import Callable
 
 import numpy as np
