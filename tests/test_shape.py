@@ -8,10 +8,15 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from handloom.grammar.derivation import apply_step
+from handloom.grammar.design import Design, Step, empty_design
+from handloom.grammar.random_derivation import random_design
+from handloom.grammar.rules import reference_grammar
 from handloom.paper.hands import PAPER_HANDS
-from handloom.parts.assembly import assemble
+from handloom.parts.assembly import Assembly, assemble
 from handloom.parts.checks import check_part, intersections
 from handloom.parts.dimensions import DEFAULT_PRINTER, DIMENSIONS, PRINTERS
+from handloom.parts.frames import apply
 from handloom.parts.print_parts import print_parts
 from handloom.shape.control_points import ShapeRefused, rest_shape
 from handloom.shape.deformed_parts import deform_parts
@@ -128,18 +133,68 @@ def test_random_legal_edits_keep_parts_printable_and_faces_shared(
         report = check_part(part.name, part.solid, part.mesh(), printer)
         assert [p for p in report.problems if "fit" not in p] == [], (op, finger, by, part.name)
         assert report.min_wall >= DIMENSIONS.min_wall
-    # Shared faces: each mated pair's face vertices are the same control points, moved once.
+
+
+# A 2 × 2 block of palm cells: C3 and C4 touch at a corner but are not parent and child.
+BLOCK = (("Rp1", "W0"), ("Rp5", "C1", "right"), ("Rp5", "C1", "up"), ("Rp5", "C2", "up"),
+         ("Rp4", "C3", "up"))  # fmt: skip
+
+
+def _layout(steps: tuple[tuple[str, ...], ...]) -> Design:
+    design = empty_design(reference_grammar())
+    for rule, at, *side in steps:
+        design, _ = apply_step(design, Step(rule=rule, at=at, side=side[0] if side else "up"))
+    return design
+
+
+def _places(assembly: Assembly) -> list[list[tuple[int, int]]]:
+    """Where the corners of two or more components coincide at rest: each place's (node, corner)
+    pairs, found from the components' own placed cages (not from the shared index)."""
+    found: dict[tuple[float, ...], list[tuple[int, int]]] = {}
     for node_id, placed in assembly.placed.items():
-        if placed.node.parent is None or placed.entry is None:
-            continue
-        parent = assembly.placed[placed.node.parent]
-        mine = assembly.cage.index[node_id][list(placed.model.ports[placed.entry].cage_face)]
-        theirs = assembly.cage.index[parent.node.id][
-            list(parent.model.ports[placed.node.parent_port].cage_face)
-        ]
-        assert np.allclose(
-            np.sort(shape.points[mine], axis=0), np.sort(shape.points[theirs], axis=0)
-        )
+        for corner, x in enumerate(apply(placed.placement, placed.model.cage_vertices)):
+            found.setdefault(tuple(np.round(x, 5)), []).append((node_id, corner))
+    return [pairs for pairs in found.values() if len({n for n, _ in pairs}) > 1]
+
+
+def _moving_every_shared_point_moves_every_cell_there(assembly: Assembly) -> int:
+    """Move each place where cells meet; every cell's corner there must follow (no crack).
+    Returns how many moves the checks accepted."""
+    accepted = 0
+    for pairs in _places(assembly):
+        for vertex in sorted({int(assembly.cage.index[n][c]) for n, c in pairs}):  # each copy
+            rest = assembly.cage.points[vertex]
+            to = rest + np.array([0.0, 0.0, 3.0 if rest[2] >= 0 else -3.0])  # joints may settle it
+            try:
+                shape = apply_edit(
+                    assembly, rest_shape(assembly), Edit("move", vertex=vertex, to=tuple(to))
+                )
+            except ShapeRefused:
+                continue
+            accepted += 1
+            for node_id, corner in pairs:
+                moved = shape.points[assembly.cage.index[node_id][corner]]
+                assert np.allclose(moved, shape.points[vertex]), (
+                    f"{assembly.placed[node_id].name}'s corner at {np.round(rest, 2)} stays "
+                    f"behind when control point {vertex} moves: a crack"
+                )
+    return accepted
+
+
+def test_cells_that_touch_share_their_control_points_and_move_together() -> None:
+    block = assemble(_layout(BLOCK))
+    names = {block.placed[n].name for pairs in _places(block) for n, _ in pairs}
+    assert {"C3", "C4"} <= names  # the corner the two touch at is among the places
+    assert _moving_every_shared_point_moves_every_cell_there(block) > 0
+
+
+@settings(
+    max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True
+)
+@given(st.integers(min_value=0, max_value=2**32 - 1), st.integers(min_value=4, max_value=20))
+def test_in_every_random_layout_touching_cells_move_together(seed: int, size: int) -> None:
+    design = random_design(reference_grammar(), seed, size=size)
+    _moving_every_shared_point_moves_every_cell_there(assemble(design))
 
 
 @pytest.mark.parametrize("hand", list(PAPER_HANDS))

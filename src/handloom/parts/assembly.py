@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.spatial import cKDTree
 from numpy.typing import NDArray
 
 from handloom.errors import HandloomError
@@ -66,7 +67,8 @@ class KinematicJoint:
 
 @dataclass(frozen=True)
 class SharedVertices:
-    """Cage (or knitting) vertices of all components, merged where mating faces meet.
+    """Cage (or knitting) vertices of all components, merged where mating faces meet (and, for
+    the cage, wherever the vertices of two components coincide).
 
     ``points`` (n, 3) are the control points; ``index[node]`` maps each of a component's own
     vertices to its control point; ``cells`` lists (node id, 8 control-point indices)."""
@@ -167,6 +169,14 @@ def _share(placed: dict[int, Placed], which: str) -> SharedVertices:
                     "one (mating faces must have the same four vertices)"
                 )
             uf.union(i, b[j])
+    if which == "cage":
+        # Cells that touch without being parent and child (a 2 × 2 palm block, a finger beside
+        # a cell) meet at coincident vertices too: each such place is one control point, or
+        # moving one copy would open a crack between cells of one printed part.
+        owner = np.repeat(np.arange(len(world)), [len(w) for w in world])
+        for i, j in cKDTree(points).query_pairs(MATING_TOLERANCE):
+            if owner[i] != owner[j]:
+                uf.union(int(i), int(j))
     roots = sorted({uf.find(i) for i in range(total)})
     number = {r: k for k, r in enumerate(roots)}
     merged = np.array([points[r] for r in roots])
