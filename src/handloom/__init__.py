@@ -12,7 +12,9 @@ with ``paper`` (the paper's four hands), and ``studio`` and ``cli``, thin shells
 library. Below them all: ``errors``, ``files`` (atomic writes) and ``design_file`` (the JSON a
 design is saved as). ``docs/architecture.md`` draws the stages and the data between them.
 
-This module is the public API of the grammar stage, re-exported for ``from handloom import ...``.
+This module is the public API of the grammar stage, re-exported for ``from handloom import ...``;
+its ``apply_step``, ``applicable_steps`` and ``check_step`` also refuse steps whose parts would
+collide (``parts.fitting_steps``), as the CLI and the Studio do.
 """
 
 from handloom.errors import (
@@ -22,16 +24,15 @@ from handloom.errors import (
     RuleNotApplicable,
     UnknownNode,
 )
-from handloom.grammar.derivation import (
-    Application,
-    Change,
-    applicable_steps,
-    apply_step,
-    check_step,
-    derive,
-)
+from handloom.grammar.derivation import Application, Change, derive
 from handloom.grammar.design import Design, Joint, Node, Step, empty_design
 from handloom.grammar.rules import Grammar, load_grammar, reference_grammar
+
+# The steps a designer may take: the grammar's rules, and the parts they add must fit.
+from handloom.parts.fitting_steps import StepCollides
+from handloom.parts.fitting_steps import apply_fitting_step as apply_step
+from handloom.parts.fitting_steps import check_fitting_step as check_step
+from handloom.parts.fitting_steps import fitting_steps as applicable_steps
 
 __all__ = [
     "Application",
@@ -45,6 +46,7 @@ __all__ = [
     "Node",
     "RuleNotApplicable",
     "Step",
+    "StepCollides",
     "UnknownNode",
     "applicable_steps",
     "apply_step",

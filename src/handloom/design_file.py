@@ -60,11 +60,15 @@ class EditRecord(_Strict):
     to: tuple[float, float, float] | None = None
 
 
+# mm: no hand reaches 10 m from its wrist; a number past that is a typo or a unit slip.
+Coordinate = Annotated[float, Field(allow_inf_nan=False, ge=-10_000.0, le=10_000.0)]
+
+
 class ShapeRecord(_Strict):
     """The hand's shape: the 8 cage vertices (mm, in the hand's frame) of each component whose
     cage is not at rest, by node name, and the edits that made them."""
 
-    cage: dict[str, tuple[tuple[float, float, float], ...]] = {}
+    cage: dict[str, tuple[tuple[Coordinate, Coordinate, Coordinate], ...]] = {}
     edits: tuple[EditRecord, ...] = ()
 
 

@@ -26,10 +26,21 @@ loaded_sensors: dict[Path, SensorsRecord | None] = {}  # kept through rule comma
 
 
 def load(path: Path) -> tuple[Design, str]:
+    """The design in ``path``, checked whole (its shape made, its covers knitted) as a build
+    would read it; a file that cannot be built as written is refused, whatever the command."""
     try:
         design, record = load_design(path)
     except HandloomError as error:
         fail(str(error))
+    from handloom.make.design_check import check_design_file  # geometry: only for such files
+
+    try:
+        check_design_file(design, record, str(path))
+    except HandloomError as error:
+        fail(
+            f"{error}\n  {path} cannot be built as written. Fix that section, or start it over: "
+            f"handloom shape {path} reset, handloom sensors {path} remove NAME"
+        )
     loaded_shapes[path] = record.shape
     loaded_sensors[path] = record.sensors
     return design, record.grammar

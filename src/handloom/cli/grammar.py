@@ -26,8 +26,6 @@ from handloom.errors import HandloomError
 from handloom.files import write_text_atomic
 from handloom.grammar.derivation import (
     Application,
-    applicable_steps,
-    apply_step,
     changed_parts,
     derive,
 )
@@ -39,6 +37,7 @@ from handloom.grammar.random_derivation import random_design
 from handloom.grammar.rules import REFERENCE_GRAMMAR, load_grammar
 from handloom.grammar.summary import change_summary, palm_map, summarize
 from handloom.paper.hands import PAPER_HANDS
+from handloom.parts.fitting_steps import StepCollides, apply_fitting_step, fitting_steps
 
 MAX_COUNT_GRID = 3
 MAX_COUNT_SEGMENTS = 8  # eight segments already give hands of over 5,000 digits
@@ -144,7 +143,7 @@ def new(
 def rules(path: DesignArg, as_json: JsonOpt = False) -> None:
     """List the rules that can be applied to a design, with their targets and options."""
     design, _ = load(path)
-    applications = applicable_steps(design)
+    applications = fitting_steps(design)
     if as_json:
         rows = [
             {
@@ -195,18 +194,20 @@ def apply(
     if rule not in design.grammar.rules:
         fail(f"{rule}: no such rule; the grammar has {', '.join(design.grammar.rules)}")
     if at is None:
-        targets = sorted({a.step.at for a in applicable_steps(design) if a.step.rule == rule})
+        targets = sorted({a.step.at for a in fitting_steps(design) if a.step.rule == rule})
         if len(targets) != 1:
             hint = f": it applies at {', '.join(targets)}" if targets else ""
             fail(f"{rule}: say where with --at{hint}")
         at = targets[0]
     step = Step(rule=rule, at=at, side=side, turn=turn, branches=branches)
     try:
-        updated, change = apply_step(design, step)
+        updated, change = apply_fitting_step(design, step)
+    except StepCollides as error:
+        fail(f"{error}; the design is unchanged")
     except HandloomError as error:
         with contextlib.suppress(HandloomError):
             at = design.node(at).name  # "1" or "c1" as the design names it
-        here = [a for a in applicable_steps(design) if a.step.at.lower() == at.lower()]
+        here = [a for a in fitting_steps(design) if a.step.at.lower() == at.lower()]
         hint = ""
         if here:
             hint = (
@@ -216,11 +217,6 @@ def apply(
                 + ", ".join(sorted({f"{r} {o}".strip() for r, _, o, _ in _grouped(here)}))
             )
         fail(f"{error}{hint}")
-    from handloom.parts.collisions import change_collides
-
-    collision = change_collides(updated, changed_parts(change))
-    if collision is not None:
-        fail(f"{step.describe()}: {collision}; the design is unchanged")
     save(path, updated, grammar_ref)
     if as_json:
         sys.stdout.write(json.dumps(change_summary(updated, change), indent=2) + "\n")
@@ -294,6 +290,8 @@ def show(path: DesignArg, as_json: JsonOpt = False) -> None:
         out().print("joints")
         for joint in summary["joints"]:
             driven = "driven" if joint["driven"] else "locked"
+            if joint["caps_only"]:
+                driven = "fixed: it carries only a cap, so it is built fused and has no motor"
             out().print(f"  {joint['node']:6} {joint['type']:18} {driven}")
     out().print("palm (distal side up)")
     for line in palm_map(design):

@@ -211,8 +211,26 @@ class Design:
                 type_ = "pin flexion"
             else:
                 type_ = "pin ab/adduction"
-            joints.append(Joint(node=n.name, type=type_, driven=n.id not in self.locked))
+            joints.append(Joint(node=n.name, type=type_, driven=not self.is_fixed(n)))
         return joints
+
+    def moves_nothing(self, node: Node) -> bool:
+        """True for a joint whose distal side carries only caps (a knuckle closed by Rf1): there
+        is nothing for it to move, so it is built fused and no motor drives it. An open joint,
+        with nothing attached yet, may still carry a finger."""
+        stack = [self.nodes[c] for c in self.children.get(node.id, {}).values()]
+        if not stack:
+            return False
+        while stack:
+            current = stack.pop()
+            if not self.grammar.component_of(current.symbol).cap:
+                return False
+            stack.extend(self.nodes[c] for c in self.children.get(current.id, {}).values())
+        return True
+
+    def is_fixed(self, node: Node) -> bool:
+        """A joint that does not turn: locked by the designer, or moving nothing."""
+        return node.id in self.locked or self.moves_nothing(node)
 
     # -- the canonical key -------------------------------------------------------------------
 

@@ -36,7 +36,15 @@ def summarize(design: Design) -> dict[str, Any]:
         "key": design.key(),
         "counts": design.counts(),
         "fingers": len(design.fingertips()),
-        "joints": [{"node": j.node, "type": j.type, "driven": j.driven} for j in design.joints()],
+        "joints": [
+            {
+                "node": j.node,
+                "type": j.type,
+                "driven": j.driven,
+                "caps_only": design.moves_nothing(design.node(j.node)),
+            }
+            for j in design.joints()
+        ],
         "open": design.open_symbols(),
         "palm": {
             "symbol": design.palm_symbol(),

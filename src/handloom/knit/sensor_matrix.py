@@ -85,8 +85,11 @@ def sensor_matrix(mesh: StitchMesh, selected: list[tuple[int, int]]) -> SensorMa
         if mesh.stitch_at(course, needle) is None:
             raise CoverError(
                 f"cover {name}: there is no stitch at course {course}, needle {needle} "
-                f"(the pattern has courses 0–{len(mesh.courses) - 1}; course {course} has "
-                f"needles {_needles(mesh, course)})"
+                + (
+                    f"(course {course} has needles {_needles(mesh, course)})"
+                    if 0 <= course < len(mesh.courses)
+                    else f"(the pattern has courses 0–{len(mesh.courses) - 1})"
+                )
             )
     # both loops of an increase face are one stitch: take the face's own needle
     chosen = sorted({(c, mesh.stitches[mesh.by_place[(c, n)]].needle) for c, n in selected})

@@ -322,6 +322,7 @@ def _report(result: BuildResult, printer: Printer) -> dict[str, object]:
                 "winding_consistent": r.winding_consistent,
                 "volume_mm3": round(r.volume, 1),
                 "bodies": r.bodies,
+                "sealed_voids_mm3": [round(v, 1) for v in r.voids],
                 "min_wall_mm": round(r.min_wall, 3),
                 "print_size_mm": [round(v, 1) for v in r.orientation.size]
                 if r.orientation

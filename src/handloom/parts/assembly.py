@@ -11,8 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.spatial import cKDTree
 from numpy.typing import NDArray
+from scipy.spatial import cKDTree
 
 from handloom.errors import HandloomError
 from handloom.grammar.design import ROOT, Design, Node
@@ -103,7 +103,7 @@ def _placements(design: Design) -> dict[int, Placed]:
     order = [design.nodes[ROOT]]
     while order:
         node = order.pop(0)
-        locked = node.id in design.locked
+        locked = design.is_fixed(node)
         model = model_for(design.grammar, node.symbol, node.branches, locked)
         entry = entry_port(model, node)
         if node.parent is None or (
@@ -226,7 +226,7 @@ def _bodies(
                     origin=apply(p.placement, kin.origin[None, :])[0],
                     axis=apply_direction(p.placement, kin.axis[None, :])[0],
                     range=kin.range,
-                    driven=node.id not in design.locked,
+                    driven=not design.is_fixed(node),
                 )
             )
         for label in labels:

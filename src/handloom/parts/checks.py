@@ -34,7 +34,8 @@ class PartReport:
     winding_consistent: bool
     is_volume: bool
     volume: float  # mm³
-    bodies: int
+    bodies: int  # closed shells, as trimesh counts them: a sealed void inside is a shell too
+    voids: tuple[float, ...]  # mm³ of each sealed void (a shell of negative volume)
     min_wall: float  # mm, the thinnest wall the samples found
     orientation: Orientation | None
 
@@ -49,8 +50,13 @@ class PartReport:
             found.append("not a closed volume")
         if self.volume <= 0:
             found.append(f"volume {self.volume:.3g} mm³ is not positive")
-        if self.bodies != 1:
-            found.append(f"{self.bodies} separate bodies, not one")
+        if self.voids:
+            found.append(
+                f"{len(self.voids)} sealed void(s) inside ({sum(self.voids):.3g} mm³): a hollow "
+                "with no opening, which traps support material and counts as a second shell"
+            )
+        if self.bodies - len(self.voids) != 1:
+            found.append(f"{self.bodies - len(self.voids)} separate bodies, not one")
         if self.min_wall < DIMENSIONS.min_wall:
             found.append(f"a wall {self.min_wall:.2f} mm thin (minimum {DIMENSIONS.min_wall} mm)")
         if self.orientation is None:
@@ -61,14 +67,16 @@ class PartReport:
 def check_part(
     name: str, solid: manifold3d.Manifold, mesh: trimesh.Trimesh, printer: Printer
 ) -> PartReport:
+    shells = [float(b.volume()) for b in solid.decompose()]
+    shells = [v for v in shells if abs(v) > INTERSECTION_TOLERANCE]  # booleans' round-off
     return PartReport(
         name=name,
         watertight=bool(mesh.is_watertight),
         winding_consistent=bool(mesh.is_winding_consistent),
         is_volume=bool(mesh.is_volume),
         volume=float(solid.volume()),
-        # A sealed hollow decomposes as a shell of negative volume: it is no body of its own.
-        bodies=sum(1 for b in solid.decompose() if b.volume() > INTERSECTION_TOLERANCE),
+        bodies=len(shells),
+        voids=tuple(-v for v in shells if v < 0),
         min_wall=wall_thickness(mesh),
         orientation=lay_flat(mesh, printer),
     )

@@ -173,6 +173,12 @@ def finger_joint(locked: bool) -> ComponentModel:
 # -- the fork ------------------------------------------------------------------------------------
 
 
+# A channel cut runs this far past the faces it opens on (for a clean boolean). In the fork, one
+# end opens into the hollow beside the side skin: a longer overshoot would gouge that skin where
+# it slants toward a turned joint's outer lane.
+HOLLOW_OVERSHOOT = 0.2
+
+
 def _inset_hull(
     points: NDArray[np.float64], ends: list[NDArray[np.float64]], wall: float, skin: float
 ) -> NDArray[np.float64]:
@@ -293,9 +299,12 @@ def finger_fork(branches: int) -> ComponentModel:
             ]
             d = _direction(angles[i])
             ends.append(np.array([d[0], d[1], 0.0]))
+        outer = solids.hull(outer_points)
+        if not channels:  # no cable crosses it: a hollow would be a sealed void, so it is solid
+            return [Piece("body", outer)]
         hollow = _inset_hull(np.array(outer_points), ends, D.fork_wall, D.fork_skin)
-        shell = solids.subtract(solids.hull(outer_points), [solids.hull(hollow)])
-        return [Piece("body", cut_channels(shell, channels))]
+        shell = solids.subtract(outer, [solids.hull(hollow)])
+        return [Piece("body", cut_channels(shell, channels, extend=HOLLOW_OVERSHOOT))]
 
     def route(entry: str, exit: str | None, lane: Lane | None) -> Route:
         """Through the proximal wall, across the hollow, through the branch's wall."""

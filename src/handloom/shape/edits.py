@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from handloom.errors import HandloomError
 from handloom.parts.assembly import Assembly
 from handloom.parts.frames import apply_direction
 from handloom.shape.checks import check_shape
@@ -210,9 +211,32 @@ class Edit:
     finger: int | None = None
     part: str | None = None
     by: float | None = None
-    direction: str = "across"
+    direction: str | None = None  # shear and bend only; across if not given
     vertex: int | None = None
     to: tuple[float, float, float] | None = None
+
+
+# What each edit takes besides the finger or part it acts on (move takes a point instead).
+OPTIONS: dict[str, frozenset[str]] = {
+    **{op: frozenset({"by"}) for op in ("lengthen", "widen", "thicken", "taper")},
+    "shear": frozenset({"by", "direction"}),
+    "bend": frozenset({"by", "direction"}),
+    "move": frozenset({"vertex", "to"}),
+}
+
+
+def _refuse_other_options(edit: Edit) -> None:
+    """An option the edit does not take is a mistake to say, not to ignore."""
+    given = {
+        name
+        for name in ("finger", "part", "by", "direction", "vertex", "to")
+        if getattr(edit, name) is not None
+    }
+    takes = OPTIONS[edit.op] | (frozenset() if edit.op == "move" else {"finger", "part"})
+    other = sorted(given - takes)
+    if other:
+        flags = ", ".join(f"--{name}" for name in other)
+        raise ShapeRefused(f"{edit.op} takes no {flags}; it takes {', '.join(sorted(takes))}")
 
 
 def edit_targets(assembly: Assembly, edit: Edit) -> list[int]:
@@ -235,6 +259,7 @@ def propose(assembly: Assembly, points: Array, edit: Edit) -> Array:
         raise ShapeRefused(f"{edit.op}: --to must be finite numbers (mm)")
     if edit.op not in EDITS:
         raise ShapeRefused(f"unknown edit '{edit.op}': one of {', '.join(EDITS)}")
+    _refuse_other_options(edit)
     if edit.op == "move":
         if edit.vertex is None or edit.to is None:
             raise ShapeRefused("move: give the control point (--vertex N) and where (--to x,y,z)")
@@ -259,9 +284,10 @@ def propose(assembly: Assembly, points: Array, edit: Edit) -> Array:
         return scale_across(assembly, points, nodes, 1.0, factor)
     if edit.op == "taper":
         return scale_across(assembly, points, nodes, 1.0, 1.0, taper=factor)
-    if edit.direction not in ("across", "through"):
-        raise ShapeRefused(f"{edit.op}: direction is across or through, not {edit.direction}")
-    return shear(assembly, points, nodes, factor, edit.direction, bend=edit.op == "bend")
+    direction = edit.direction or "across"
+    if direction not in ("across", "through"):
+        raise ShapeRefused(f"{edit.op}: direction is across or through, not {direction}")
+    return shear(assembly, points, nodes, factor, direction, bend=edit.op == "bend")
 
 
 def apply_edit(
@@ -272,3 +298,24 @@ def apply_edit(
     settled = settle_joints(assembly, propose(assembly, shape.points, edit))
     check_shape(assembly, settled, shape.points if shape_checked else None)
     return Shape(settled)
+
+
+def reset_nodes(assembly: Assembly, shape: Shape, nodes: list[int]) -> Shape:
+    """The shape with these components back at rest (their shared points too, so the parts
+    they mate with follow), joints settled and checked; :class:`ShapeRefused` otherwise."""
+    points = shape.points.copy()
+    index = np.unique(np.concatenate([assembly.cage.index[n] for n in nodes]))
+    points[index] = assembly.cage.points[index]
+    settled = settle_joints(assembly, points)
+    check_shape(assembly, settled, shape.points)
+    return Shape(settled)
+
+
+def edit_touches(assembly: Assembly, edit: Edit, nodes: list[int]) -> bool:
+    """Whether an edit of the history acts on one of these components."""
+    if edit.op == "move":
+        return edit.vertex is not None and any(edit.vertex in assembly.cage.index[n] for n in nodes)
+    try:
+        return bool(set(edit_targets(assembly, edit)) & set(nodes))
+    except HandloomError:
+        return False  # an edit of a finger or part that is gone touches nothing here

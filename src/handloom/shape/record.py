@@ -96,7 +96,7 @@ def record_from_shape(
             finger=e.finger,
             part=e.part,
             by=e.by,
-            direction=e.direction if e.op in ("shear", "bend") else None,  # type: ignore[arg-type]
+            direction=(e.direction or "across") if e.op in ("shear", "bend") else None,  # type: ignore[arg-type]
             vertex=e.vertex,
             to=e.to,
         )
@@ -116,7 +116,7 @@ def edits_from_record(record: ShapeRecord | None) -> tuple[Edit, ...]:
             finger=e.finger,
             part=e.part,
             by=e.by,
-            direction=e.direction or "across",
+            direction=e.direction,
             vertex=e.vertex,
             to=e.to,
         )

@@ -230,4 +230,5 @@ class ShapePanel:
             raise StudioError("select a part first")
         finger = finger_of(self.studio, node) if self.target.value == FINGER else None
         where: dict[str, Any] = {"finger": finger} if finger is not None else {"part": node}
-        return Edit(op=op, by=value, direction=str(self.direction.value), **where)
+        direction = str(self.direction.value) if op in ("shear", "bend") else None
+        return Edit(op=op, by=value, direction=direction, **where)

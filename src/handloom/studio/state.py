@@ -23,12 +23,12 @@ from handloom.design_file import (
     save_design,
 )
 from handloom.errors import HandloomError
-from handloom.grammar.derivation import Application, applicable_steps, apply_step, changed_parts
+from handloom.grammar.derivation import Application, apply_step
 from handloom.grammar.design import Design, Step, empty_design
 from handloom.grammar.rules import REFERENCE_GRAMMAR, reference_grammar
 from handloom.knit.programs import KnitCache
 from handloom.parts.assembly import Assembly, assemble
-from handloom.parts.collisions import change_collides
+from handloom.parts.fitting_steps import fitting_steps, refuse_collision
 from handloom.shape.checks import moved_nodes
 from handloom.shape.control_points import Shape
 from handloom.shape.edits import Edit, apply_edit
@@ -196,7 +196,7 @@ class StudioState:
         here = {node.lower()}
         if node.lower() != "p" and design.node(node).cell is not None:
             here.add("p")
-        return [a for a in applicable_steps(design) if a.step.at.lower() in here]
+        return fitting_steps(design, here)
 
     def preview(self, step: Step) -> Preview:
         """What applying ``step`` would make, checked as :meth:`apply` checks it, without
@@ -207,12 +207,10 @@ class StudioState:
         design = self.current.design
         try:
             updated, change = apply_step(design, step)
+            assembly = assemble(updated)
+            refuse_collision(updated, change, assembly)  # the check the CLI makes
         except HandloomError as error:
             raise StudioError(str(error)) from error
-        assembly = assemble(updated)
-        collision = change_collides(updated, changed_parts(change), assembly)
-        if collision is not None:
-            raise StudioError(f"{step.describe()}: {collision}")
         shape = kept_shape(updated, self.current.shape)
         try:
             moved = shape_from_record(assembly, shape, "the Studio")
