@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 DEMO := build/demo
 HANDS := egg wing_screw water_bottle scissors
 
-.PHONY: setup demo test lint typecheck unit bench examples docs clean
+.PHONY: setup demo test lint typecheck unit bench examples docs reference-dat clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -54,6 +54,11 @@ examples: $(STAMP)
 
 docs: $(STAMP)
 	HANDLOOM_UPDATE_DOCS=1 $(BIN)/pytest -q tests/test_docs.py tests/test_architecture.py tests/test_studio_browser.py
+
+# The reference back end's DAT for our knitting programs (tests/data/reference_dat), made again
+# after handloom's knitout changes: needs Node and KNITOUT_TO_DAT=/path/to/knitout-to-dat.js.
+reference-dat: $(STAMP)
+	cd tests && ../$(BIN)/python regenerate_reference_dat.py
 
 clean:
 	rm -rf $(VENV) build .pytest_cache .mypy_cache .ruff_cache .hypothesis

@@ -1,6 +1,7 @@
 """Properties of covers on random designs: whatever chain, sides, gauge and stitches are chosen,
-both programs run clean on the virtual machine and knit the stitch mesh, the DAT files decode to
-the same passes, and the sensor map agrees with the matrix and the hand."""
+both programs run clean on the virtual machine and knit the stitch mesh, the DAT files are the
+reference back end's (where it can run here: KNITOUT_TO_DAT), and the sensor map agrees with the
+matrix and the hand."""
 
 from __future__ import annotations
 
@@ -8,44 +9,26 @@ import numpy as np
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
+import reference_back_end
 from handloom.design_file import CoverRecord, ReadoutRecord
 from handloom.grammar.derivation import changed_parts
 from handloom.grammar.random_derivation import random_design
 from handloom.grammar.rules import reference_grammar
 from handloom.knit.carriage_passes import passes
 from handloom.knit.cover import CoverError, knit_points
-from handloom.knit.dat import decode
+from handloom.knit.dat import read_image
 from handloom.knit.programs import LAYERS, check_on_machine, cover_mesh, knit_cover
 from handloom.knit.sensor_map import sensor_map
 from handloom.knit.sensor_matrix import sensor_matrix
 from handloom.parts.assembly import Assembly, assemble
 from handloom.parts.collisions import change_collides
+from reference_dat_cases import AROUND, chain_starts
 
 GRAMMAR = reference_grammar()
 # Derandomized so CI sees the same examples each run; each runs real programs on the machine.
 SETTINGS = settings(
     max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True
 )
-AROUND = ("left", "palmar", "right", "dorsal")
-
-
-def _chain_starts(assembly: Assembly) -> list[str]:
-    """Finger components from which one unbranched chain of single-cell parts runs to a tip."""
-    design = assembly.design
-    starts = []
-    for node_id, placed in assembly.placed.items():
-        node, ok = design.nodes[node_id], True
-        while ok:
-            model = assembly.placed[node.id].model
-            ok = not model.hollow and len(model.knit_cells) == 1
-            children = [c for _, c in design.ordered_children(node)]
-            if len(children) != 1:
-                ok = ok and not children
-                break
-            node = children[0]
-        if ok and design.nodes[node_id].parent is not None:
-            starts.append(placed.name)
-    return sorted(starts)
 
 
 @st.composite
@@ -56,7 +39,7 @@ def covers(draw: st.DrawFn) -> tuple[Assembly, CoverRecord]:
         veto=lambda d, c: change_collides(d, changed_parts(c)),
     )  # fmt: skip
     assembly = assemble(design)
-    starts = _chain_starts(assembly)
+    starts = chain_starts(assembly)
     assume(starts)
     first = draw(st.integers(0, 3))
     count = draw(st.integers(1, 4))
@@ -92,8 +75,12 @@ def test_any_cover_knits_clean_and_maps_consistently(case):
     assembly, record = case
     knit = knit_cover(assembly, knit_points(assembly), record)
     check_on_machine(knit)  # no error, no warning, and the loops the mesh says
+    live = reference_back_end.unavailable() is None  # else tests/data/reference_dat checks
     for layer in LAYERS:
-        assert decode(knit.dat[layer]) == passes(knit.programs[layer])
+        image = read_image(knit.dat[layer])  # 5 + 3 rows below the passes, 3 + 8 above
+        assert image.height == len(passes(knit.programs[layer])) + 19
+        if live:
+            assert knit.dat[layer] == reference_back_end.reference_dat(knit.programs[layer])
     mapping = sensor_map(assembly, [knit], ReadoutRecord(rows=32, columns=32))
     realised = {(p["stitch"]["course"], p["stitch"]["needle"]) for p in mapping["points"]}
     assert realised >= set(record.sensing)

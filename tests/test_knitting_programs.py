@@ -1,32 +1,27 @@
 """Knitting programs: every knitout runs on the virtual SWG091N2 (knitout-interpreter 0.1.8 on
 virtual-knitting-machine 0.0.31) with no error and no warning, and the machine knits the stitch
-mesh; the DAT files follow the documented layout and decode back to the knitout's passes."""
+mesh; the DAT files follow the documented layout and show every knitout operation in order.
+(That they are the reference back end's, byte for byte, is tests/test_dat_reference.py.)"""
 
 from __future__ import annotations
 
+import math
 import struct
 
 import pytest
 
 from conftest import ROOT
 from handloom.design_file import CoverRecord, load_design
-from handloom.knit.carriage_passes import OP_COLOURS, operations, passes
+from handloom.knit.carriage_passes import operations, read_program
 from handloom.knit.cover import knit_points
-from handloom.knit.dat import (
-    BOTTOM_ROWS,
-    FIXED,
-    LEFT,
-    RIGHT,
-    TOP_ROWS,
-    DatFormatError,
-    decode,
-    encode,
-    read_image,
-)
+from handloom.knit.dat import DatFormatError, palette, read_image
+from handloom.knit.dat_raster import BOTTOM_ROWS, FIXED, LEFT_SPACE, RIGHT_SPACE, STOP, TOP_ROWS
+from handloom.knit.machine_ops import STITCH_OPS, XFER_TO_BACK, XFER_TO_FRONT
 from handloom.knit.programs import LAYERS, check_on_machine, expected_run, knit_cover
 from handloom.knit.virtual_machine import KnittingProgramError, run_on_machine
 from handloom.parts.assembly import assemble
 from handloom.shape.record import shape_from_record
+from reference_dat_cases import COVERS
 
 
 def _knit(hand: str, **cover):
@@ -43,51 +38,6 @@ def egg_finger():
     shape = shape_from_record(assembly, record.shape, "egg")
     assert record.sensors is not None
     return knit_cover(assembly, knit_points(assembly, shape), record.sensors.covers[0])
-
-
-# Coarse gauges keep these quick; the paper hands' own covers run at full gauge in test_cli_knit.
-COVERS = [
-    (
-        "wing_screw",
-        {
-            "name": "palm-only",
-            "start": "s2",
-            "sides": ("palmar",),
-            "gauge": (30, 40),
-            "sensing": ((10, 14), (30, 14), (30, 11)),
-        },
-    ),
-    (
-        "scissors",
-        {
-            "name": "turned",
-            "start": "j6",
-            "sides": ("right", "dorsal"),
-            "gauge": (30, 40),
-            "sensing": ((5, 15),),
-        },
-    ),
-    (
-        "water_bottle",
-        {
-            "name": "palm",
-            "palm": ("c1", "c4"),
-            "sides": ("dorsal",),
-            "gauge": (25, 30),
-            "sensing": ((3, 12), (12, 12), (12, 15)),
-        },
-    ),
-    (
-        "egg",
-        {
-            "name": "around",
-            "start": "j10",
-            "sides": ("left", "palmar", "right", "dorsal", "tip"),
-            "gauge": (30, 40),
-            "sensing": ((8, 20), (8, 24), (20, 20)),
-        },
-    ),
-]
 
 
 def test_the_egg_fingers_programs_run_clean_and_knit_the_stitch_mesh(egg_finger):
@@ -138,51 +88,69 @@ def test_knitout_starts_with_its_headers_and_brings_every_carrier_out(egg_finger
 
 
 def test_dat_follows_the_documented_layout(egg_finger):
-    grouped = passes(egg_finger.programs["rows"])
-    data = encode(grouped)
+    data = egg_finger.dat["rows"]
+    read = read_program(egg_finger.programs["rows"])
     x0, y0, x1, y1 = struct.unpack_from("<4H", data, 0)
     assert (x0, y0) == (0, 0)
     assert struct.unpack_from("<H", data, 8)[0] == 1000 == struct.unpack_from("<H", data, 16)[0]
-    assert data[0x500:0x600] == bytes(0x100)
-    slots = max(s for p in grouped for s in p.slots) - min(s for p in grouped for s in p.slots) + 1
-    assert x1 + 1 == LEFT + slots + RIGHT
-    assert y1 + 1 == BOTTOM_ROWS + FIXED + len(grouped) + FIXED + TOP_ROWS
-    body = data[0x600:]
-    assert all(0 < body[i + 1] <= 255 for i in range(0, len(body), 2))
+    assert data[0x200:0x500] == palette() and data[0x500:0x600] == bytes(0x100)
+    used = [s for p in read.passes for s in p.slots]
+    slots = max(used) - min(used) + 1
+    assert x1 + 1 == LEFT_SPACE + slots + RIGHT_SPACE
+    assert y1 + 1 == BOTTOM_ROWS + FIXED + len(read.passes) + FIXED + TOP_ROWS
     image = read_image(data)  # raises if a run crosses a row or the rows do not add up
-    pixels = image.pixels
-    for y in range(BOTTOM_ROWS, BOTTOM_ROWS + FIXED):  # three fixed courses before the passes
-        assert set(pixels[y, LEFT : LEFT + slots]) in ({216}, {51}, {52})
-    for y in range(image.height):  # option-line labels: the line number, or the direction
-        if BOTTOM_ROWS <= y < image.height - TOP_ROWS:
-            assert pixels[y, 49] in (1, 6, 7) and pixels[y, 47] == 2 and pixels[y, 11] == 20
-            assert pixels[y, LEFT + slots + 3 + 2 * 20] == 20
-    knit_rows = [y for y in range(image.height) if 51 in set(pixels[y, LEFT : LEFT + slots])]
-    assert knit_rows, "knit passes are in the picture"
+    px = image.pixels
+    fixed = [*range(BOTTOM_ROWS, BOTTOM_ROWS + FIXED),
+             *range(image.height - TOP_ROWS - FIXED, image.height - TOP_ROWS)]  # fmt: skip
+    for y, colour in zip(fixed, (216, 51, 52, 51, 52, 3), strict=True):
+        assert set(px[y, LEFT_SPACE : LEFT_SPACE + slots]) == {colour}
+        assert px[y, LEFT_SPACE - 1] == px[y, LEFT_SPACE + slots] == STOP
+    band = image.height - TOP_ROWS + 1
+    assert set(px[band, LEFT_SPACE - 5 : LEFT_SPACE + slots + 5]) == {1}
+    assert px[band, 48] + 100 * px[band + 1, 48] == math.floor((540 - slots) / 2 + 0.5)  # centred
+    right = LEFT_SPACE + slots + 4
+    carriage = "+"
+    for i, p in enumerate(read.passes):
+        row = px[BOTTOM_ROWS + FIXED + i]
+        runs = p.direction  # a drop runs the way the carriage can go; a transfer has no way
+        if not runs and p.type != "xfer":
+            runs = "-" if carriage == "+" else "+"
+        assert row[49] == row[right + 1] == {"-": 7, "+": 6, "": 1}[runs]
+        assert row[47] == 2 and row[11] == 20 and row[right + 39] == 20  # option-line labels
+        assert row[right + 10] == (1 if p.type == "xfer" else 2 if runs == carriage else 0)  # R5
+        assert row[right + 30] == {None: 0, "in": 10, "release": 90, "out": 20}[p.hook]  # R15
+        carriage = runs or carriage
 
 
-def test_dat_decodes_to_the_knitouts_passes(egg_finger):
+def test_dat_shows_every_knitout_operation_in_order(egg_finger):
+    """Read from the knitout alone, not from our passes: each knit, tuck, miss, drop and transfer
+    paints its colour in its slot, on the row of the one before or a later one."""
     for layer in LAYERS:
         text = egg_finger.programs[layer]
-        grouped = passes(text)
-        decoded = decode(egg_finger.dat[layer])
-        assert decoded == grouped
-        # and, independently of how operations were grouped: the same operations in order
-        expected = []
-        racking = 0
-        for words in operations(text):
+        image = read_image(egg_finger.dat[layer])
+        px = image.pixels
+        ops = operations(text)
+        first = min(int(w[1 if w[0] in ("xfer", "drop") else 2][1:])
+                    for w in ops if w[0] in ("knit", "tuck", "xfer", "drop"))  # fmt: skip
+        row, racking, found = BOTTOM_ROWS + FIXED, 0, 0
+        for words in ops:
             if words[0] == "rack":
                 racking = int(words[1])
-            elif words[0] in ("knit", "tuck", "xfer", "drop", "miss"):
-                needle = words[1] if words[0] in ("xfer", "drop") else words[2]
-                bed, n = needle[0], int(needle[1:])
-                expected.append((n + racking if bed == "b" else n, OP_COLOURS[(words[0], bed)]))
-        flattened = [
-            stitch
-            for p in decoded
-            for stitch in (p.stitches if p.direction != "-" else p.stitches[::-1])
-        ]
-        assert flattened == expected
+                continue
+            if words[0] not in ("knit", "tuck", "miss", "xfer", "drop"):
+                continue
+            needle = words[1] if words[0] in ("xfer", "drop") else words[2]
+            bed, n = needle[0], int(needle[1:])
+            if words[0] == "xfer":
+                colour = (XFER_TO_BACK if bed == "f" else XFER_TO_FRONT).colour
+            else:
+                colour = STITCH_OPS[("knit" if words[0] == "drop" else words[0], bed)].colour
+            column = LEFT_SPACE + (n + racking if bed == "b" else n) - first
+            while row < image.height - TOP_ROWS - FIXED and px[row, column] != colour:
+                row += 1
+            assert row < image.height - TOP_ROWS - FIXED, f"{layer}: {' '.join(words)} is missing"
+            found += 1
+        assert found > 1000
 
 
 def test_damaged_dat_files_are_refused(egg_finger):

@@ -7,6 +7,7 @@ both layers checked on the virtual knitting machine, pattern pictures, and the s
 read-out channel to place on the hand.
 
 Open ``programs`` first (a design's covers, end to end); then ``cover`` (the pattern),
-``stitch_mesh``, ``sensor_matrix``, ``knitout`` and ``dat`` (the machine files, through
-``carriage_passes``) and ``virtual_machine``.
+``stitch_mesh``, ``sensor_matrix``, ``knitout`` and ``dat`` (the machine files: the DAT the
+reference back end writes, through ``carriage_passes`` and ``dat_raster``) and
+``virtual_machine``.
 """

@@ -21,6 +21,7 @@ import itertools
 from dataclasses import dataclass
 from typing import Final, Literal
 
+from handloom.errors import HandloomError
 from handloom.knit.sensor_matrix import Row, SensorMatrix
 from handloom.knit.stitch_mesh import Course, StitchMesh
 
@@ -32,12 +33,21 @@ TAIL_STITCHES: Final = 2  # knits on the last bind-off loop, so it can be knotte
 @dataclass(frozen=True)
 class KnitSettings:
     """Machine settings: the fibre is tucked every ``inlay_interval`` needles (rows) or courses
-    (columns); stitch numbers are the SWG's loop-length settings."""
+    (columns); ``stitch_number`` is the SWG's loop-length setting for every knitting pass
+    (``x-stitch-number``, the DAT's R6; transfers keep 0)."""
 
     inlay_interval: int = 2
     stitch_number: int = 5
     machine: str = "SWG091N2"
     gauge: int = 15
+
+    def __post_init__(self) -> None:
+        if not 0 <= self.stitch_number <= 255:  # one byte in the DAT's stitch-number line
+            raise KnitSettingsError(f"stitch number {self.stitch_number}: it must be 0 to 255")
+
+
+class KnitSettingsError(HandloomError):
+    """A knitting setting the machine files cannot hold; the message names it."""
 
 
 class _Program:
@@ -91,6 +101,7 @@ def knitout(
     else:
         for j, col in enumerate(matrix.columns):
             p.op(f";carrier {j + 2}: sensing fibre, column {j} (needle {col.needle})")
+    p.op(f"x-stitch-number {settings.stitch_number}")
     courses = mesh.courses
     first = courses[0]
     p.op(f"inhook {YARN}")

@@ -10,7 +10,6 @@ from dataclasses import dataclass, field
 
 from handloom.design_file import CoverRecord, SensorsRecord
 from handloom.errors import HandloomError
-from handloom.knit.carriage_passes import passes
 from handloom.knit.cover import Array, CoverError, CoverSpec, Pattern, knit_points, unfold
 from handloom.knit.dat import encode
 from handloom.knit.knitout import TAIL_STITCHES, KnitSettings, Layer, knitout
@@ -72,7 +71,7 @@ def knit_cover(
     mesh = cover_mesh(assembly, points, record) if mesh is None else mesh
     matrix = sensor_matrix(mesh, list(record.sensing))
     programs = {layer: knitout(mesh, matrix, layer, settings, title) for layer in LAYERS}
-    dat = {layer: encode(passes(programs[layer])) for layer in LAYERS}
+    dat = {layer: encode(programs[layer]) for layer in LAYERS}
     return CoverKnit(record, mesh.pattern, mesh, matrix, programs, dat)
 
 

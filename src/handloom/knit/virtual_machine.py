@@ -41,7 +41,7 @@ def run_on_machine(program: str, name: str = "program.k") -> MachineRun:
 
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / Path(name).name
-        path.write_text(program, encoding="utf-8")
+        path.write_text(_without_extensions(program), encoding="utf-8")
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("error")
@@ -52,6 +52,14 @@ def run_on_machine(program: str, name: str = "program.k") -> MachineRun:
                 f"{name}: the virtual machine refused it: {reason}"
             ) from error
     return _read_graph(machine, graph)
+
+
+def _without_extensions(program: str) -> str:
+    """The program with its SWG extensions (``x-stitch-number`` …) made comments: they set the
+    machine's stitch and speed numbers, not what it knits, and the interpreter does not know them.
+    Line numbers stay the same, so its messages still point at the right line."""
+    lines = program.split("\n")
+    return "\n".join(f";{line}" if line.lstrip().startswith("x-") else line for line in lines)
 
 
 def _carrier(loop: Any) -> int:
