@@ -101,7 +101,7 @@ def property_cover(seed: int, sides: tuple[str, ...], gauge: tuple[int, int]) ->
             continue
         stitches = mesh.stitches
         picks = [stitches[len(stitches) * k // 4] for k in (1, 2, 3)]
-        chosen = []
+        chosen: list[tuple[int, int]] = []
         for s in picks:
             try:
                 sensor_matrix(mesh, [*chosen, (s.course, s.needle)])

@@ -33,14 +33,16 @@ def main(argv: list[str]) -> int:
     script = reference_back_end.script(argument)
     assert script is not None
     cases = dict(chain(handloom_programs(), random_programs()))
+    # every case through the reference first, so a program it refuses leaves the old data alone
+    dats = {name: reference_back_end.reference_dat(knitout, name, argument)
+            for name, knitout in cases.items()}  # fmt: skip
     DATA.mkdir(parents=True, exist_ok=True)
     for old in chain(DATA.glob("*.k.gz"), DATA.glob("*.dat.gz")):
         old.unlink()
     for name, knitout in cases.items():
-        dat = reference_back_end.reference_dat(knitout, name, argument)
         (DATA / f"{name}.k.gz").write_bytes(_gzip(knitout.encode("utf-8")))
-        (DATA / f"{name}.dat.gz").write_bytes(_gzip(dat))
-        print(f"{name}: {len(knitout.splitlines())} knitout lines, {len(dat)} DAT bytes")
+        (DATA / f"{name}.dat.gz").write_bytes(_gzip(dats[name]))
+        print(f"{name}: {len(knitout.splitlines())} knitout lines, {len(dats[name])} DAT bytes")
     made_by = {
         "reference": "knitout-to-dat.js (CMU Textiles Lab, knitout-backend-swg)",
         "sha256": hashlib.sha256(script.read_bytes()).hexdigest(),

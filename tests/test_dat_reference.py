@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import reference_back_end
-from handloom.knit.carriage_passes import read_program
+from handloom.knit.carriage_passes import KnitoutSyntaxError, read_program
 from handloom.knit.dat import encode, read_image
 from handloom.knit.dat_raster import BOTTOM_ROWS, FIXED, LEFT_SPACE
 from handloom.knit.knitout import KnitSettings, KnitSettingsError
@@ -57,6 +57,21 @@ def test_the_reference_data_covers_every_kind_of_program():
     kinds = {name.split("-")[0] for name in CASES}
     assert kinds == {"paper", "cover", "property", "random"}
     assert sum(name.startswith("paper-") for name in CASES) == 18  # 9 covers, two layers each
+    # the reference closes a 255-long run that another colour follows with a (colour, 0) pair
+    dats = [read_case(name)[1][0x600:] for name in CASES if name.startswith("random-")]
+    assert any(0 in data[1::2] for data in dats)
+
+
+def test_knitout_the_encoder_does_not_take_is_refused_with_its_line():
+    head = ";!knitout-2\n;;Carriers: 1 2 3 4 5 6 7 8 9 10\n"
+    with pytest.raises(KnitoutSyntaxError, match="line 4: 'fs3': sliders"):
+        encode(head + "in 1\nknit + fs3 1\nout 1\n")
+    with pytest.raises(KnitoutSyntaxError, match="line 4: 'x' is not a direction"):
+        encode(head + "in 1\nknit x f3 1\nout 1\n")
+    with pytest.raises(KnitoutSyntaxError, match="carrier.s. 1 still in"):
+        encode(head + "in 1\nknit + f3 1\n")
+    with pytest.raises(KnitoutSyntaxError, match="Carriers"):
+        encode(";!knitout-2\n;;Carriers: 1 2 3\nin 1\n")
 
 
 @pytest.mark.parametrize("name", CASES)

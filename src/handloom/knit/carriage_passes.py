@@ -27,7 +27,17 @@ import warnings
 from dataclasses import dataclass
 from typing import Final
 
-from handloom.knit.carriage_pass import LEFT, NONE, RIGHT, Direction, Pass, js_slot_order
+from handloom.knit.carriage_pass import (
+    LEFT,
+    NONE,
+    RIGHT,
+    Direction,
+    Gripper,
+    Hook,
+    Pass,
+    PassType,
+    js_slot_order,
+)
 from handloom.knit.knitout_header import CARRIERS, Header, KnitoutSyntaxError, lines_of, read_header
 from handloom.knit.machine_ops import (
     SOFT_MISS,
@@ -36,6 +46,7 @@ from handloom.knit.machine_ops import (
     STITCH_OPS,
     XFER_TO_BACK,
     XFER_TO_FRONT,
+    Op,
 )
 
 _NEEDLE: Final = re.compile(r"^([fb]s?)(-?\d+)$")
@@ -111,11 +122,30 @@ class _Reader:
             raise self.error(f"{text!r}: sliders are not supported by handloom's DAT writer")
         return Needle(match.group(1), int(match.group(2)))
 
-    def new_pass(self, kind: str, direction: Direction, carriers: tuple[str, ...],
-                 slot: int, op: object = SOFT_MISS, **extra: object) -> Pass:  # fmt: skip
+    def direction(self, word: str) -> Direction:
+        if word == LEFT:
+            return LEFT
+        if word == RIGHT:
+            return RIGHT
+        raise self.error(f"{word!r} is not a direction (+ or -)")
+
+    def new_pass(
+        self,
+        kind: PassType,
+        direction: Direction,
+        carriers: tuple[str, ...],
+        slot: int,
+        op: Op = SOFT_MISS,
+        *,
+        hook: Hook | None = None,
+        gripper: Gripper | None = None,
+        presser: str | None = None,
+        pause: bool = False,
+    ) -> Pass:
         stitch = 0 if kind == "xfer" else self.stitch  # transfers keep the default (0)
-        made = Pass(kind, direction, self.racking, stitch, self.speed, carriers, **extra)  # type: ignore[arg-type]
-        made.slots[slot] = op  # type: ignore[assignment]
+        made = Pass(kind, direction, self.racking, stitch, self.speed, carriers,
+                    hook=hook, gripper=gripper, presser=presser, pause=pause)  # fmt: skip
+        made.slots[slot] = op
         return made
 
     # -- passes and kicks
@@ -251,10 +281,8 @@ class _Reader:
     def stitch_op(self, op: str, words: list[str], no_carriers: bool) -> None:
         if len(words) < 2:
             raise self.error(f"{op} needs a direction and a needle")
-        direction, needle = words[0], self.needle(words[1])
+        direction, needle = self.direction(words[0]), self.needle(words[1])
         carriers = tuple(words[2:])
-        if direction not in (LEFT, RIGHT):
-            raise self.error(f"{direction!r} is not a direction (+ or -)")
         if no_carriers and carriers:
             raise self.error(f"{op} takes no carriers")
         if not carriers:
@@ -263,17 +291,17 @@ class _Reader:
             direction = NONE  # a drop or an a-miss has no direction of its own
         if op != "miss":  # a miss does not care where the other carriers are
             self.kick_others(needle, carriers)
-        kind = "a-miss" if op == "tuck" and not carriers else "knit-tuck"
-        made = self.new_pass(kind, direction, carriers, self.slot(needle),  # type: ignore[arg-type]
+        kind: PassType = "a-miss" if op == "tuck" and not carriers else "knit-tuck"
+        made = self.new_pass(kind, direction, carriers, self.slot(needle),
                              STITCH_OPS[(op, needle.bed)], presser=self.presser)  # fmt: skip
         self.bring_in(carriers, made)
         self.merge(made)
-        self.stitched(carriers, direction, needle)  # type: ignore[arg-type]
+        self.stitched(carriers, direction, needle)
 
     def split_op(self, words: list[str], no_carriers: bool) -> None:
         if len(words) < 3:
             raise self.error("a transfer or split needs a direction and two needles")
-        direction, src, dst = words[0], self.needle(words[1]), self.needle(words[2])
+        src, dst = self.needle(words[1]), self.needle(words[2])
         carriers = tuple(words[3:])
         if no_carriers and carriers:
             raise self.error("xfer takes no carriers (use split)")
@@ -284,20 +312,21 @@ class _Reader:
             raise self.error(
                 f"{words[1]} and {words[2]} are not aligned at racking {self.racking:g}"
             )
+        kind: PassType
+        direction: Direction
         if carriers:
-            if direction not in (LEFT, RIGHT):
-                raise self.error(f"{direction!r} is not a direction (+ or -)")
-            kind, op = "split", SPLIT_TO_BACK if src.front else SPLIT_TO_FRONT
-        else:
-            kind, op, direction = "xfer", XFER_TO_BACK if src.front else XFER_TO_FRONT, NONE
+            direction, kind = self.direction(words[0]), "split"
+            op = SPLIT_TO_BACK if src.front else SPLIT_TO_FRONT
+        else:  # a transfer has no direction
+            direction, kind, op = NONE, "xfer", XFER_TO_BACK if src.front else XFER_TO_FRONT
         self.kick_others(src, carriers)
-        made = self.new_pass(kind, direction, carriers, self.slot(src), op)  # type: ignore[arg-type]
+        made = self.new_pass(kind, direction, carriers, self.slot(src), op)
         self.bring_in(carriers, made)
         self.merge(made)
         for carrier in self.carriers.values():  # a loop moved takes its carriers' place along
             if carrier.last is not None and carrier.last.needle == src:
                 carrier.last = _Mark(dst, carrier.last.direction)
-        self.stitched(carriers, direction, src)  # type: ignore[arg-type]
+        self.stitched(carriers, direction, src)
 
     def setting(self, op: str, words: list[str]) -> None:
         if len(words) != 1:
