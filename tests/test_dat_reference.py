@@ -68,7 +68,7 @@ def test_knitout_the_encoder_does_not_take_is_refused_with_its_line():
         encode(head + "in 1\nknit + fs3 1\nout 1\n")
     with pytest.raises(KnitoutSyntaxError, match="line 4: 'x' is not a direction"):
         encode(head + "in 1\nknit x f3 1\nout 1\n")
-    with pytest.raises(KnitoutSyntaxError, match="carrier.s. 1 still in"):
+    with pytest.raises(KnitoutSyntaxError, match=r"carrier\(s\) 1 still in"):
         encode(head + "in 1\nknit + f3 1\n")
     with pytest.raises(KnitoutSyntaxError, match="Carriers"):
         encode(";!knitout-2\n;;Carriers: 1 2 3\nin 1\n")
