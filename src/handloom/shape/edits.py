@@ -24,7 +24,7 @@ from handloom.shape.joints import settle_joints
 Array = NDArray[np.float64]
 
 
-def _frame(
+def component_frame(
     assembly: Assembly, points: Array, node_id: int
 ) -> tuple[Array, Array, Array, Array, float]:
     """A component's current (origin, along, across, through, length) from its cage: the
@@ -99,7 +99,7 @@ def lengthen(assembly: Assembly, points: Array, nodes: list[int], factor: float)
     """Each component grows along itself by ``factor``; what comes after it moves with it."""
     points = points.copy()
     for node_id in nodes:
-        origin, along, _, _, length = _frame(assembly, points, node_id)
+        origin, along, _, _, length = component_frame(assembly, points, node_id)
         own = np.setdiff1d(assembly.cage.index[node_id], _entry_points(assembly, node_id))
         beyond = np.setdiff1d(
             _points_of(assembly, _descendants(assembly, node_id))
@@ -130,7 +130,7 @@ def scale_across(
     done: set[int] = set()
     spans = _chain_positions(assembly, start, nodes)
     for node_id in nodes:
-        origin, along, across, through, length = _frame(assembly, start, node_id)
+        origin, along, across, through, length = component_frame(assembly, start, node_id)
         t0, t1 = spans[node_id]
         for i in assembly.cage.index[node_id]:
             if int(i) in done:
@@ -158,7 +158,7 @@ def _chain_positions(
     for node_id in nodes:
         parent = assembly.design.nodes[node_id].parent
         begin = spans[parent][1] if parent in spans else 0.0
-        length = _frame(assembly, points, node_id)[4]
+        length = component_frame(assembly, points, node_id)[4]
         spans[node_id] = (begin, begin + length)
         start[node_id] = begin
     total = max(end for _, end in spans.values())
@@ -178,10 +178,10 @@ def shear(
     shears), so the finger curves instead of leaning."""
     points = points.copy()
     weights = np.arange(1, len(nodes) + 1, dtype=float) if bend else np.ones(len(nodes))
-    lengths = np.array([_frame(assembly, points, n)[4] for n in nodes])
+    lengths = np.array([component_frame(assembly, points, n)[4] for n in nodes])
     shares = weights * lengths / np.sum(weights * lengths) * offset
     for node_id, share in zip(nodes, shares, strict=True):
-        origin, along, across, through, length = _frame(assembly, points, node_id)
+        origin, along, across, through, length = component_frame(assembly, points, node_id)
         side = across if direction == "across" else through
         own = np.setdiff1d(assembly.cage.index[node_id], _entry_points(assembly, node_id))
         descendants = _descendants(assembly, node_id)
