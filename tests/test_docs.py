@@ -105,10 +105,17 @@ def test_readme_opens_with_the_two_commands():
     assert readme.index("make demo") < 600
 
 
-@pytest.mark.parametrize("name", list(PAPER_HANDS))
-def test_paper_hand_build_pictures_are_what_the_build_renders(tmp_path, name):
-    """The paper's hands, shaped as in the paper, built into parts."""
+# A second view where the default one hides what the paper's shape does (docs/paper-hands.md):
+# the egg's lower fork from above its palm side, the wing screw's offset from above, the bottle's
+# curved fingers seen along the upper finger, from the wrist.
+SHAPE_VIEWS = {
+    "egg": ("palm", (70.0, -100.0)),
+    "wing_screw": ("top", (90.0, -90.0)),
+    "water_bottle": ("front", (0.0, -90.0)),
+}
 
+
+def _render_shaped(name: str, made: Path, view: tuple[float, float] | None = None) -> None:
     from handloom.make.hand_model import hand_meshes
     from handloom.make.render import render_png
     from handloom.paper.shapes import paper_shape
@@ -119,9 +126,26 @@ def test_paper_hand_build_pictures_are_what_the_build_renders(tmp_path, name):
     design = PAPER_HANDS[name].design()
     assembly = assemble(design)
     shaped, _ = deform_parts(assembly, print_parts(assembly), paper_shape(name, design))
+    meshes = [(m, c) for _, m, c in hand_meshes(assembly, shaped)]
+    if view is None:
+        render_png(meshes, made, size=(720, 520))
+    else:
+        render_png(meshes, made, view=view, size=(720, 520))
+
+
+@pytest.mark.parametrize("name", list(PAPER_HANDS))
+def test_paper_hand_build_pictures_are_what_the_build_renders(tmp_path, name):
+    """The paper's hands, shaped as in the paper, built into parts."""
     made = tmp_path / f"{name}-built.png"
-    meshes = hand_meshes(assembly, shaped)
-    render_png([(m, c) for _, m, c in meshes], made, size=(720, 520))
+    _render_shaped(name, made)
+    _check_rendered(made)
+
+
+@pytest.mark.parametrize("name", list(SHAPE_VIEWS))
+def test_paper_shape_views_are_what_the_build_renders(tmp_path, name):
+    label, view = SHAPE_VIEWS[name]
+    made = tmp_path / f"{name}-{label}.png"
+    _render_shaped(name, made, view)
     _check_rendered(made)
 
 

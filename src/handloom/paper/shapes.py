@@ -27,12 +27,13 @@ EGG_UPPER_TIPS = ("t16", "t19")
 EGG_FLARE = 12.0
 
 WING_SCREW_OFFSET = 20.0  # mm: half the 24 mm tip, plus an 8 mm hub radius the tip must clear
-WING_SCREW_BASE = 1.5  # the base solid is lengthened 30 → 45 mm, so it leans 24° (at 30 mm: 34°,
-# a 56° cage corner, under the 60° a printable edge needs)
+WING_SCREW_BASE = 1.5  # the base solid 30 → 45 mm: it leans 24° for the offset, not 34°, and its
+# walls thin to 0.88 ×, not 0.72 ×
 
 BOTTLE_SOLIDS = ((8, 9, 10, 11), (14, 15, 16, 17), (20, 21, 22, 23))  # upper, lower left, right
 BOTTLE_LENGTHEN = 1.2  # each solid 30 → 36 mm
-BOTTLE_TURN = 6.0  # degrees each solid leans more than the one before: 6°, 12°, 18°, 24°
+BOTTLE_TURN = 6.0  # degrees each solid leans more than the one before: 6°, 12°, 18°, 24°; the
+# last leaves a 66° cage corner, clear of the 60° a printable edge needs
 
 
 def _egg_edits(assembly: Assembly) -> tuple[Edit, ...]:
