@@ -128,7 +128,7 @@ def test_review_cases_are_refused_clearly_and_change_nothing(tmp_path):
     before = path.read_bytes()
     for args, message in [
         # two columns on edge needles the next course narrows: no column could hold them
-        (("select", "finger1", "--stitch", "47,10", "--stitch", "47,11"), "on an edge the next"),
+        (("select", "finger1", "--stitch", "46,46", "--stitch", "46,47"), "on an edge the next"),
         (("cover", "t", "--from", "j7", "--sides", "palmar", "--gauge", "5x5"), "narrower than"),
         (("cover", "t", "--from", "j7", "--to", "a8"), "not a fingertip"),
         (("cover", "t", "--from", "c1"), "is a palm cell"),

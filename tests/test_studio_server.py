@@ -155,17 +155,17 @@ def test_dragging_a_cage_handle_reshapes_or_snaps_back(tmp_path):
 
 def test_sliders_edit_live_and_a_gesture_is_one_undo(tmp_path):
     with _paper_studio(tmp_path, "egg", 18480) as studio:
-        studio.select("t9")
+        studio.select("t16")
         shape, state = studio.shape, studio.state
-        length = _length(state, "t9")
+        length = _length(state, "t16")
         for value in (1.1, 1.2, 1.3):
             shape.sliders["lengthen"].value = value  # as the browser sets it
-        assert abs(_length(state, "t9") / length - 1.3) < 0.02
+        assert abs(_length(state, "t16") / length - 1.3) < 0.02
         assert len(state.undo_stack) == 1, "one slider gesture, one step"
-        lengthened = _length(state, "t9")
+        lengthened = _length(state, "t16")
         shape.sliders["widen"].value = 1.1
         assert shape.sliders["lengthen"].value == 1.0, "a finished slider returns to neutral"
-        assert abs(_length(state, "t9") - lengthened) < 0.5, "and keeps its edit"
+        assert abs(_length(state, "t16") - lengthened) < 0.5, "and keeps its edit"
         assert len(state.undo_stack) == 2
         shape.sliders["widen"].value = 2.0  # into its neighbour: refused, the slider goes back
         assert "would overlap" in studio.message.content
@@ -175,14 +175,14 @@ def test_sliders_edit_live_and_a_gesture_is_one_undo(tmp_path):
         assert len(shape.handles) > 8, "the whole finger's cage"
         studio.do(state.undo)
         studio.do(state.undo)
-        assert abs(_length(state, "t9") - length) < 1e-6
+        assert abs(_length(state, "t16") - length) < 1e-6
 
 
 def _length(state, node: str) -> float:
-    from handloom.shape.edits import _frame
+    from handloom.shape.edits import component_frame
 
     assembly = state.assembly
-    return _frame(assembly, state.shape.points, assembly.design.node(node).id)[4]
+    return component_frame(assembly, state.shape.points, assembly.design.node(node).id)[4]
 
 
 def test_the_design_graph_beside_the_model_stays_in_step(studio):
