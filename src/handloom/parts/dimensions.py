@@ -63,6 +63,14 @@ class Dimensions:
     # Pieces start this far inside the part before them, so fused faces are never coplanar
     # (coplanar faces at an angle leave zero-volume slivers in a boolean union).
     mating_overlap: float = 0.01
+    # Splitting a palm too large for the printer: dowel pins glued into holes in both faces.
+    split_pin_diameter: float = 3.0  # ISO 2338 steel dowel, the joints' stock diameter
+    split_pin_length: float = 16.0  # 8 mm into each piece: through the 4 mm wall into a boss
+    split_pin_hole_clearance: float = 0.05  # radial: a snug slide fit, the glue fills the rest
+    split_pin_hole_extra: float = 0.5  # each hole this much deeper than half the pin: faces close
+    split_pin_boss: float = 6.0  # a solid column round each hole, inside the hollow cell
+    split_pin_lateral: float = 13.0  # from the face centre along the face, clear of its bushing
+    split_pin_height: float = 5.0  # above or below the mid-plane, where the palm's cables run
     # Printing.
     min_wall: float = 0.8
     onyx_density: float = 1.2  # g/cm³
@@ -80,6 +88,10 @@ class Dimensions:
     def pin_hole_diameter(self) -> float:
         return self.pin_diameter + 2 * self.pin_hole_clearance
 
+    @property
+    def split_pin_hole_diameter(self) -> float:
+        return self.split_pin_diameter + 2 * self.split_pin_hole_clearance
+
 
 DIMENSIONS = Dimensions()
 
@@ -93,5 +105,6 @@ class Printer:
 PRINTERS: dict[str, Printer] = {
     "markforged-mark-two": Printer("Markforged Mark Two", (320.0, 132.0, 154.0)),
     "prusa-mk4": Printer("Prusa MK4", (250.0, 210.0, 220.0)),
+    "prusa-mini": Printer("Prusa MINI", (180.0, 180.0, 180.0)),
 }
 DEFAULT_PRINTER = "markforged-mark-two"

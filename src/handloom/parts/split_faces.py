@@ -1,0 +1,209 @@
+"""Where a palm can be cut: the cage faces at which two of its grid cells meet, and the dowel pins
+that would join the two pieces there, placed clear of every cable and every hole.
+
+A palm's *units* are its grid components (wrist, connectors, knuckles), each with the finger parts
+that are fused to it (a knuckle's finger up to its first joint). Two units that share a whole
+cage face can be printed apart and pinned together through that face.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import combinations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from handloom.parts.assembly import Assembly, Body
+from handloom.parts.cables import Cable
+from handloom.parts.cage import CELL_FACES
+from handloom.parts.dimensions import DIMENSIONS as D
+from handloom.parts.frames import apply
+
+PALM_HALF = D.palm_pitch / 2
+CLEARANCE = 0.8  # mm between a pin's boss and a hole or cable, beyond their own radii
+UP = np.array([0.0, 0.0, 1.0])
+
+
+@dataclass(frozen=True)
+class Segment:
+    """A straight keep-out: a cable's stretch or a hole's axis, with its radius."""
+
+    a: NDArray[np.float64]
+    b: NDArray[np.float64]
+    radius: float
+
+
+@dataclass(frozen=True)
+class CutFace:
+    """A cage face where unit ``a`` meets unit ``b`` (grid node ids): its centre, its normal
+    from ``a`` into ``b``, and the centres of the pins through it (on the face), if any fit."""
+
+    a: int
+    b: int
+    centre: NDArray[np.float64]
+    normal: NDArray[np.float64]
+    pins: tuple[NDArray[np.float64], ...]
+
+
+def palm_units(assembly: Assembly, body: Body) -> dict[int, tuple[int, ...]]:
+    """Grid node id → the node ids fused to it (itself first), for the grid nodes of ``body``."""
+    members = list(dict.fromkeys(node_id for node_id, _ in body.pieces))
+    units: dict[int, list[int]] = {}
+    for node_id in members:
+        current: int | None = node_id
+        while current is not None and assembly.placed[current].node.cell is None:
+            current = assembly.placed[current].node.parent
+        if current is None or current not in members:
+            return {}  # a part with no grid cell of its own: not a palm
+        units.setdefault(current, []).append(node_id)
+    return {
+        grid: tuple(sorted(nodes, key=lambda n: (n != grid, members.index(n))))
+        for grid, nodes in units.items()
+    }
+
+
+def cut_faces(
+    assembly: Assembly, units: dict[int, tuple[int, ...]], cables: tuple[Cable, ...]
+) -> list[CutFace]:
+    """Every whole cage face two units share, with the pins that fit through it."""
+    faces_of: dict[frozenset[int], list[int]] = {}
+    for node_id, cell in assembly.cage.cells:
+        if node_id in units:
+            for corners in CELL_FACES.values():
+                faces_of.setdefault(frozenset(cell[i] for i in corners), []).append(node_id)
+    keep_out = _cable_segments(cables) + [s for g in units for s in _holes(assembly, g)]
+    found: list[CutFace] = []
+    placed: list[Segment] = []
+    for corners, owners in sorted(faces_of.items(), key=lambda item: sorted(item[1])):
+        if len(owners) != 2 or len(corners) != 4 or owners[0] == owners[1]:
+            continue
+        a, b = sorted(owners)
+        points = assembly.cage.points[sorted(corners)]
+        centre = points.mean(axis=0)
+        normal = _centre(assembly, b) - _centre(assembly, a)
+        normal -= normal @ UP * UP
+        normal /= np.linalg.norm(normal)
+        known = splittable(assembly, a) and splittable(assembly, b)
+        pins = _place_pins(centre, normal, keep_out + placed) if known else ()
+        placed += [_pin_segment(p, normal, D.split_pin_boss / 2) for p in pins]
+        found.append(CutFace(a, b, centre, normal, pins))
+    return found
+
+
+def pin_axis(centre: NDArray[np.float64], normal: NDArray[np.float64], reach: float) -> tuple[
+    NDArray[np.float64], NDArray[np.float64]
+]:
+    """The two ends of a pin's axis, ``reach`` into each piece from the face."""
+    return centre - normal * reach, centre + normal * reach
+
+
+def _centre(assembly: Assembly, node_id: int) -> NDArray[np.float64]:
+    cell = next(c for n, c in assembly.cage.cells if n == node_id)
+    return np.asarray(assembly.cage.points[list(cell)].mean(axis=0), dtype=np.float64)
+
+
+def _place_pins(
+    centre: NDArray[np.float64], normal: NDArray[np.float64], keep_out: list[Segment]
+) -> tuple[NDArray[np.float64], ...]:
+    """Two pins as far apart as the face allows, each clear of every keep-out.
+
+    Faces facing along y carry their pins above the palm's mid-plane and faces along x below it,
+    so the pins of two faces that meet at one cell's corner never cross."""
+    across = np.cross(UP, normal)
+    height = D.split_pin_height * (1 if abs(normal[1]) > abs(normal[0]) else -1)
+    candidates = [
+        centre + across * lateral + UP * z
+        for z in (height, -height)
+        for lateral in (D.split_pin_lateral, -D.split_pin_lateral, 9.0, -9.0, 5.0, -5.0)
+    ]
+    boss = D.split_pin_boss / 2
+    clear = [p for p in candidates if _clear(_pin_segment(p, normal, boss), keep_out)]
+    best: tuple[NDArray[np.float64], ...] = ()
+    for p, q in combinations(clear, 2):
+        if np.linalg.norm(p - q) < 2 * boss + CLEARANCE:
+            continue
+        if not best or np.linalg.norm(p - q) > np.linalg.norm(best[0] - best[1]) + 1e-9:
+            best = (p, q)
+    return best
+
+
+def _pin_segment(point: NDArray[np.float64], normal: NDArray[np.float64], radius: float) -> Segment:
+    reach = D.split_pin_length / 2 + D.split_pin_hole_extra + D.min_wall
+    a, b = pin_axis(point, normal, reach)
+    return Segment(a, b, radius)
+
+
+def _clear(pin: Segment, keep_out: list[Segment]) -> bool:
+    return all(
+        _segment_distance(pin, other) >= pin.radius + other.radius + CLEARANCE
+        for other in keep_out
+    )
+
+
+def _segment_distance(s: Segment, t: Segment, step: float = 0.25) -> float:
+    """The least distance between two segments, sampled every ``step`` mm (enough here)."""
+
+    def samples(seg: Segment) -> NDArray[np.float64]:
+        n = max(2, int(np.ceil(np.linalg.norm(seg.b - seg.a) / step)) + 1)
+        return seg.a + np.linspace(0.0, 1.0, n)[:, None] * (seg.b - seg.a)
+
+    p, q = samples(s), samples(t)
+    return float(np.min(np.linalg.norm(p[:, None, :] - q[None, :, :], axis=2)))
+
+
+def _cable_segments(cables: tuple[Cable, ...]) -> list[Segment]:
+    radius = max(D.channel_diameter, D.cable_diameter) / 2
+    return [
+        Segment(a, b, radius)
+        for cable in cables
+        for a, b in zip(cable.path[:-1], cable.path[1:], strict=True)
+    ]
+
+
+def _holes(assembly: Assembly, node_id: int) -> list[Segment]:
+    """The holes of a grid component, from the dimension table, in the hand's frame: a bushing
+    hole in each palm cell wall and in a knuckle's palm face; the wrist's mounting holes."""
+    placed = assembly.placed[node_id]
+    component = placed.model.component
+    local: list[tuple[tuple[float, float, float], tuple[float, float, float], float]] = []
+    if component in ("wrist", "palm_connector"):
+        for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+            mount = component == "wrist" and (dx, dy) == (0, -1)
+            radius = (D.mount_cable_hole if mount else D.bushing_hole) / 2
+            outer = (dx * (PALM_HALF + 1), dy * (PALM_HALF + 1), 0.0)
+            inner = (dx * (PALM_HALF - 8), dy * (PALM_HALF - 8), 0.0)
+            local.append((outer, inner, radius))
+        if component == "wrist":
+            across, through = D.mount_hole_spacing
+            for sx in (-1, 1):
+                for sz in (-1, 1):
+                    x, z = sx * across / 2, sz * through / 2
+                    local.append(((x, -PALM_HALF - 1, z), (x, -PALM_HALF + 8, z), D.mount_hole / 2))
+    else:  # a knuckle: its bushing hole, at the palm face (y = 0 in its frame)
+        local.append(((0.0, -1.0, 0.0), (0.0, D.palm_skin + 1.0, 0.0), D.bushing_hole / 2))
+    out = []
+    for a, b, radius in local:
+        ends = apply(placed.placement, np.array([a, b], dtype=float))
+        out.append(Segment(ends[0], ends[1], radius))
+    return out
+
+
+def splittable(assembly: Assembly, node_id: int) -> bool:
+    """Whether the split knows this grid component's holes (the built-in palm components)."""
+    return assembly.placed[node_id].model.component in (
+        "wrist",
+        "palm_connector",
+        "adduction_knuckle",
+        "no_adduction_knuckle",
+    )
+
+
+__all__ = [
+    "CutFace",
+    "Segment",
+    "cut_faces",
+    "palm_units",
+    "pin_axis",
+    "splittable",
+]
