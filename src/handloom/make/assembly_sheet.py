@@ -8,6 +8,7 @@ import trimesh
 from handloom.files import write_text_atomic
 from handloom.make.hand_model import hand_meshes
 from handloom.make.package import BuildResult, Progress
+from handloom.make.palm_splits import exploded, piece_holding, split_steps
 from handloom.make.render import GREY, YELLOW, Colour, render_png
 
 
@@ -23,6 +24,7 @@ def write_assembly_sheet(
         wanted = {"hand.png", *(f"{p.name}.png" for p in parts)}
         wanted |= {f"cover-{k.record.name}.png" for k in covers}
         wanted |= {"sensors.png"} if covers else set()
+        wanted |= {f"split-{s.part}.png" for s in result.splits}
         for stale in images.glob("*.png"):
             if stale.name not in wanted:
                 stale.unlink()
@@ -33,6 +35,9 @@ def write_assembly_sheet(
         for i, part in enumerate(parts):
             progress("rendering pictures", i + 1, total)
             render_png([(part.mesh(), YELLOW)], images / f"{part.name}.png", size=(480, 360))
+        for split in result.splits:  # how the pieces of a part too large go together
+            shown = [(mesh, GREY if pin else YELLOW) for mesh, pin in exploded(split)]
+            render_png(shown, images / f"split-{split.part}.png", size=(640, 480))
         if covers:
             from handloom.knit.pattern_png import pattern_png
 
@@ -133,6 +138,19 @@ def _sheet(result: BuildResult, title: str, pictures: bool) -> str:
     if pictures:
         lines += [""]
         lines += [f"![{p.name}](images/{p.name}.png)" for p in result.parts.parts]
+    for split in result.splits:
+        lines += [
+            "",
+            f"{split.part} is too large for the printer, so it is printed as "
+            f"{len(split.pieces)} pieces ({', '.join(p.name for p in split.pieces)}), cut where "
+            "its cells meet and joined by glued dowel pins (the steps say how).",
+        ]
+        if pictures:
+            lines += [
+                "",
+                f"![the pieces of {split.part}, pulled apart, with their pins in grey]"
+                f"(images/split-{split.part}.png)",
+            ]
     lines += [
         "",
         "## Bill of materials",
@@ -150,13 +168,15 @@ def _sheet(result: BuildResult, title: str, pictures: bool) -> str:
         "Print every file in `parts/` in Onyx, as laid out in the file (the largest flat face "
         "is on the bed). Ream pin holes to size if the pin is tight."
     ]
+    steps += split_steps(result.splits)
     if result.parts.routing.bushings:
         steps.append(
             f"Press the {result.parts.routing.bushings} PTFE bushings into the palm's wall holes."
         )
     for joint in result.assembly.joints:
+        parent = piece_holding(result.splits, joint.parent, joint.node)
         steps.append(
-            f"Join {joint.parent} and {joint.child} at {joint.node}: slide the tongue between "
+            f"Join {parent} and {joint.child} at {joint.node}: slide the tongue between "
             "the plates and press a dowel pin through."
         )
     steps.append("Screw the palm's mounting face to the motor box (4 × M3 × 12).")

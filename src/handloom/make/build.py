@@ -21,6 +21,7 @@ from handloom.make.bom import BomRow, cable_rows, to_csv
 from handloom.make.hand_model import hand_scene
 from handloom.make.identical_parts import group_identical
 from handloom.make.package import BuildResult, Progress
+from handloom.make.palm_splits import piece_holding, split_oversized, split_report, split_rows
 from handloom.make.slicer import SliceEstimate, slice_part
 from handloom.parts.assembly import Assembly, assemble
 from handloom.parts.cable_checks import blocked_cables
@@ -70,13 +71,15 @@ def build(
     directory = Path(directory)
     tell("assembling", 0, 1)
     assembly = assemble(design)
-    parts = print_parts(assembly)
+    rest = parts = print_parts(assembly)
     if shape is not None and shape.moved(assembly):
         tell("deforming", 0, 1)
         parts, joints = deform_parts(assembly, parts, shape)
         assembly = replace(assembly, joints=joints)
         tell("deforming", 1, 1)
     tell("assembling", 1, 1)
+    split = split_oversized(assembly, rest, parts, printer, shape)  # what does not fit
+    parts = split.parts
     covers = knit_covers(assembly, shape, sensors, title=title)  # bad covers fail before writing
 
     reports = []
@@ -86,6 +89,10 @@ def build(
     tell("checking parts", len(parts.parts), len(parts.parts))
     solids = {p.name: p.solid for p in parts.parts} | {
         f"pin {q.joint}": q.solid for q in parts.pins
+    }
+    solids |= {
+        f"split pin {i} {'|'.join(q.between)}": q.solid
+        for i, q in enumerate((q for s in split.splits for q in s.pins), 1)
     }
     tell("checking fit", 0, 1)
     overlaps = tuple(intersections(solids))
@@ -108,7 +115,8 @@ def build(
         assert isinstance(stl, bytes)
         write_bytes_atomic(parts_dir / f"{part.name}.stl", stl)
     tell("writing parts", len(parts.parts), len(parts.parts))
-    glb = hand_scene(assembly, parts).export(file_type="glb")
+    joining = [q.solid for s in split.splits for q in s.pins]
+    glb = hand_scene(assembly, parts, stock=joining).export(file_type="glb")
     assert isinstance(glb, bytes)
     write_bytes_atomic(directory / "hand.glb", glb)
 
@@ -128,7 +136,8 @@ def build(
     knit_problems, runs = _write_knitting(
         directory, assembly, covers, sensors, check_knitting, tell
     )
-    bom = tuple(_bom(parts, reports, slices, design)) + tuple(_cover_rows(covers))
+    bom = tuple(_bom(parts, reports, slices, design)) + tuple(split_rows(split.splits))
+    bom += tuple(_cover_rows(covers))
     write_text_atomic(directory / "bom.csv", to_csv(list(bom)))
     result = BuildResult(
         directory,
@@ -144,6 +153,8 @@ def build(
         tuple(covers),
         tuple(knit_problems),
         runs,
+        split.splits,
+        split.problems,
     )
     write_text_atomic(
         directory / "report.json", json.dumps(_report(result, printer), indent=2) + "\n"
@@ -330,11 +341,13 @@ def _report(result: BuildResult, printer: Printer) -> dict[str, object]:
             }
             for r in result.reports
         ],
+        # Only a build that split a part says so: the report of one that did not stays as it was.
+        **({"splits": split_report(result.splits)} if result.splits else {}),
         "joints": [
             {
                 "node": j.node,
                 "type": j.type,
-                "parent": j.parent,
+                "parent": piece_holding(result.splits, j.parent, j.node),
                 "child": j.child,
                 "origin_mm": np.round(j.origin, 3).tolist(),
                 "axis": np.round(j.axis, 6).tolist(),

@@ -3,23 +3,31 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 import trimesh
 
 from handloom.make.render import GREEN, GREY, YELLOW, Colour
 from handloom.parts.assembly import Assembly
 from handloom.parts.print_parts import PartsResult, placed_pieces, to_trimesh
+from handloom.parts.solids import Solid
 from handloom.shape.control_points import Shape
 
 
 def hand_meshes(
-    assembly: Assembly, parts: PartsResult | None = None, shape: Shape | None = None
+    assembly: Assembly,
+    parts: PartsResult | None = None,
+    shape: Shape | None = None,
+    stock: Sequence[Solid] = (),
 ) -> list[tuple[str, trimesh.Trimesh, Colour]]:
     """Named, coloured meshes: the printed parts and pins if given, else every component (in
-    ``shape``, if given: each piece through the cage map of its own component)."""
+    ``shape``, if given: each piece through the cage map of its own component); ``stock`` adds
+    more stock parts in grey (the pins that join a split part's pieces)."""
     if parts is not None:
         named = [(p.name, p.mesh(), YELLOW) for p in parts.parts]
         named += [(f"pin {q.joint}", to_trimesh(q.solid), GREY) for q in parts.pins]
+        named += [(f"joining pin {i}", to_trimesh(q), GREY) for i, q in enumerate(stock, 1)]
         return named
     out = []
     pieces = placed_pieces(assembly)
@@ -52,6 +60,7 @@ def hand_scene(
     cage: bool = False,
     knit: bool = False,
     shape: Shape | None = None,
+    stock: Sequence[Solid] = (),
 ) -> trimesh.Scene:
     """The hand as a scene; with ``cage`` and ``knit``, also its cage (translucent blue) and its
     knitting mesh (translucent red)."""
@@ -65,7 +74,7 @@ def hand_scene(
         colours = np.tile((np.array(overlay_rgba) * 255).astype(np.uint8), (len(mesh.faces), 1))
         mesh.visual = trimesh.visual.ColorVisuals(mesh, face_colors=colours)
         scene.add_geometry(mesh, node_name=name, geom_name=name)
-    for name, mesh, colour in hand_meshes(assembly, parts, shape):
+    for name, mesh, colour in hand_meshes(assembly, parts, shape, stock):
         mesh = mesh.copy()
         rgba = np.array([*colour, 1.0]) * 255
         mesh.visual = trimesh.visual.ColorVisuals(

@@ -13,6 +13,7 @@ from handloom.make.bom import BomRow
 from handloom.make.slicer import SliceEstimate
 from handloom.parts.assembly import Assembly
 from handloom.parts.checks import PartReport
+from handloom.parts.palm_split import PartSplit
 from handloom.parts.print_parts import PartsResult
 
 Progress = Callable[[str, int, int], None]  # (what, done, total)
@@ -33,6 +34,8 @@ class BuildResult:
     knitting: tuple[CoverKnit, ...] = ()
     knit_problems: tuple[str, ...] = ()
     machine_runs: dict[str, dict[str, MachineRun]] = field(default_factory=dict)
+    splits: tuple[PartSplit, ...] = ()  # parts too large for the printer, printed in pieces
+    split_problems: tuple[str, ...] = ()  # parts too large that no split makes fit
 
     def design_counts(self) -> str:
         counts = self.assembly.design.counts()
@@ -58,6 +61,7 @@ class BuildResult:
             for a, b, v in self.collisions
         ]
         found += [f"part {r.name}: {p}" for r in self.reports for p in r.problems]
+        found += list(self.split_problems)
         found += [f"parts {a} and {b} overlap by {v:.3g} mm³" for a, b, v in self.overlaps]
         found += [
             f"the {side} cable of {joint} runs through {part} ({v:.3g} mm³)"

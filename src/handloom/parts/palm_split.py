@@ -22,7 +22,14 @@ from handloom.parts.assembly import Assembly
 from handloom.parts.cables import Routing
 from handloom.parts.dimensions import DIMENSIONS as D
 from handloom.parts.print_parts import PrintPart, placed_pieces
-from handloom.parts.split_faces import CutFace, cut_faces, palm_units, pin_axis
+from handloom.parts.split_faces import (
+    BOSS_TO_WALL,
+    CutFace,
+    boss_outward,
+    cut_faces,
+    palm_units,
+    pin_axis,
+)
 
 MAX_PIECES = 12  # beyond this many pieces a palm is better redesigned than glued
 
@@ -99,6 +106,30 @@ def split_part(assembly: Assembly, part: PrintPart, routing: Routing, fits: Fits
             f"part {part.name} does not fit in {MAX_PIECES} pieces or fewer cut between its cells"
         )
     return _build(assembly, part, partition, pinned, units, pieces, labels, names)
+
+
+BOSS_SET_IN = 0.5  # mm: bosses start inside the face wall, so no face of theirs is coplanar
+HULL_SHRINK = 0.98  # bosses stay inside the cell's outline (about 0.4 mm in from a 40 mm cell)
+
+
+def _boss(
+    centre: NDArray[np.float64],
+    face: CutFace,
+    into: NDArray[np.float64],
+    reach: float,
+    own: solids.Solid,
+) -> solids.Solid:
+    """A solid column round a pin hole inside one cell, from just inside the face wall to beyond
+    the hole's bottom, widened toward the nearer side wall (so it crosses into that wall rather
+    than touching it along a line), and kept inside the cell's outline."""
+    ends = [centre + into * BOSS_SET_IN, centre + into * reach]
+    shift = boss_outward(centre, face.centre, face.normal) * BOSS_TO_WALL
+    columns = [solids.cylinder(ends[0], ends[1], D.split_pin_boss / 2)]
+    columns.append(solids.cylinder(ends[0] + shift, ends[1] + shift, D.split_pin_boss / 2))
+    lo, hi = np.array(own.bounding_box()).reshape(2, 3)
+    middle = (lo + hi) / 2
+    outline = own.hull().translate(list(-middle)).scale(HULL_SHRINK).translate(list(middle))
+    return solids.Manifold.batch_hull(columns) ^ outline
 
 
 def _describe(nodes: list[int], names: dict[int, str]) -> str:
@@ -216,10 +247,8 @@ def _build(
         for centre in face.pins:
             for side, sign in ((face.a, -1.0), (face.b, 1.0)):
                 own = pieces[(side, labels[side])]
-                column = solids.cylinder(
-                    centre, centre + sign * face.normal * boss_reach, D.split_pin_boss / 2
-                )
-                bosses.setdefault(piece_name[side], []).append(column ^ own.hull())
+                boss = _boss(centre, face, sign * face.normal, boss_reach, own)
+                bosses.setdefault(piece_name[side], []).append(boss)
             a, b = pin_axis(centre, face.normal, hole_reach)
             holes.append(solids.cylinder(a, b, D.split_pin_hole_diameter / 2))
             a, b = pin_axis(centre, face.normal, D.split_pin_length / 2)

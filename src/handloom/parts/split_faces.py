@@ -23,6 +23,7 @@ from handloom.parts.frames import apply
 PALM_HALF = D.palm_pitch / 2
 CLEARANCE = 0.8  # mm between a pin's boss and a hole or cable, beyond their own radii
 UP = np.array([0.0, 0.0, 1.0])
+BOSS_TO_WALL = 2.0  # mm: a pin's boss is widened this far toward the nearer side wall
 
 
 @dataclass(frozen=True)
@@ -70,8 +71,8 @@ def cut_faces(
     faces_of: dict[frozenset[int], list[int]] = {}
     for node_id, cell in assembly.cage.cells:
         if node_id in units:
-            for corners in CELL_FACES.values():
-                faces_of.setdefault(frozenset(cell[i] for i in corners), []).append(node_id)
+            for face in CELL_FACES.values():
+                faces_of.setdefault(frozenset(cell[i] for i in face), []).append(node_id)
     keep_out = _cable_segments(cables) + [s for g in units for s in _holes(assembly, g)]
     found: list[CutFace] = []
     placed: list[Segment] = []
@@ -86,14 +87,14 @@ def cut_faces(
         normal /= np.linalg.norm(normal)
         known = splittable(assembly, a) and splittable(assembly, b)
         pins = _place_pins(centre, normal, keep_out + placed) if known else ()
-        placed += [_pin_segment(p, normal, D.split_pin_boss / 2) for p in pins]
+        placed += [seg for p in pins for seg in _boss_segments(p, centre, normal)]
         found.append(CutFace(a, b, centre, normal, pins))
     return found
 
 
-def pin_axis(centre: NDArray[np.float64], normal: NDArray[np.float64], reach: float) -> tuple[
-    NDArray[np.float64], NDArray[np.float64]
-]:
+def pin_axis(
+    centre: NDArray[np.float64], normal: NDArray[np.float64], reach: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The two ends of a pin's axis, ``reach`` into each piece from the face."""
     return centre - normal * reach, centre + normal * reach
 
@@ -117,15 +118,42 @@ def _place_pins(
         for z in (height, -height)
         for lateral in (D.split_pin_lateral, -D.split_pin_lateral, 9.0, -9.0, 5.0, -5.0)
     ]
-    boss = D.split_pin_boss / 2
-    clear = [p for p in candidates if _clear(_pin_segment(p, normal, boss), keep_out)]
+    clear = [
+        p
+        for p in candidates
+        if all(_clear(seg, keep_out) for seg in _boss_segments(p, centre, normal))
+    ]
     best: tuple[NDArray[np.float64], ...] = ()
     for p, q in combinations(clear, 2):
-        if np.linalg.norm(p - q) < 2 * boss + CLEARANCE:
-            continue
+        if not all(
+            _clear(seg, _boss_segments(q, centre, normal))
+            for seg in _boss_segments(p, centre, normal)
+        ):
+            continue  # their bosses would touch: keep them apart or merge them, never tangent
         if not best or np.linalg.norm(p - q) > np.linalg.norm(best[0] - best[1]) + 1e-9:
             best = (p, q)
     return best
+
+
+def boss_outward(
+    pin: NDArray[np.float64], face_centre: NDArray[np.float64], normal: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """The way from a pin toward the nearer side wall of its face, along the face, for a pin
+    near that wall (an inner pin's boss meets no side wall: zero)."""
+    across = np.cross(UP, normal)
+    lateral = float((pin - face_centre) @ across)
+    if abs(lateral) < D.split_pin_lateral - 1e-6:
+        return np.zeros(3)
+    return np.asarray(across * (1.0 if lateral >= 0 else -1.0))
+
+
+def _boss_segments(
+    pin: NDArray[np.float64], face_centre: NDArray[np.float64], normal: NDArray[np.float64]
+) -> list[Segment]:
+    """The keep-out of a pin's boss: its axis, and the axis moved toward the side wall."""
+    shift = boss_outward(pin, face_centre, normal) * BOSS_TO_WALL
+    radius = D.split_pin_boss / 2
+    return [_pin_segment(pin, normal, radius), _pin_segment(pin + shift, normal, radius)]
 
 
 def _pin_segment(point: NDArray[np.float64], normal: NDArray[np.float64], radius: float) -> Segment:
@@ -136,8 +164,7 @@ def _pin_segment(point: NDArray[np.float64], normal: NDArray[np.float64], radius
 
 def _clear(pin: Segment, keep_out: list[Segment]) -> bool:
     return all(
-        _segment_distance(pin, other) >= pin.radius + other.radius + CLEARANCE
-        for other in keep_out
+        _segment_distance(pin, other) >= pin.radius + other.radius + CLEARANCE for other in keep_out
     )
 
 

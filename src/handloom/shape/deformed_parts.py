@@ -34,7 +34,7 @@ def _cells_of(assembly: Assembly, names: tuple[str, ...] | None) -> np.ndarray:
     )
 
 
-def _deform(
+def deform_solid(
     solid: manifold3d.Manifold, assembly: Assembly, shape: Shape, names: tuple[str, ...]
 ) -> tuple[manifold3d.Manifold, trimesh.Trimesh]:
     """The solid (for overlap volumes) and the exact mapped mesh (for everything else)."""
@@ -54,10 +54,12 @@ def deform_parts(
     """The parts, pins and cables of ``parts`` under ``shape``, and the joints' new axes."""
     deformed = []
     for p in parts.parts:
-        solid, surface = _deform(p.solid, assembly, shape, p.nodes)
+        solid, surface = deform_solid(p.solid, assembly, shape, p.nodes)
         deformed.append(PrintPart(p.name, solid, p.nodes, surface))
     pins = tuple(
-        StockPin(q.joint, _deform(q.solid, assembly, shape, (q.joint,))[0], q.length, q.diameter)
+        StockPin(
+            q.joint, deform_solid(q.solid, assembly, shape, (q.joint,))[0], q.length, q.diameter
+        )
         for q in parts.pins
     )
     all_cells = _cells_of(assembly, None)

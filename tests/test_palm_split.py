@@ -1,0 +1,186 @@
+"""A palm too large for the printer is built in pieces that fit, cut where its cells meet and
+joined by glued dowel pins; one that cannot be cut small enough is refused, naming the part and
+the printer."""
+
+from __future__ import annotations
+
+import csv
+import json
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+from typer.testing import CliRunner
+
+from handloom.cli import app
+from handloom.design_file import save_design
+from handloom.grammar.derivation import derive
+from handloom.grammar.design import Design, Step
+from handloom.grammar.rules import reference_grammar
+from handloom.make.build import build
+from handloom.make.slicer import find_slicer
+from handloom.paper.hands import PAPER_HANDS
+from handloom.parts.checks import check_part
+from handloom.parts.dimensions import DIMENSIONS as D
+from handloom.parts.dimensions import PRINTERS, Printer
+
+
+def s(rule: str, at: str, **options: str | int) -> Step:
+    return Step(rule=rule, at=at, **options)  # type: ignore[arg-type]
+
+
+@cache
+def long_palm() -> Design:
+    """A palm five cells long with a knuckle and finger at its end, a thumb knuckle on the third
+    cell and a connector beside the wrist: 259 mm long, too long for a 180 mm printer."""
+    steps = [
+        s("Rp1", "W0", side="up"),
+        s("Rp5", "C1", side="up"),
+        s("Rp5", "C2", side="up"),
+        s("Rp5", "C3", side="up"),
+        s("Rp6", "C4", side="up"),
+        s("Rp4", "C2", side="left"),
+        s("Rp1", "W0", side="right"),
+        *(s("Rp7", c) for c in ("C1", "C2", "C3", "C4", "C7")),
+        s("Rf3", "n5"),
+        s("Rf8", "B8", turn=0),
+        s("Rf12", "Q9"),
+        s("Rf3", "k6"),
+        s("Rf8", "B11", turn=0),
+        s("Rf12", "Q12"),
+        s("Rf2", "P"),
+    ]
+    return derive(reference_grammar(), steps)
+
+
+MINI = PRINTERS["prusa-mini"]
+SMALL = Printer("a 70 mm test printer", (70.0, 70.0, 70.0))  # cuts x and knuckle faces too
+
+
+def test_the_long_palm_does_not_fit_the_prusa_mini_whole(tmp_path: Path) -> None:
+    """The premise: unsplit, the palm is refused by the printer-fit check."""
+    from handloom.parts.assembly import assemble
+    from handloom.parts.print_parts import print_parts
+
+    palm = print_parts(assemble(long_palm())).parts[0]
+    report = check_part(palm.name, palm.solid, palm.mesh(), MINI)
+    assert palm.name == "palm" and report.orientation is None
+
+
+def test_a_palm_too_large_for_the_printer_is_built_in_pieces_that_fit(tmp_path: Path) -> None:
+    result = build(long_palm(), tmp_path, printer=MINI, title="long palm")
+    assert result.problems == []
+    names = [p.name for p in result.parts.parts]
+    assert "palm" not in names and names[:2] == ["palm-1", "palm-2"]  # fewest: two
+    assert not (tmp_path / "parts" / "palm.stl").exists()
+    volume = np.array(MINI.build_volume)
+    for report in result.reports:
+        assert report.problems == [] and report.bodies == 1
+    for name in ("palm-1", "palm-2"):
+        mesh = trimesh.load_mesh(tmp_path / "parts" / f"{name}.stl")
+        assert mesh.is_watertight and mesh.is_volume
+        assert np.all(mesh.extents <= volume + 1e-6) and mesh.bounds[0][2] == pytest.approx(0)
+    # The pieces are the palm: together they hold every component it held, each once.
+    pieces = result.splits[0].pieces
+    assert sorted(n for p in pieces for n in p.nodes) == sorted(
+        "w0 c1 c2 c3 c4 n5 j8 k6 c7".split()
+    )
+
+    rows = list(csv.DictReader((tmp_path / "bom.csv").open()))
+    pins = [r for r in rows if r["item"] == "dowel pin ISO 2338 3 m6 × 16 mm, steel"]
+    faces = result.splits[0].faces
+    assert len(pins) == 1 and int(pins[0]["quantity"]) == 2 * len(faces) == 2
+    assert any(r["kind"] == "adhesive" and int(r["quantity"]) == 1 for r in rows)
+    assert sum(int(r["quantity"]) for r in rows if r["kind"] == "printed") == len(names)
+
+    report = json.loads((tmp_path / "report.json").read_text())
+    (split,) = report["splits"]
+    assert split["part"] == "palm" and [p["name"] for p in split["pieces"]] == names[:2]
+    assert [f["pieces"] for f in split["faces"]] == [["palm-1", "palm-2"]]
+    assert len(split["faces"][0]["pins"]) == 2
+    joints = {j["node"]: j["parent"] for j in report["joints"]}
+    assert joints["j8"] == "palm-2" and joints["k6"] == "palm-1"
+
+    sheet = (tmp_path / "assembly.md").read_text()
+    assert "Join palm-1 and palm-2" in sheet and "images/split-palm.png" in sheet
+    assert (tmp_path / "images" / "split-palm.png").stat().st_size > 1000
+    scene = trimesh.load(tmp_path / "hand.glb")
+    assert len(scene.geometry) == len(names) + len(result.parts.pins) + 2
+
+
+def _inside(mesh: trimesh.Trimesh, points: np.ndarray) -> np.ndarray:
+    return np.asarray(mesh.contains(points))
+
+
+def test_the_pin_holes_line_up_across_every_cut_face(tmp_path: Path) -> None:
+    result = build(long_palm(), tmp_path, printer=SMALL, pictures=False)
+    assert result.problems == []
+    (split,) = result.splits
+    pieces = {p.name: p.mesh() for p in split.pieces}
+    assert len(pieces) > 4
+    assert len({tuple(np.round(np.abs(p.axis), 6)) for p in split.pins}) == 2, "x and y faces"
+    cells = {c for _, _, a, b in split.faces for c in (a, b)}
+    assert "n5" in cells and "w0" in cells  # a knuckle face and a wrist face are cut
+    hole = D.split_pin_hole_diameter / 2
+    half = D.split_pin_length / 2
+    for pin in split.pins:
+        across = np.cross([0.0, 0.0, 1.0], pin.axis)
+        up = np.cross(pin.axis, across)
+        for name, sign in ((pin.between[0], -1.0), (pin.between[1], 1.0)):
+            mesh = pieces[name]
+            depths = np.linspace(0.3, half, 6)
+            axis_points = pin.centre + sign * depths[:, None] * pin.axis
+            assert not _inside(mesh, axis_points).any(), f"{name}: no hole along the pin"
+            angles = np.linspace(0, 2 * np.pi, 8, endpoint=False)
+            around = np.array(
+                [
+                    p + (hole + 0.5) * (np.cos(t) * across + np.sin(t) * up)
+                    for p in axis_points[1:]
+                    for t in angles
+                ]
+            )
+            assert _inside(mesh, around).all(), f"{name}: the hole is not in solid material"
+            bottom = pin.centre + sign * (half + D.split_pin_hole_extra + 0.4) * pin.axis
+            assert _inside(mesh, bottom[None, :]).all(), f"{name}: the hole is not blind"
+
+
+def test_a_cell_too_large_alone_is_refused_naming_the_part_and_the_printer(
+    tmp_path: Path,
+) -> None:
+    tiny = Printer("Tiny Test Printer", (50.0, 50.0, 50.0))
+    result = build(long_palm(), tmp_path, printer=tiny, pictures=False)
+    assert result.splits == ()
+    problems = [p for p in result.problems if "cannot be split" in p]
+    assert len(problems) == 1
+    assert "part palm" in problems[0] and "Tiny Test Printer (50 × 50 × 50 mm)" in problems[0]
+    assert "cell n5 (with j8) alone does not fit" in problems[0]
+    assert (tmp_path / "parts" / "palm.stl").exists()
+
+
+def test_a_palm_that_fits_is_not_split(tmp_path: Path) -> None:
+    result = build(PAPER_HANDS["scissors"].design(), tmp_path, printer=MINI, pictures=False)
+    assert result.problems == [] and result.splits == ()
+    assert "palm" in [p.name for p in result.parts.parts]
+    assert "splits" not in json.loads((tmp_path / "report.json").read_text())
+    assert "adhesive" not in (tmp_path / "bom.csv").read_text()
+
+
+@pytest.mark.skipif(find_slicer() is None, reason="PrusaSlicer is not installed")
+def test_the_pieces_of_a_split_palm_slice(tmp_path: Path) -> None:
+    design_path = tmp_path / "long_palm.json"
+    save_design(design_path, long_palm())
+    out = tmp_path / "build"
+    result = CliRunner().invoke(
+        app,
+        ["build", str(design_path), "-o", str(out), "--printer", "prusa-mini", "--slice",
+         "--no-pictures"],
+        catch_exceptions=False,
+    )  # fmt: skip
+    assert result.exit_code == 0, result.output
+    rows = {r["item"]: r for r in csv.DictReader((out / "bom.csv").open())}
+    for piece in ("palm-1", "palm-2"):
+        assert (out / "gcode" / f"{piece}.gcode").exists()
+        assert float(rows[piece]["print_time_min"]) > 10
+        assert "mass from the slicer" in rows[piece]["notes"]
