@@ -85,7 +85,7 @@ def test_a_palm_too_large_for_the_printer_is_built_in_pieces_that_fit(tmp_path: 
     # The pieces are the palm: together they hold every component it held, each once.
     pieces = result.splits[0].pieces
     assert sorted(n for p in pieces for n in p.nodes) == sorted(
-        "w0 c1 c2 c3 c4 n5 j8 k6 c7".split()
+        ["w0", "c1", "c2", "c3", "c4", "n5", "j8", "k6", "c7"]
     )
 
     rows = list(csv.DictReader((tmp_path / "bom.csv").open()))
@@ -184,3 +184,18 @@ def test_the_pieces_of_a_split_palm_slice(tmp_path: Path) -> None:
         assert (out / "gcode" / f"{piece}.gcode").exists()
         assert float(rows[piece]["print_time_min"]) > 10
         assert "mass from the slicer" in rows[piece]["notes"]
+
+
+def test_a_shaped_palm_is_cut_at_rest_and_its_pieces_follow_the_shape(tmp_path: Path) -> None:
+    from handloom.parts.assembly import assemble
+    from handloom.shape.control_points import rest_shape
+    from handloom.shape.edits import Edit, apply_edit
+
+    assembly = assemble(long_palm())
+    shape = apply_edit(assembly, rest_shape(assembly), Edit("widen", part="n5", by=1.3))
+    result = build(long_palm(), tmp_path, printer=MINI, pictures=False, shape=shape)
+    assert result.problems == []
+    sizes = {r.name: r.orientation.size for r in result.reports if r.orientation}
+    # palm-2 holds the widened knuckle: 40 mm across at rest, wider now, and still it fits.
+    assert [p.name for p in result.splits[0].pieces] == ["palm-1", "palm-2"]
+    assert sizes["palm-2"][1] > 45 and max(sizes["palm-2"]) <= 180
