@@ -2,8 +2,10 @@
 with the sensing fibre inlaid by its own carriers.
 
 Yarn (carrier 1): inserted with the hook, alternating-tuck cast-on, courses back and forth with
-the edges shaped as the stitch mesh says (transfers through the back bed for decreases, a tuck on
-a new needle for increases, a chain bind-off for steep drops), a chain bind-off at the top, out.
+the edges shaped as the stitch mesh says (``shaping``: edge loops fanned out or in through the
+back bed, at most the machine's racking apart, with a tuck on each needle a fan-out leaves empty;
+a chain bind-off for steep drops, before the course at the edge it starts from, after it at the
+other, the yarn carried out there by a miss), a chain bind-off at the top, out.
 
 Sensing fibre, ``rows`` layer: after the course of each row, carrier 2 comes in on the hook,
 tucks every ``inlay_interval`` needles across the row's span (leftward, as the hook requires;
@@ -22,7 +24,8 @@ from dataclasses import dataclass
 from typing import Final, Literal
 
 from handloom.knit.sensor_matrix import Row, SensorMatrix
-from handloom.knit.stitch_mesh import Course, StitchMesh
+from handloom.knit.shaping import EDGES, Course, course_faces, fan_moves
+from handloom.knit.stitch_mesh import StitchMesh
 
 Layer = Literal["rows", "columns"]
 YARN: Final = 1
@@ -54,6 +57,21 @@ class _Program:
             self.lines.append(f"rack {r}")
             self.rack_now = r
 
+    def fan(self, moves: list[tuple[int, int]]) -> None:
+        """Move front loops to other front needles (src, dst) at once: all to the back bed at
+        racking 0, then back at each racking in turn (the loops keep their order)."""
+        if not moves:
+            return
+        self.rack(0)
+        for src, _ in moves:
+            self.op(f"xfer f{src} b{src}")
+        for shift in sorted({dst - src for src, dst in moves}):
+            self.rack(shift)
+            for src, dst in moves:
+                if dst - src == shift:
+                    self.op(f"xfer b{src} f{dst}")
+        self.rack(0)
+
     def move_loop(self, src: int, dst: int) -> None:
         """Front needle ``src``'s loops onto front needle ``dst`` (next to it), via the back."""
         self.rack(0)
@@ -68,6 +86,12 @@ def _bind_off(p: _Program, needles: list[int], direction: str, carrier: int) -> 
     for here, there in itertools.pairwise(needles):
         p.op(f"knit {direction} f{here} {carrier}")
         p.move_loop(here, there)
+
+
+def _between(start: int, end: int) -> list[int]:
+    """Needles from ``start`` to ``end``, both included, in that order."""
+    step = 1 if end >= start else -1
+    return list(range(start, end + step, step))
 
 
 def knitout(
@@ -103,22 +127,23 @@ def knitout(
     rows = {row.course: row for row in matrix.rows}
     for k, course in enumerate(courses):
         d = course.direction
-        if k:
-            prev = courses[k - 1]
-            if course.right_change == -1:
-                p.move_loop(prev.right, prev.right - 1)
-            if course.left_change == -1:
-                p.move_loop(prev.left, prev.left + 1)
-            if course.right_change <= -2:  # this course starts on the right: bind off there
-                _bind_off(p, list(range(prev.right, course.right - 1, -1)), "-", YARN)
-            if course.left_change <= -2:
-                _bind_off(p, list(range(prev.left, course.left + 1)), "+", YARN)
+        prev = courses[k - 1] if k else None
+        if prev is not None:
+            for side in EDGES:
+                p.fan(fan_moves(prev, course, side))
+            start = course.starts_on
+            if course.binds_off(start):  # the yarn is here: bind off, then knit from the end
+                _bind_off(p, _between(prev.edge(start), course.edge(start)), d, YARN)
+        new = {f.needle for f in course_faces(prev, course) if f.kind == "increase"} if k else set()
         across = range(course.left, course.right + 1)
         for n in across if d == "+" else reversed(across):
-            is_new = (course.right_change == 1 and n == course.right) or (
-                course.left_change == 1 and n == course.left
-            )
-            p.op(f"{'tuck' if is_new else 'knit'} {d} f{n} {YARN}")
+            p.op(f"{'tuck' if n in new else 'knit'} {d} f{n} {YARN}")
+        far = course.ends_on
+        if prev is not None and course.binds_off(far):
+            # the yarn is carried out past the loops to drop, and bound off back in onto the edge
+            back = "-" if d == "+" else "+"
+            p.op(f"miss {d} f{prev.edge(far)} {YARN}")
+            _bind_off(p, _between(prev.edge(far), course.edge(far)), back, YARN)
         # the next course's shaping moves loops off these needles or onto them: a tuck riding
         # along would stack more loops on one needle than it holds
         busy = mesh.shaped_after(k)

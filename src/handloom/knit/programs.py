@@ -15,6 +15,7 @@ from handloom.knit.cover import Array, CoverError, CoverSpec, Pattern, knit_poin
 from handloom.knit.dat import encode
 from handloom.knit.knitout import TAIL_STITCHES, KnitSettings, Layer, knitout
 from handloom.knit.sensor_matrix import SensorMatrix, sensor_matrix
+from handloom.knit.shaping import EDGES
 from handloom.knit.stitch_mesh import Gauge, StitchMesh, stitch_mesh
 from handloom.knit.virtual_machine import MachineRun, run_on_machine
 from handloom.parts.assembly import Assembly
@@ -117,16 +118,19 @@ def expected_run(mesh: StitchMesh) -> tuple[int, int, int]:
     (cast-on and increases) and loops pulled through two or more (decreases and bind-offs)."""
     courses = mesh.courses
     increases = mesh.counts()["increase"]
-    decreases = mesh.counts()["decrease"]
-    bound_mid = sum(-c.left_change for c in courses if c.left_change <= -2) + sum(
-        -c.right_change for c in courses if c.right_change <= -2
-    )
-    mid_merges = bound_mid - sum(
-        1 for c in courses for change in (c.left_change, c.right_change) if change <= -2
-    )
+    decreases = mesh.counts()["decrease"]  # fan-ins, and the needle a bind-off chain ends on
+    bound = merged_by_chains = 0
+    for course in courses:
+        for side in EDGES:
+            if course.binds_off(side):
+                dropped = -course.change(side)
+                bound += dropped
+                # a chain's first knit pulls through one loop, the rest through two; after the
+                # course, the chain's end lands on a knitted loop, which the next knit merges
+                merged_by_chains += dropped - (1 if side == course.starts_on else 0)
     last = courses[-1].count
-    loops = courses[0].count + mesh.loop_count + bound_mid + (last - 1) + TAIL_STITCHES + 1
-    return loops, courses[0].count + increases, decreases + mid_merges + (last - 1)
+    loops = courses[0].count + mesh.loop_count + bound + (last - 1) + TAIL_STITCHES + 1
+    return loops, courses[0].count + increases, decreases + merged_by_chains + (last - 1)
 
 
 def check_on_machine(

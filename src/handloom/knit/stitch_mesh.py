@@ -3,14 +3,11 @@
 Courses are rows of the flat pattern, one course height apart (the pattern's height divided
 evenly). Each course holds as many stitches as its length does, on consecutive needles of one
 bed; needle ``n`` spans ``n`` to ``n + 1`` stitch widths across the pattern. Where the count
-changes, the edges shape, the way a flat V-bed knits them:
-
-* a decrease moves the edge loop onto its neighbour before the course (two loops knit as one: a
-  pentagon with two stitches below it and one above);
-* an increase tucks one new needle at the end of a course that ends on that edge (the new loop
-  and the edge stitch share one pentagon with one stitch below and two above), so an edge grows by
-  at most one needle every other course;
-* a drop by more than one needle at the edge a course starts from is bound off there.
+changes, the edges shape as a flat V-bed knits them (``shaping``): several needles a course by
+fanning edge loops out or in through the back bed, or a chain bind-off for a steep drop; an
+increase is a pentagon with one stitch below and two above, a decrease one with two below and one
+above. A course is as wide as the pattern there, within one stitch; a pattern that widens faster
+than the machine can follow is refused, naming the course.
 
 Course 0 sits on the cast-on; the last course is bound off. Each face keeps where it is on the
 hand (position and outward normal) through the pattern's patches.
@@ -26,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from handloom.knit.cover import CoverError, Pattern, pattern_points_to_hand
+from handloom.knit.shaping import MAX_RACK, Course, course_faces, shape_edges, shaped_needles
 
 Array = NDArray[np.float64]
 StitchKind = Literal["knit", "increase", "decrease"]
@@ -49,24 +47,6 @@ class Gauge:
     @property
     def course_height(self) -> float:
         return 100.0 / self.courses_per_10cm
-
-
-@dataclass(frozen=True)
-class Course:
-    """Course ``index``: needles ``left`` … ``right``, knitted in ``direction``; what happens at
-    each edge before it: ``+1`` a new needle tucked, ``-1`` a transfer decrease, ``-d`` (d ≥ 2)
-    a bind-off of d stitches."""
-
-    index: int
-    left: int
-    right: int
-    direction: Literal["+", "-"]
-    left_change: int = 0
-    right_change: int = 0
-
-    @property
-    def count(self) -> int:
-        return self.right - self.left + 1
 
 
 @dataclass(frozen=True)
@@ -115,12 +95,7 @@ class StitchMesh:
         if course + 1 >= len(self.courses):
             return set()
         now, following = self.courses[course], self.courses[course + 1]
-        out: set[int] = set()
-        if following.right_change < 0:
-            out |= set(range(following.right, now.right + 1))
-        if following.left_change < 0:
-            out |= set(range(now.left, following.left + 1))
-        return out
+        return shaped_needles(now, following, "left") | shaped_needles(now, following, "right")
 
     def counts(self) -> dict[StitchKind, int]:
         out: dict[StitchKind, int] = {"knit": 0, "increase": 0, "decrease": 0}
@@ -150,33 +125,25 @@ def _course_span(pattern: Pattern, y: float) -> tuple[float, float]:
     return left, right
 
 
-def _shape_edges(targets: list[tuple[int, int]]) -> list[Course]:
-    """Needles of each course, as close to ``targets`` as a flat V-bed can shape them."""
-    courses: list[Course] = []
-    for k, (want_left, want_right) in enumerate(targets):
-        direction: Literal["+", "-"] = "-" if k % 2 == 0 else "+"
-        if k == 0:
-            courses.append(Course(0, want_left, want_right, direction))
+def _refuse_lagging(
+    pattern: Pattern, courses: list[Course], spans: list[tuple[float, float]], h: float
+) -> None:
+    """Refuse a cover whose knitting cannot keep within a stitch of its pattern's width (spans
+    in needles): the shape changes faster than the edges can be shaped."""
+    for course, (left, right) in zip(courses, spans, strict=True):
+        if abs(course.count - (right - left)) <= 1:
             continue
-        prev = courses[-1]
-        left, right, left_change, right_change = prev.left, prev.right, 0, 0
-        # right edge: tuck on a course ending there (+), bind off from a course starting there (-)
-        if want_right > prev.right and direction == "+":
-            right_change = 1
-        elif want_right < prev.right:
-            drop = prev.right - want_right
-            right_change = -drop if drop >= 2 and direction == "-" else -1
-        if want_left < prev.left and direction == "-":
-            left_change = 1
-        elif want_left > prev.left:
-            drop = want_left - prev.left
-            left_change = -drop if drop >= 2 and direction == "+" else -1
-        right += right_change
-        left -= left_change
-        if right - left < 1:  # keep two needles at least: the edges never cross
-            left, right, left_change, right_change = prev.left, prev.right, 0, 0
-        courses.append(Course(k, left, right, direction, left_change, right_change))
-    return courses
+        k = course.index
+        gap = {"left": course.left - left, "right": right - (course.right + 1)}
+        side = max(gap, key=lambda s: abs(gap[s]))
+        how = "widens" if gap[side] > 0 else "narrows"
+        before = courses[k - 1].count if k else 0
+        raise CoverError(
+            f"cover {pattern.cover.name}: course {k} ({(k + 0.5) * h:.1f} mm up the pattern) "
+            f"{how} faster than knitting can follow: it needs {right - left:.1f} stitches after "
+            f"{before}, and a course's edge can gain at most {MAX_RACK} needles (the machine "
+            f"racks {MAX_RACK}); it would knit {course.count}. Widen the shape more gradually"
+        )
 
 
 def stitch_mesh(pattern: Pattern, gauge: Gauge | None = None) -> StitchMesh:
@@ -185,10 +152,8 @@ def stitch_mesh(pattern: Pattern, gauge: Gauge | None = None) -> StitchMesh:
     height = pattern.height
     count = max(2, round(height / gauge.course_height))
     h = height / count
-    targets = []
-    for k in range(count):
-        left, right = _course_span(pattern, (k + 0.5) * h)
-        targets.append((math.floor(left / w + 0.5), math.floor(right / w + 0.5) - 1))
+    spans = [_course_span(pattern, (k + 0.5) * h) for k in range(count)]
+    targets = [(math.floor(a / w + 0.5), math.floor(b / w + 0.5) - 1) for a, b in spans]
     narrow = next((k for k, (a, b) in enumerate(targets) if b - a < 1), None)
     if narrow is not None:
         raise CoverError(
@@ -196,7 +161,8 @@ def stitch_mesh(pattern: Pattern, gauge: Gauge | None = None) -> StitchMesh:
             f"narrower than two stitches of {w:.2f} mm; a finer gauge would knit it"
         )
     offset = NEEDLE_MARGIN - min(t[0] for t in targets)
-    courses = _shape_edges([(a + offset, b + offset) for a, b in targets])
+    courses = shape_edges([(a + offset, b + offset) for a, b in targets])
+    _refuse_lagging(pattern, courses, [(a / w + offset, b / w + offset) for a, b in spans], h)
     widest = max(c.right for c in courses) + NEEDLE_MARGIN
     if widest > BED_NEEDLES:
         raise CoverError(
@@ -208,29 +174,14 @@ def stitch_mesh(pattern: Pattern, gauge: Gauge | None = None) -> StitchMesh:
         return ((needle_line - offset) * w, course_line * h)
 
     faces: list[tuple[int, int, StitchKind, Array]] = []
-    for course in courses:
-        k = course.index
-        new_right = course.right if course.right_change == 1 else None
-        new_left = course.left if course.left_change == 1 else None
-        for n in range(course.left, course.right + 1):
-            if n in (new_left, new_right):
-                continue  # the new loop belongs to its neighbour's increase face
-            top = [corner(k + 1, n + 1), corner(k + 1, n)]
-            bottom = [corner(k, n), corner(k, n + 1)]
-            kind: StitchKind = "knit"
-            if k and course.right_change < 0 and n == course.right:
-                bottom.append(corner(k, n + 2))  # the loop moved (or bound off) onto it
-                kind = "decrease"
-            if k and course.left_change < 0 and n == course.left:
-                bottom.insert(0, corner(k, n - 1))
-                kind = "decrease"
-            if n + 1 == new_right:
-                top = [corner(k + 1, n + 2), corner(k + 1, n + 1), corner(k + 1, n)]
-                kind = "increase"
-            if n - 1 == new_left:
-                top = [corner(k + 1, n + 1), corner(k + 1, n), corner(k + 1, n - 1)]
-                kind = "increase"
-            faces.append((k, n, kind, np.array(bottom + top)))
+    holds: list[tuple[int, ...]] = []
+    for k, course in enumerate(courses):
+        for face in course_faces(courses[k - 1] if k else None, course):
+            low, high = min(face.below), max(face.below) + 1
+            bottom = [corner(k, n) for n in range(low, high + 1)]
+            top = [corner(k + 1, n) for n in range(max(face.holds) + 1, min(face.holds) - 1, -1)]
+            faces.append((k, face.needle, face.kind, np.array(bottom + top)))
+            holds.append(face.holds)
     centres = np.array([polygon.mean(axis=0) for *_, polygon in faces])
     patch_of, positions, normals = pattern_points_to_hand(pattern, centres)
     stitches: list[Stitch] = []
@@ -241,10 +192,6 @@ def stitch_mesh(pattern: Pattern, gauge: Gauge | None = None) -> StitchMesh:
             Stitch(index, k, n, kind, polygon, centres[index], patch.node, patch.side,
                    positions[index], normals[index])
         )  # fmt: skip
-        by_place[(k, n)] = index
-        course = courses[k]
-        if course.right_change == 1 and n + 1 == course.right:
-            by_place[(k, n + 1)] = index
-        if course.left_change == 1 and n - 1 == course.left:
-            by_place[(k, n - 1)] = index
+        for needle in holds[index]:
+            by_place[(k, needle)] = index
     return StitchMesh(pattern, gauge, h, tuple(courses), tuple(stitches), by_place)
