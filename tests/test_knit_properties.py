@@ -5,6 +5,7 @@ the same passes, and the sensor map agrees with the matrix and the hand."""
 from __future__ import annotations
 
 import numpy as np
+import trimesh
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
@@ -15,11 +16,13 @@ from handloom.grammar.rules import reference_grammar
 from handloom.knit.carriage_passes import passes
 from handloom.knit.cover import CoverError, knit_points
 from handloom.knit.dat import decode
+from handloom.knit.printed_surface import LAYER_THICKNESS
 from handloom.knit.programs import LAYERS, check_on_machine, cover_mesh, knit_cover
 from handloom.knit.sensor_map import sensor_map
 from handloom.knit.sensor_matrix import sensor_matrix
 from handloom.parts.assembly import Assembly, assemble
 from handloom.parts.collisions import change_collides
+from handloom.parts.print_parts import print_parts
 
 GRAMMAR = reference_grammar()
 # Derandomized so CI sees the same examples each run; each runs real programs on the machine.
@@ -102,8 +105,12 @@ def test_any_cover_knits_clean_and_maps_consistently(case):
     for point in mapping["points"]:
         stitch = knit.mesh.stitch_at(point["stitch"]["course"], point["stitch"]["needle"])
         assert stitch is not None and stitch.node == point["node"]
-        assert np.allclose(point["position"], stitch.position, atol=1e-3)
         assert abs(np.linalg.norm(point["normal"]) - 1) < 1e-2
+    if mapping["points"]:  # on the printed hand, one layer out (shaped: test_sensor_surface.py)
+        surface = trimesh.util.concatenate([p.mesh() for p in print_parts(assembly).parts])
+        at = np.array([p["position"] for p in mapping["points"]])
+        _, distance, _ = trimesh.proximity.closest_point(surface, at)
+        assert distance.max() <= LAYER_THICKNESS + 0.01
     assert len({(p["row_channel"], p["column_channel"]) for p in mapping["points"]}) == len(
         mapping["points"]
     )

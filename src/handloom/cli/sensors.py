@@ -200,7 +200,7 @@ def _show(
         return
     covers = checked(assembly, shape, sensors)  # type: ignore[arg-type]
     # channels come from the whole board, whichever covers are shown
-    mapping = sensor_map(assembly, covers, sensors.readout)  # type: ignore[arg-type]
+    mapping = sensor_map(assembly, covers, sensors.readout, shape)  # type: ignore[arg-type]
     if name is not None:
         keep = [i for i, k in enumerate(covers) if k.record.name.lower() == name.lower()]
         if not keep:

@@ -55,13 +55,15 @@ class Patch:
 
     ``flat`` (4, 2): bottom-left, bottom-right, top-right, top-left (bottom and top horizontal);
     ``quad`` (4, 3): the matching points on the knitting mesh; ``inside`` a point inside the
-    knitting cell, to orient normals outward."""
+    knitting cell, to orient normals outward; ``corners`` the quad's knitting-mesh point ids
+    (so the same place can be found on the hand at rest)."""
 
     node: str
     side: str
     flat: Array
     quad: Array
     inside: Array
+    corners: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -216,8 +218,8 @@ def unfold(assembly: Assembly, knit_points: Array, spec: CoverSpec) -> Pattern:
                 [[xs[j][k], ys[j]], [xs[j][k + 1], ys[j]], [xs[j + 1][k + 1], ys[j + 1]],
                  [xs[j + 1][k], ys[j + 1]]]
             )  # fmt: skip
-            quad = knit_points[[rings[j][a], rings[j][b], rings[j + 1][b], rings[j + 1][a]]]
-            patches.append(Patch(name, AROUND[side], flat, quad, inside))
+            ids = (rings[j][a], rings[j][b], rings[j + 1][b], rings[j + 1][a])
+            patches.append(Patch(name, AROUND[side], flat, knit_points[list(ids)], inside, ids))
     if "tip" in spec.sides:
         last = assembly.design.nodes[chain[-1]]
         if assembly.design.children.get(last.id):
@@ -261,7 +263,8 @@ def _tip_flap(
     node_id = owners[-1]
     cell = _knit_cells(assembly)[node_id]
     inside = knit_points[list(cell)].mean(axis=0)
-    return Patch(assembly.placed[node_id].name, "tip", flat, quad, inside)
+    ids = (a, b, b_far, a_far)
+    return Patch(assembly.placed[node_id].name, "tip", flat, quad, inside, ids)
 
 
 def _unfold_palm(assembly: Assembly, knit_points: Array, spec: CoverSpec) -> Pattern:
@@ -282,27 +285,30 @@ def _unfold_palm(assembly: Assembly, knit_points: Array, spec: CoverSpec) -> Pat
     for node_id in ids:
         cell = cells[node_id]
         face = [cell[0 + 4 * w], cell[1 + 4 * w], cell[3 + 4 * w], cell[2 + 4 * w]]
-        quad = knit_points[face]
         if mirror < 0:
-            quad = quad[[1, 0, 3, 2]]
+            face = [face[1], face[0], face[3], face[2]]
+        quad = knit_points[face]
         bottom, top = quad[:2, 1].mean(), quad[2:, 1].mean()
         flat = np.array([[mirror * q[0], bottom if i < 2 else top] for i, q in enumerate(quad)])
         inside = knit_points[list(cell)].mean(axis=0)
         patches.append(Patch(assembly.placed[node_id].name, "palmar" if w else "dorsal", flat,
-                             quad, inside))  # fmt: skip
+                             quad, inside, tuple(face)))  # fmt: skip
     low = min(p.flat[:, 1].min() for p in patches)
     shifted = tuple(
-        Patch(p.node, p.side, p.flat - np.array([0.0, low]), p.quad, p.inside) for p in patches
+        Patch(p.node, p.side, p.flat - np.array([0.0, low]), p.quad, p.inside, p.corners)
+        for p in patches
     )
     names = tuple(assembly.placed[n].name for n in ids)
     return Pattern(spec, shifted, names)
 
 
 def pattern_points_to_hand(
-    pattern: Pattern, points: Array
+    pattern: Pattern, points: Array, knit_mesh: Array | None = None
 ) -> tuple[NDArray[np.int64], Array, Array]:
     """For flat points (n, 2): the index of the patch each lies in (the nearest, for a point
-    just outside all), and its points and outward normals on the hand (n, 3)."""
+    just outside all), and its points and outward normals on the hand (n, 3): on the knitting
+    mesh the pattern was unfolded from, or, given ``knit_mesh`` (its points in another shape,
+    such as at rest), at the same place on that."""
     x, y = points[:, 0], points[:, 1]
     best_stray = np.full(len(points), np.inf)
     best = np.zeros(len(points), dtype=np.int64)
@@ -320,8 +326,14 @@ def pattern_points_to_hand(
         best[better], best_stray[better] = i, stray[better]
         best_u[better], best_v[better] = u[better], v[better]
     u, v = np.clip(best_u, 0, 1)[:, None], np.clip(best_v, 0, 1)[:, None]
-    quads = np.array([p.quad for p in pattern.patches])[best]  # (n, 4, 3)
-    insides = np.array([p.inside for p in pattern.patches])[best]
+    if knit_mesh is None:
+        quads = np.array([p.quad for p in pattern.patches])[best]  # (n, 4, 3)
+        insides = np.array([p.inside for p in pattern.patches])[best]
+    else:
+        quads = np.array([knit_mesh[list(p.corners)] for p in pattern.patches])[best]
+        # the inside point keeps its offset from the quad's centre: it only orients normals
+        offsets = np.array([p.inside - p.quad.mean(axis=0) for p in pattern.patches])[best]
+        insides = quads.mean(axis=1) + offsets
     q0, q1, q2, q3 = quads[:, 0], quads[:, 1], quads[:, 2], quads[:, 3]
     position = (1 - u) * (1 - v) * q0 + u * (1 - v) * q1 + u * v * q2 + (1 - u) * v * q3
     du = (1 - v) * (q1 - q0) + v * (q2 - q3)

@@ -10,7 +10,7 @@ from __future__ import annotations
 from handloom.design_file import CoverRecord, ReadoutRecord, SensorsRecord
 from handloom.knit.cover import CoverError, knit_points
 from handloom.knit.programs import CoverKnit, KnitCache, cover_mesh, knit_covers
-from handloom.knit.sensor_map import sensor_map
+from handloom.knit.sensor_map import check_readout
 from handloom.knit.sensor_selection import grid_selection
 from handloom.parts.assembly import Assembly
 from handloom.shape.control_points import Shape
@@ -53,7 +53,7 @@ def checked(
             except CoverError:
                 if cover.name.lower() == only.lower():
                     raise
-    sensor_map(assembly, covers, sensors.readout)  # the read-out must hold them all
+    check_readout(covers, sensors.readout)  # the read-out must hold them all
     return covers
 
 

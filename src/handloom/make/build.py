@@ -126,7 +126,7 @@ def build(
         tell("slicing", len(parts.parts), len(parts.parts))
 
     knit_problems, runs = _write_knitting(
-        directory, assembly, covers, sensors, check_knitting, tell
+        directory, assembly, covers, sensors, check_knitting, tell, shape
     )
     bom = tuple(_bom(parts, reports, slices, design)) + tuple(_cover_rows(covers))
     write_text_atomic(directory / "bom.csv", to_csv(list(bom)))
@@ -159,6 +159,7 @@ def _write_knitting(
     sensors: SensorsRecord | None,
     check: bool,
     tell: Progress,
+    shape: Shape | None = None,
 ) -> tuple[list[str], dict[str, dict[str, MachineRun]]]:
     """knit/*.k, *.dat and *.svg for every cover, and sensor_map.json; each program run on the
     virtual machine. Returns the programs the machine refused, and what it made of the rest."""
@@ -198,7 +199,7 @@ def _write_knitting(
             else:
                 runs[name] = {str(layer): run for layer, run in outcome.items()}
     assert sensors is not None
-    mapping = sensor_map(assembly, covers, sensors.readout)
+    mapping = sensor_map(assembly, covers, sensors.readout, shape)
     write_text_atomic(directory / "sensor_map.json", json.dumps(mapping, indent=1) + "\n")
     return problems, runs
 
