@@ -7,6 +7,7 @@ both layers checked on the virtual knitting machine, pattern pictures, and the s
 read-out channel to place on the hand.
 
 Open ``programs`` first (a design's covers, end to end); then ``cover`` (the pattern),
-``stitch_mesh``, ``sensor_matrix``, ``knitout`` and ``dat`` (the machine files, through
-``carriage_passes``) and ``virtual_machine``.
+``stitch_mesh`` (with ``shaping``: how each course's edges move), ``sensor_matrix``, ``knitout``
+and ``dat`` (the machine files, through ``carriage_passes``), ``virtual_machine``, and
+``sensor_map`` (with ``printed_surface``: where the points lie on the printed hand).
 """
