@@ -7,7 +7,8 @@ both layers checked on the virtual knitting machine, pattern pictures, and the s
 read-out channel to place on the hand.
 
 Open ``programs`` first (a design's covers, end to end); then ``cover`` (the pattern),
-``stitch_mesh``, ``sensor_matrix``, ``knitout`` and ``dat`` (the machine files: the DAT the
-reference back end writes, through ``carriage_passes`` and ``dat_raster``) and
-``virtual_machine``.
+``stitch_mesh`` (with ``shaping``: how each course's edges move), ``sensor_matrix``, ``knitout``
+and ``dat`` (the machine files: the DAT the reference back end writes, through
+``carriage_passes`` and ``dat_raster``), ``virtual_machine``, and ``sensor_map`` (with
+``printed_surface``: where the points lie on the printed hand).
 """
