@@ -152,20 +152,5 @@ def test_whatever_rules_offers_applies_and_nothing_else_does(design: Design) -> 
             assert change_collides(updated, changed_parts(change)) is not None, step
 
 
-@st.composite
-def offered_designs(draw: st.DrawFn) -> Design:
-    """A complete design drawn only from what ``rules`` offers (random turns and branches)."""
-    seed = draw(st.integers(min_value=0, max_value=2**32 - 1))
-    size = draw(st.integers(min_value=4, max_value=20))
-    return random_design(
-        GRAMMAR, seed, size=size, veto=lambda d, c: change_collides(d, changed_parts(c))
-    )
-
-
-@settings(
-    max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True
-)
-@given(offered_designs())
-def test_every_complete_design_from_what_rules_offers_builds(design: Design) -> None:
-    checked = check_design(design)
-    assert checked.problems() == [], design.steps
+# That every complete design drawn from what rules offers builds with every check passing is
+# tests/test_build_properties.py's property (random turns and branch counts included).

@@ -24,7 +24,7 @@ from handloom.parts.print_parts import print_parts
 from handloom.shape.control_points import ShapeRefused, rest_shape
 from handloom.shape.deformed_parts import deform_parts
 from handloom.shape.edits import Edit, apply_edit, finger_nodes
-from test_knit_properties import _chain_starts
+from reference_dat_cases import chain_starts
 
 GRAMMAR = reference_grammar()
 # The deformed print mesh is the rest mesh refined to 3 mm edges, each vertex mapped: between
@@ -40,7 +40,7 @@ def shaped_covers(draw: st.DrawFn):
         veto=lambda d, c: change_collides(d, changed_parts(c)),
     )  # fmt: skip
     assembly = assemble(design)
-    starts = _chain_starts(assembly)
+    starts = chain_starts(assembly)
     assume(starts)
     start = draw(st.sampled_from(starts))
     try:
