@@ -27,6 +27,7 @@ STAGES: tuple[tuple[str, ...], ...] = (
     ("shape",),
     ("knit",),
     ("make",),
+    ("sim",),
     ("paper",),
     ("studio",),
     ("cli",),

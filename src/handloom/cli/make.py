@@ -52,6 +52,10 @@ def register(app: typer.Typer) -> None:
                 help="Run every knitting program on the virtual knitting machine.",
             ),
         ] = True,
+        sim: Annotated[
+            bool,
+            typer.Option("--sim/--no-sim", help="Write the simulation model into sim/."),
+        ] = True,
     ) -> None:
         """Build a complete design: parts/*.stl, hand.glb, bom.csv, assembly.md, report.json;
         with sensor covers, knit/*.k, knit/*.dat, knit/*.svg and sensor_map.json."""
@@ -101,6 +105,18 @@ def register(app: typer.Typer) -> None:
                     sensors=record.sensors,
                     check_knitting=check_knitting,
                 )
+                model = None
+                if sim:
+                    from handloom.cli.sim import default_cache
+                    from handloom.sim.export import write_sim
+                    from handloom.sim.from_design import build_sim_model
+
+                    tell("simulation model", 0, 1)
+                    model = build_sim_model(
+                        result, shape, record.sensors, path.stem, default_cache()
+                    )
+                    write_sim(model, output / "sim")
+                    tell("simulation model", 1, 1)
         except HandloomError as error:
             fail(str(error))
         except OSError as error:
@@ -120,6 +136,11 @@ def register(app: typer.Typer) -> None:
                     f"{len(result.knitting)} sensor cover(s), {points} sensing points ({checked})"
                 )
                 out.print("  knit/*.k  knit/*.dat  knit/*.svg  sensor_map.json")
+            if model is not None:
+                from handloom.cli.sim import summary
+
+                out.print(f"simulation: {summary(model)}")
+                out.print("  sim/hand.xml  sim/hand.urdf  sim/meshes/*.stl")
         for warning in result.warnings:
             err.print(Text.assemble(("warning:", "bold yellow"), " ", warning))
         if result.problems:

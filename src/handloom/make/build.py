@@ -47,6 +47,25 @@ def require_complete(design: Design) -> None:
         )
 
 
+def shaped_parts(
+    design: Design, shape: Shape | None = None, progress: Progress | None = None
+) -> tuple[Assembly, PartsResult]:
+    """The assembly and its printed parts, pins and cables, through the cage map when ``shape``
+    moved anything: what a build makes before it checks or writes, for every later stage."""
+    require_complete(design)
+    tell = progress or (lambda what, done, total: None)
+    tell("assembling", 0, 1)
+    assembly = assemble(design)
+    parts = print_parts(assembly)
+    if shape is not None and shape.moved(assembly):
+        tell("deforming", 0, 1)
+        parts, joints = deform_parts(assembly, parts, shape)
+        assembly = replace(assembly, joints=joints)
+        tell("deforming", 1, 1)
+    tell("assembling", 1, 1)
+    return assembly, parts
+
+
 def build(
     design: Design,
     directory: Path,
@@ -68,15 +87,7 @@ def build(
     printer = printer or PRINTERS[DEFAULT_PRINTER]
     tell = progress or (lambda what, done, total: None)
     directory = Path(directory)
-    tell("assembling", 0, 1)
-    assembly = assemble(design)
-    parts = print_parts(assembly)
-    if shape is not None and shape.moved(assembly):
-        tell("deforming", 0, 1)
-        parts, joints = deform_parts(assembly, parts, shape)
-        assembly = replace(assembly, joints=joints)
-        tell("deforming", 1, 1)
-    tell("assembling", 1, 1)
+    assembly, parts = shaped_parts(design, shape, tell)
     covers = knit_covers(assembly, shape, sensors, title=title)  # bad covers fail before writing
 
     reports = []

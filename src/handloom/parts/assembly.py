@@ -11,8 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.spatial import cKDTree
 from numpy.typing import NDArray
+from scipy.spatial import cKDTree
 
 from handloom.errors import HandloomError
 from handloom.grammar.design import ROOT, Design, Node
