@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 from handloom.sim.hardware import MOTOR
 from handloom.sim.readout import NoiseModel, Readout
 
-TOUCH_NAME = re.compile(r"touch-r(\d+)-c(\d+)$")
+TOUCH_NAME = re.compile(r"touch-r(\d+)-c(\d+)(-on-.+)?$")  # -on-BODY: a second site, same point
 
 
 class SimHand:

@@ -93,7 +93,11 @@ def _touch(parent: ET.Element, touch: SimTouch, origin: Vector) -> None:
 
 def _defaults(root: ET.Element) -> None:
     default = ET.SubElement(root, "default")
-    ET.SubElement(default, "geom", friction=f"{ONYX.friction:g} 0.005 0.0001")
+    # Contacts as stiff as the step allows: MuJoCo's default (0.02 s) scales with the bodies'
+    # mass, and parts of a few grams would sink millimetres into what they touch.
+    ET.SubElement(
+        default, "geom", friction=f"{ONYX.friction:g} 0.005 0.0001", solref=f"{4 * TIMESTEP:g} 1"
+    )
     # Stiff joint limits: a cable pulls hundreds of newtons on parts of a few grams, and the
     # default soft limit (time constant 0.02 s) would let a joint sink far past its range.
     ET.SubElement(

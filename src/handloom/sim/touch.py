@@ -1,11 +1,13 @@
 """Touch sites at the sensing points of the sensor map: where a row fibre crosses a column fibre
 on the hand, a thin box on the surface, its z along the outward normal.
 
-Its footprint is two stitch pitches square, centred on the crossing: pressure on the fabric
-reaches the crossing through the stitch that holds it and half of each neighbour (a knit spreads
-a press over about a stitch each way), and sensing points are at least a few stitches apart, so
-neighbouring sites never overlap. Its depth reaches 2 mm either side of the surface, so a contact
-on the collision hull (up to about a millimetre proud of a rounded edge) or on the cover lies in it.
+Its footprint is three stitch pitches square, centred on the crossing: pressure on the fabric
+reaches the crossing through the stitch that holds it and the stitch on each side (a knit
+spreads a press over about a stitch each way). Sensing points lie at least a few stitches apart
+(5.5 mm, three pitches, on the wing-screw finger), so neighbouring sites never overlap. Its depth
+reaches 2 mm either side of the surface, so a contact on the collision hull (up to about a
+millimetre proud of a rounded edge) or on the cover lies in it. A point over a joint (its
+node's parts are two bodies) has a site on each, summed into its one channel.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import trimesh
 from handloom.sim.model import MM, SimBody, SimModelError, SimTouch
 
 HALF_DEPTH = 2 * MM
+FOOTPRINT_PITCHES = 1.5  # half the footprint's side, in stitch pitches
 
 
 def _pitch(cover: dict[str, Any]) -> float:
@@ -52,18 +55,22 @@ def touch_sites(sensor_map: dict[str, Any], bodies: tuple[SimBody, ...]) -> tupl
             )
         position = np.asarray(point["position"], dtype=np.float64) * MM
         normal = np.asarray(point["normal"], dtype=np.float64)
-        body = _nearest_body(position, candidates)
-        half = _pitch(covers[point["cover"]])
-        out.append(
-            SimTouch(
-                name=f"touch-r{point['row_channel']}-c{point['column_channel']}",
-                body=body.name,
-                position=position,
-                normal=normal / np.linalg.norm(normal),
-                half_size=(half, half, HALF_DEPTH),
-                row_channel=int(point["row_channel"]),
-                column_channel=int(point["column_channel"]),
-                cover=str(point["cover"]),
+        nearest = _nearest_body(position, candidates)
+        half = FOOTPRINT_PITCHES * _pitch(covers[point["cover"]])
+        name = f"touch-r{point['row_channel']}-c{point['column_channel']}"
+        # At a joint the crossing lies over both parts (the plates and the tongue): the fabric
+        # feels a press on either, so each gets a site, and the read-out sums them.
+        for body in [nearest, *(b for b in candidates if b is not nearest)]:
+            out.append(
+                SimTouch(
+                    name=name if body is nearest else f"{name}-on-{body.name}",
+                    body=body.name,
+                    position=position,
+                    normal=normal / np.linalg.norm(normal),
+                    half_size=(half, half, HALF_DEPTH),
+                    row_channel=int(point["row_channel"]),
+                    column_channel=int(point["column_channel"]),
+                    cover=str(point["cover"]),
+                )
             )
-        )
     return tuple(out)

@@ -1,0 +1,101 @@
+"""Touch sensors where the fibres cross: a probe pressed on a sensing point raises that point's
+channel of the read-out frame and no other; with the noise off the reading grows with force."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from handloom.sim.hand import SimHand
+from handloom.sim.readout import (
+    FULL_SCALE,
+    GAIN,
+    NoiseModel,
+    Readout,
+    frame_bytes,
+    frame_from_bytes,
+)
+from sim_hands import HANDS, exported
+
+PROBE_RADIUS = 0.001  # m: a blunt pin, smaller than the gap between sensing points
+START = 0.004  # m: the probe starts this far off the surface, along the point's normal
+
+
+def _probed(name: str, touch_index: int) -> tuple[SimHand, int]:
+    """The hand with a probe on a slider along the sensing point's normal; returns the hand and
+    the probe's degree of freedom."""
+    hand = exported(name)
+    touch = hand.model.touches[touch_index]
+    spec = mujoco.MjSpec.from_file(str(hand.xml))
+    start = touch.position + touch.normal * (START + PROBE_RADIUS)
+    probe = spec.worldbody.add_body(name="probe", pos=start.tolist())
+    probe.add_joint(name="probe", type=mujoco.mjtJoint.mjJNT_SLIDE,
+                    axis=(-touch.normal).tolist(), damping=2.0)  # fmt: skip
+    probe.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[PROBE_RADIUS, 0, 0])
+    probe.mass = 0.05  # heavy enough that its contact is stiff (MuJoCo scales it by mass)
+    probe.inertia = [1e-6, 1e-6, 1e-6]
+    probe.explicitinertial = True
+    model = spec.compile()
+    model.opt.gravity[:] = 0  # the press is the only force on the probe
+    return SimHand(model, NoiseModel(enabled=False)), int(model.joint("probe").dofadr[0])
+
+
+def _press(hand: SimHand, dof: int, force: float) -> np.ndarray:
+    hand.data.qfrc_applied[dof] = force
+    hand.step(0.4)
+    return hand.tactile_frame()
+
+
+SENSED = [(h, i) for h in HANDS if exported(h).model.touches
+          for i, t in enumerate(exported(h).model.touches) if "-on-" not in t.name]  # fmt: skip
+
+
+@pytest.mark.parametrize(("name", "index"), SENSED)
+def test_a_probe_on_a_sensing_point_raises_its_channel_and_no_other(name, index):
+    touch = exported(name).model.touches[index]
+    hand, dof = _probed(name, index)
+    assert hand.tactile_frame().max() == 0  # noise off, nothing pressed
+    frame = _press(hand, dof, 1.0)
+    # the touch is the contact's normal force: the press itself where the hull is square to
+    # the point's normal, more where its facet leans (the probe slides along the normal)
+    assert GAIN * 0.9 <= frame[touch.row_channel, touch.column_channel] <= GAIN * 1.6
+    others = frame.copy()
+    others[touch.row_channel, touch.column_channel] = 0
+    assert others.max() == 0, np.argwhere(others)
+
+
+@pytest.mark.parametrize("name", [h for h in HANDS if exported(h).model.touches])
+def test_with_the_noise_off_the_reading_grows_with_the_force(name):
+    touch = exported(name).model.touches[0]
+    hand, dof = _probed(name, 0)
+    readings = [int(_press(hand, dof, f)[touch.row_channel, touch.column_channel]) for f in
+                (0.5, 1.0, 2.0, 4.0)]  # fmt: skip
+    assert readings == sorted(readings) and len(set(readings)) == 4, readings
+
+
+def test_the_frame_is_the_boards_layout_and_bytes():
+    model = exported("egg").model
+    hand = SimHand.load(exported("egg").xml, NoiseModel(enabled=False))
+    frame = hand.tactile_frame()
+    assert frame.shape == model.readout == (32, 32) and frame.dtype == np.uint16
+    assert len(frame_bytes(frame)) == 2048  # what the authors' code reads a frame
+    values = np.arange(1024, dtype=np.uint16).reshape(32, 32) % (FULL_SCALE + 1)
+    assert np.array_equal(frame_from_bytes(frame_bytes(values)), values)
+    channels = {(t.row_channel, t.column_channel) for t in model.touches}
+    assert len(channels) == len(exported("egg").mapping["points"]) == 24  # a pair a point
+
+
+def test_the_noise_model_offsets_drifts_and_can_be_turned_off():
+    channels = ((0, 0), (1, 1))
+    noisy = Readout(channels, 4, 4, NoiseModel(seed=1))
+    quiet = Readout(channels, 4, 4, NoiseModel(enabled=False))
+    pressed = np.array([1.0, 0.0])
+    first = noisy.frame(pressed, 0.0).astype(float)
+    later = noisy.frame(pressed, 100.0).astype(float)
+    assert first[2:, 2:].max() > 0  # every channel has its offset, pressed or not
+    assert not np.array_equal(first, later)  # drift and noise
+    exact = quiet.frame(pressed, 0.0)
+    assert exact[0, 0] == GAIN and exact.sum() == GAIN
+    again = Readout(channels, 4, 4, NoiseModel(seed=1)).frame(pressed, 0.0)
+    assert np.array_equal(again, first)  # a seed is a session: the same noise
