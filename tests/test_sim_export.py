@@ -38,7 +38,7 @@ def run(*args: str | Path, code: int = 0) -> str:
 def test_sim_export_writes_mjcf_urdf_and_meshes(tmp_path):
     out = tmp_path / "sim"
     output = run("sim", "export", ROOT / "examples" / "wing_screw.json", "-o", out)
-    assert "1 bodies, 0 hinges, 0 motors, 0 cables, 9 touch sensors" in output
+    assert "1 bodies, 0 hinges, 0 motors, 0 cables, 9 sensing points (9 touch sites)" in output
     assert (out / "hand.xml").exists() and (out / "hand.urdf").exists()
     assert {p.name for p in (out / "meshes").glob("*.stl")} >= {"palm.stl", "palm-hull0.stl"}
     model = mujoco.MjModel.from_xml_path(str(out / "hand.xml"))

@@ -71,9 +71,11 @@ def summary(model: object) -> str:
     from handloom.sim.model import SimModel
 
     assert isinstance(model, SimModel)
+    points = {(t.row_channel, t.column_channel) for t in model.touches}
     return (
         f"{len(model.bodies)} bodies, {len(model.joints)} hinges, {len(model.motors)} motors, "
-        f"{len(model.tendons)} cables, {len(model.touches)} touch sensors, "
+        f"{len(model.tendons)} cables, {len(points)} sensing points "
+        f"({len(model.touches)} touch sites), "
         f"{model.mass * 1000:.1f} g"
     )
 

@@ -1,0 +1,44 @@
+"""docs/simulation.md tells the truth: its command prints what it shows, and its Python runs."""
+
+from __future__ import annotations
+
+import re
+import shlex
+import shutil
+
+from typer.testing import CliRunner
+
+from conftest import ROOT
+from handloom.cli import app
+
+PAGE = (ROOT / "docs" / "simulation.md").read_text()
+
+
+def test_the_simulation_page_runs_as_written(tmp_path, monkeypatch):
+    (tmp_path / "examples").mkdir()
+    shutil.copy(ROOT / "examples" / "egg.json", tmp_path / "examples")
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    monkeypatch.setenv("COLUMNS", "200")
+    block = re.search(r"```console\n\$ (.*?)\n(.*?)```", PAGE, flags=re.S)
+    assert block is not None
+    command, expected = block.groups()
+    result = CliRunner().invoke(app, shlex.split(command)[1:], catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    assert result.output == expected
+    python = re.findall(r"```python\n(.*?)```", PAGE, flags=re.S)
+    assert python
+    for code in python:
+        exec(compile(code, "docs/simulation.md", "exec"), {})
+
+
+def test_every_number_the_page_gives_for_the_hardware_is_the_codes():
+    from handloom.sim.hardware import CABLE, MOTOR, SPOOL, TIMESTEP
+
+    assert f"{MOTOR.torque_limit:.2f} N·m" in PAGE
+    assert f"{MOTOR.no_load_speed:.2f} rad/s" in PAGE
+    assert f"{MOTOR.kp:.1f} N·m/rad" in PAGE
+    assert f"{CABLE.axial_stiffness / 1000:.0f} kN" in PAGE
+    assert f"{CABLE.pretension:.0f} N in each cable" in PAGE
+    assert f"r = {SPOOL.radius * 1000:.0f} mm" in PAGE
+    assert f"{TIMESTEP * 1000:.1f} ms" in PAGE
