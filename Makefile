@@ -47,13 +47,14 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_shape.py
 	$(BIN)/python benchmarks/bench_knit.py
 	$(BIN)/python benchmarks/bench_studio.py
+	$(BIN)/python benchmarks/bench_sim.py
 
 # Rewrite the shipped examples and the pictures in docs/ from the code that makes them.
 examples: $(STAMP)
 	for hand in $(HANDS); do $(BIN)/handloom example $$hand -o examples/$$hand.json || exit 1; done
 
 docs: $(STAMP)
-	HANDLOOM_UPDATE_DOCS=1 $(BIN)/pytest -q tests/test_docs.py tests/test_architecture.py tests/test_studio_browser.py
+	HANDLOOM_UPDATE_DOCS=1 $(BIN)/pytest -q tests/test_docs.py tests/test_architecture.py tests/test_studio_browser.py tests/test_sim_docs.py
 
 clean:
 	rm -rf $(VENV) build .pytest_cache .mypy_cache .ruff_cache .hypothesis

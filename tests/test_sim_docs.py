@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import re
 import shlex
 import shutil
@@ -12,6 +13,21 @@ from conftest import ROOT
 from handloom.cli import app
 
 PAGE = (ROOT / "docs" / "simulation.md").read_text()
+
+
+def _check_picture(made):
+    """The page's picture is what ``--png`` draws (within a small mean difference: renderers
+    vary a little); HANDLOOM_UPDATE_DOCS=1 replaces it."""
+    import numpy as np
+    from PIL import Image
+
+    shipped_path = ROOT / "docs" / "images" / "egg-sim.png"
+    if os.environ.get("HANDLOOM_UPDATE_DOCS") == "1":
+        shutil.copyfile(made, shipped_path)
+    shipped = np.asarray(Image.open(shipped_path).convert("RGB"), dtype=float)
+    fresh = np.asarray(Image.open(made).convert("RGB"), dtype=float)
+    assert shipped.shape == fresh.shape
+    assert np.abs(shipped - fresh).mean() < 1.0, "docs/images/egg-sim.png is stale: make docs"
 
 
 def test_the_simulation_page_runs_as_written(tmp_path, monkeypatch):
@@ -26,6 +42,7 @@ def test_the_simulation_page_runs_as_written(tmp_path, monkeypatch):
     result = CliRunner().invoke(app, shlex.split(command)[1:], catch_exceptions=False)
     assert result.exit_code == 0, result.output
     assert result.output == expected
+    _check_picture(tmp_path / "build" / "egg-sim.png")
     python = re.findall(r"```python\n(.*?)```", PAGE, flags=re.S)
     assert python
     for code in python:

@@ -112,3 +112,19 @@ def test_unchanged_parts_are_read_from_the_cache(tmp_path, monkeypatch):
             assert (h1 == h2).all()
     with pytest.raises(AssertionError, match="decomposed again"):
         design_sim_model(design, shape, sensors, cache=tmp_path / "empty")
+
+
+def test_sim_export_draws_the_model_offscreen(tmp_path):
+    import numpy as np
+    from PIL import Image
+
+    png = tmp_path / "hand.png"
+    run("sim", "export", ROOT / "examples" / "wing_screw.json", "-o", tmp_path / "sim",
+        "--png", png)  # fmt: skip
+    image = np.asarray(Image.open(png).convert("RGB"), dtype=float)
+    assert image.shape == (480, 640, 3)
+    # the part's yellow is drawn: many pixels far from the background's colour
+    background = image[0, 0]
+    assert (np.abs(image - background).sum(axis=2) > 60).mean() > 0.02
+    yellow = (image[..., 0] > 120) & (image[..., 2] < image[..., 0] * 0.7)
+    assert yellow.mean() > 0.01

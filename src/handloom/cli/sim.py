@@ -34,6 +34,9 @@ def export_command(
     no_cache: Annotated[
         bool, typer.Option("--no-cache", help="Compute every convex piece again.")
     ] = False,
+    picture: Annotated[
+        Path | None, typer.Option("--png", help="Also draw the model at rest (offscreen).")
+    ] = None,
 ) -> None:
     """Write DIR/hand.xml (MuJoCo), DIR/hand.urdf and DIR/meshes/*.stl for a complete design;
     on any error nothing is written."""
@@ -59,6 +62,10 @@ def export_command(
             cache=None if no_cache else (cache or default_cache()),
         )
         written = write_sim(model, output)
+        if picture is not None:
+            from handloom.sim.render import render_png
+
+            render_png(written, picture)
     except HandloomError as error:
         fail(str(error))
     except OSError as error:

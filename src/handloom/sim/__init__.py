@@ -9,5 +9,11 @@ read-out frames out.
 
 Open ``model`` first; ``hardware`` holds every number of the motors, cables and sensors with
 its source, ``cables`` turns routed paths into tendons, ``collision`` makes the convex pieces,
-``touch`` the sensing sites, ``mjcf`` and ``urdf`` write the files, ``readout`` makes frames.
+``touch`` the sensing sites, ``mjcf`` and ``urdf`` write the files, ``readout`` makes frames,
+``render`` draws offscreen.
 """
+
+import os
+
+# Offscreen drawing without a display: MuJoCo reads this when it is first imported.
+os.environ.setdefault("MUJOCO_GL", "egl")
