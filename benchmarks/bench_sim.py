@@ -2,8 +2,9 @@
 
 For each paper hand (its shipped file): the export's time with an empty collision cache and
 with a warm one (median of repeats), and MuJoCo steps per second while every motor closes its
-joint on a fixed ball held over the palm, for our model (convex pieces per cage cell) and for
-the same tree with one box per body (the issue asks ours to be at least half that speed).
+joint on a fixed ball held over the fingers' last pins, for our model (convex pieces per cage
+cell) and for the same tree with one box per body (the issue asks ours to be at least half that
+speed), with how many contacts hold the ball at the end.
 
     .venv/bin/python benchmarks/bench_sim.py
 """
@@ -48,19 +49,33 @@ def _with_ball(xml: Path, model: SimModel, boxes: bool) -> mujoco.MjModel:
                 size=((high - low) / 2).tolist(),
                 pos=((high + low) / 2).tolist(),
             )
-    centre = np.mean([b.origin + b.com for b in model.bodies], axis=0)
+    # Over the last pins of the fingers, on the palmar side: a finger flexing stands up into it.
+    parents = {b.parent for b in model.bodies}
+    tips = [b.origin for b in model.bodies if b.name not in parents] or [
+        b.com for b in model.bodies
+    ]
+    centre = np.mean(tips, axis=0)
     spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[BALL, 0, 0],
-                            pos=(centre + np.array([0, 0, 0.03])).tolist())  # fmt: skip
+                            pos=(centre + np.array([0, 0, BALL + 0.012])).tolist())  # fmt: skip
     return spec.compile()
 
 
-def _steps_per_second(compiled: mujoco.MjModel) -> float:
+def _steps_per_second(compiled: mujoco.MjModel) -> tuple[float, int]:
+    """Steps per second of closing every joint, and how many contacts hold the ball at the end
+    (the world's own geom: body 0)."""
     hand = SimHand(compiled)
     hand.set_motor_goals({m: 2.0 for m in hand.motors})  # close everything
     steps = round(SECONDS / float(compiled.opt.timestep))
     start = time.perf_counter()
     hand.step(SECONDS)
-    return steps / (time.perf_counter() - start)
+    rate = steps / (time.perf_counter() - start)
+    data = hand.data
+    on_ball = sum(
+        1
+        for c in data.contact[: data.ncon]
+        if 0 in (compiled.geom_bodyid[c.geom1], compiled.geom_bodyid[c.geom2])
+    )
+    return rate, on_ball
 
 
 def _measure(name: str) -> dict[str, object]:
@@ -80,8 +95,8 @@ def _measure(name: str) -> dict[str, object]:
     warm_s = median_seconds(warm, REPEATS)
     model = design_sim_model(design, shape, record.sensors, cache=cache)
     xml = write_sim(model, out / "sim")
-    ours = _steps_per_second(_with_ball(xml, model, boxes=False))
-    boxes = _steps_per_second(_with_ball(xml, model, boxes=True))
+    ours, touching = _steps_per_second(_with_ball(xml, model, boxes=False))
+    boxes, touching_boxes = _steps_per_second(_with_ball(xml, model, boxes=True))
     shutil.rmtree(out, ignore_errors=True)
     shutil.rmtree(cache, ignore_errors=True)
     return {
@@ -93,6 +108,8 @@ def _measure(name: str) -> dict[str, object]:
         "steps_per_s": round(ours),
         "steps_per_s_one_box_per_body": round(boxes),
         "speed_vs_boxes": round(ours / boxes, 2),
+        "contacts_on_the_ball": touching,
+        "contacts_on_the_ball_boxes": touching_boxes,
     }
 
 
