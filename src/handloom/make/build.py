@@ -48,6 +48,26 @@ def require_complete(design: Design) -> None:
         )
 
 
+def shaped_parts(
+    design: Design, shape: Shape | None = None, progress: Progress | None = None
+) -> tuple[Assembly, PartsResult, PartsResult]:
+    """The assembly, its printed parts at rest, and its parts, pins and cables through the cage
+    map when ``shape`` moved anything (else the same parts): what a build makes before it splits,
+    checks or writes, for every later stage."""
+    require_complete(design)
+    tell = progress or (lambda what, done, total: None)
+    tell("assembling", 0, 1)
+    assembly = assemble(design)
+    rest = parts = print_parts(assembly)
+    if shape is not None and shape.moved(assembly):
+        tell("deforming", 0, 1)
+        parts, joints = deform_parts(assembly, parts, shape)
+        assembly = replace(assembly, joints=joints)
+        tell("deforming", 1, 1)
+    tell("assembling", 1, 1)
+    return assembly, rest, parts
+
+
 def build(
     design: Design,
     directory: Path,
@@ -69,15 +89,7 @@ def build(
     printer = printer or PRINTERS[DEFAULT_PRINTER]
     tell = progress or (lambda what, done, total: None)
     directory = Path(directory)
-    tell("assembling", 0, 1)
-    assembly = assemble(design)
-    rest = parts = print_parts(assembly)
-    if shape is not None and shape.moved(assembly):
-        tell("deforming", 0, 1)
-        parts, joints = deform_parts(assembly, parts, shape)
-        assembly = replace(assembly, joints=joints)
-        tell("deforming", 1, 1)
-    tell("assembling", 1, 1)
+    assembly, rest, parts = shaped_parts(design, shape, tell)
     split = split_oversized(assembly, rest, parts, printer, shape)  # what does not fit
     parts = split.parts
     covers = knit_covers(assembly, shape, sensors, title=title)  # bad covers fail before writing
