@@ -38,7 +38,7 @@ def _measure(name: str) -> dict[str, object]:
         covers = knit_covers(assembly, shape, sensors)
         for knit in covers:
             pattern_svg(knit)
-        sensor_map(assembly, covers, sensors.readout)
+        sensor_map(assembly, covers, sensors.readout, shape)
         return covers
 
     covers = generate()

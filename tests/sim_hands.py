@@ -69,10 +69,10 @@ def design_of(name: str) -> tuple[Any, Any, SensorsRecord | None]:
 @functools.cache
 def exported(name: str) -> ExportedHand:
     design, shape, sensors = design_of(name)
-    assembly, parts = shaped_parts(design, shape)
+    assembly, _, parts = shaped_parts(design, shape)
     ranges = free_ranges(assembly, parts)
     covers = knit_covers(assembly, shape, sensors, title=name)
-    mapping = sensor_map(assembly, covers, sensors.readout) if covers and sensors else None
+    mapping = sensor_map(assembly, covers, sensors.readout, shape) if covers and sensors else None
     points = shape.points if shape is not None and shape.moved(assembly) else assembly.cage.points
     model = sim_model(assembly, parts, ranges, np.asarray(points), mapping, title=name)
     xml = write_sim(model, OUT / name)
