@@ -15,10 +15,11 @@ PIPELINE: tuple[tuple[str, str, str], ...] = (
     ("parts", "parts/", "Assembly, parts"),
     ("shape", "shape/", "Shape, deformed parts"),
     ("knit", "knit/", "covers, programs, map"),
-    ("make", "make/", ""),
+    ("make", "make/", "BuildResult"),
+    ("sim", "sim/", ""),
 )
 SHELLS = ("studio", "cli")
-BOX_W, BOX_H, GAP, LEFT, TOP = 118, 44, 44, 20, 150
+BOX_W, BOX_H, GAP, LEFT, TOP = 104, 44, 40, 20, 150
 
 
 def stage_edges(graph: nx.DiGraph) -> set[tuple[str, str]]:

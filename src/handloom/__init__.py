@@ -7,10 +7,12 @@ The library is a pipeline of stages over plain data, one package each, in this o
 3. ``shape``: cage edits → the deformed assembly, kept manufacturable;
 4. ``knit``: sensor covers → stitch meshes, sensing matrices, knitout and DAT;
 5. ``make``: everything → the fabrication package (``build``);
+6. ``sim``: the built hand → a MuJoCo and URDF model to step (``sim.model``);
 
 with ``paper`` (the paper's four hands), and ``studio`` and ``cli``, thin shells over the
-library. Below them all: ``errors``, ``files`` (atomic writes) and ``design_file`` (the JSON a
-design is saved as). ``docs/architecture.md`` draws the stages and the data between them.
+library. Beside them: ``errors`` and ``files`` (atomic writes), under every stage, and
+``design_file`` (the JSON a design is saved as), read on top of ``grammar``.
+``docs/architecture.md`` draws the stages and the data between them.
 
 This module is the public API of the grammar stage, re-exported for ``from handloom import ...``;
 its ``apply_step``, ``applicable_steps`` and ``check_step`` also refuse steps whose parts would
