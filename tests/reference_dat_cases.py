@@ -16,7 +16,6 @@ from pathlib import Path
 from typing import Any
 
 from handloom.design_file import CoverRecord, load_design
-from handloom.grammar.derivation import changed_parts
 from handloom.grammar.random_derivation import random_design
 from handloom.grammar.rules import reference_grammar
 from handloom.knit.cover import CoverError, knit_points
@@ -24,7 +23,7 @@ from handloom.knit.knitout import KnitSettings
 from handloom.knit.programs import LAYERS, cover_mesh, knit_cover, knit_covers
 from handloom.knit.sensor_matrix import sensor_matrix
 from handloom.parts.assembly import Assembly, assemble
-from handloom.parts.collisions import change_collides
+from handloom.parts.fitting_steps import collision_of
 from handloom.shape.record import shape_from_record
 from random_knitout import random_knitout
 
@@ -90,7 +89,7 @@ def property_cover(seed: int, sides: tuple[str, ...], gauge: tuple[int, int]) ->
     it, with up to three sensing stitches spread over the mesh that the matrix accepts."""
     grammar = reference_grammar()
     design = random_design(grammar, seed, size=12,
-                           veto=lambda d, c: change_collides(d, changed_parts(c)))  # fmt: skip
+                           veto=collision_of)  # fmt: skip
     assembly = assemble(design)
     points = knit_points(assembly)
     for start in chain_starts(assembly):

@@ -12,14 +12,13 @@ from typing import Any
 import numpy as np
 
 from handloom.design_file import SensorsRecord, load_design
-from handloom.grammar.derivation import changed_parts
 from handloom.grammar.random_derivation import random_design
 from handloom.grammar.rules import reference_grammar
 from handloom.knit.programs import knit_covers
 from handloom.knit.sensor_map import sensor_map
 from handloom.make.build import shaped_parts
 from handloom.parts.assembly import Assembly
-from handloom.parts.collisions import change_collides
+from handloom.parts.fitting_steps import collision_of
 from handloom.parts.joint_ranges import free_ranges
 from handloom.parts.print_parts import PartsResult
 from handloom.shape.record import shape_from_record
@@ -56,7 +55,7 @@ def design_of(name: str) -> tuple[Any, Any, SensorsRecord | None]:
             reference_grammar(),
             seed,
             size=14,
-            veto=lambda d, c: change_collides(d, changed_parts(c)),
+            veto=collision_of,
         )
         return design, None, None
     design, record = load_design(ROOT / "examples" / f"{name}.json")

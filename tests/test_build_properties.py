@@ -9,12 +9,12 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from geometry_helpers import check_design
-from handloom.grammar.derivation import changed_parts
 from handloom.grammar.design import Design
 from handloom.grammar.random_derivation import random_design
 from handloom.grammar.rules import reference_grammar
-from handloom.parts.collisions import cage_collisions, change_collides
+from handloom.parts.collisions import cage_collisions
 from handloom.parts.dimensions import DEFAULT_PRINTER, DIMENSIONS, PRINTERS
+from handloom.parts.fitting_steps import collision_of
 
 GRAMMAR = reference_grammar()
 
@@ -23,9 +23,7 @@ GRAMMAR = reference_grammar()
 def collision_free_designs(draw: st.DrawFn) -> Design:
     seed = draw(st.integers(min_value=0, max_value=2**32 - 1))
     size = draw(st.integers(min_value=4, max_value=24))
-    return random_design(
-        GRAMMAR, seed, size=size, veto=lambda d, c: change_collides(d, changed_parts(c))
-    )
+    return random_design(GRAMMAR, seed, size=size, veto=collision_of)
 
 
 @settings(

@@ -9,14 +9,18 @@ from hypothesis import strategies as st
 
 import handloom
 from geometry_helpers import check_design
-from handloom.grammar.derivation import applicable_steps, apply_step, changed_parts, derive
+from handloom.grammar.derivation import applicable_steps, apply_step, derive
 from handloom.grammar.design import Design, Step, empty_design
 from handloom.grammar.random_derivation import random_design
 from handloom.grammar.rules import reference_grammar
 from handloom.paper.hands import PAPER_HANDS
 from handloom.parts.assembly import assemble
-from handloom.parts.collisions import change_collides
-from handloom.parts.fitting_steps import StepCollides, apply_fitting_step, fitting_steps
+from handloom.parts.fitting_steps import (
+    StepCollides,
+    apply_fitting_step,
+    collision_of,
+    fitting_steps,
+)
 from handloom.parts.print_parts import print_parts, to_trimesh
 
 GRAMMAR = reference_grammar()
@@ -149,7 +153,7 @@ def test_whatever_rules_offers_applies_and_nothing_else_does(design: Design) -> 
             apply_fitting_step(design, step)  # raises if the offer was wrong
         else:
             updated, change = apply_step(design, step)
-            assert change_collides(updated, changed_parts(change)) is not None, step
+            assert collision_of(updated, change) is not None, step
 
 
 # That every complete design drawn from what rules offers builds with every check passing is

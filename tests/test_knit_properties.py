@@ -12,7 +12,6 @@ from hypothesis import strategies as st
 
 import reference_back_end
 from handloom.design_file import CoverRecord, ReadoutRecord
-from handloom.grammar.derivation import changed_parts
 from handloom.grammar.random_derivation import random_design
 from handloom.grammar.rules import reference_grammar
 from handloom.knit.carriage_passes import passes
@@ -23,7 +22,7 @@ from handloom.knit.programs import LAYERS, check_on_machine, cover_mesh, knit_co
 from handloom.knit.sensor_map import sensor_map
 from handloom.knit.sensor_matrix import sensor_matrix
 from handloom.parts.assembly import Assembly, assemble
-from handloom.parts.collisions import change_collides
+from handloom.parts.fitting_steps import collision_of
 from handloom.parts.print_parts import print_parts
 from reference_dat_cases import AROUND, chain_starts
 
@@ -39,7 +38,7 @@ def covers(draw: st.DrawFn) -> tuple[Assembly, CoverRecord]:
     seed = draw(st.integers(min_value=0, max_value=2**32 - 1))
     design = random_design(
         GRAMMAR, seed, size=draw(st.integers(6, 18)),
-        veto=lambda d, c: change_collides(d, changed_parts(c)),
+        veto=collision_of,
     )  # fmt: skip
     assembly = assemble(design)
     starts = chain_starts(assembly)

@@ -10,7 +10,6 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from handloom.design_file import CoverRecord, ReadoutRecord
-from handloom.grammar.derivation import changed_parts
 from handloom.grammar.random_derivation import random_design
 from handloom.grammar.rules import reference_grammar
 from handloom.knit.cover import CoverError, knit_points
@@ -19,7 +18,7 @@ from handloom.knit.programs import cover_mesh, knit_cover
 from handloom.knit.sensor_map import sensor_map
 from handloom.knit.sensor_selection import grid_selection
 from handloom.parts.assembly import assemble
-from handloom.parts.collisions import change_collides
+from handloom.parts.fitting_steps import collision_of
 from handloom.parts.print_parts import print_parts
 from handloom.shape.control_points import ShapeRefused, rest_shape
 from handloom.shape.deformed_parts import deform_parts
@@ -37,7 +36,7 @@ def shaped_covers(draw: st.DrawFn):
     seed = draw(st.integers(min_value=0, max_value=2**32 - 1))
     design = random_design(
         GRAMMAR, seed, size=draw(st.integers(8, 24)),
-        veto=lambda d, c: change_collides(d, changed_parts(c)),
+        veto=collision_of,
     )  # fmt: skip
     assembly = assemble(design)
     starts = chain_starts(assembly)

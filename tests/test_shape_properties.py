@@ -7,14 +7,13 @@ import numpy as np
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from handloom.grammar.derivation import changed_parts
 from handloom.grammar.design import Design
 from handloom.grammar.random_derivation import random_design
 from handloom.grammar.rules import reference_grammar
 from handloom.parts.assembly import Assembly, assemble
 from handloom.parts.checks import check_part, intersections
-from handloom.parts.collisions import change_collides
 from handloom.parts.dimensions import DEFAULT_PRINTER, DIMENSIONS, PRINTERS
+from handloom.parts.fitting_steps import collision_of
 from handloom.parts.print_parts import print_parts
 from handloom.shape.control_points import ShapeRefused, rest_shape
 from handloom.shape.deformed_parts import deform_parts
@@ -32,9 +31,7 @@ SETTINGS = settings(
 def designs(draw: st.DrawFn) -> Design:
     seed = draw(st.integers(min_value=0, max_value=2**32 - 1))
     size = draw(st.integers(min_value=6, max_value=20))
-    return random_design(
-        GRAMMAR, seed, size=size, veto=lambda d, c: change_collides(d, changed_parts(c))
-    )
+    return random_design(GRAMMAR, seed, size=size, veto=collision_of)
 
 
 def _fingers(assembly: Assembly) -> int:

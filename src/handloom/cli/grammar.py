@@ -26,7 +26,6 @@ from handloom.errors import HandloomError
 from handloom.files import write_text_atomic
 from handloom.grammar.derivation import (
     Application,
-    changed_parts,
     derive,
 )
 from handloom.grammar.design import Design, Step, empty_design, with_locks
@@ -37,7 +36,12 @@ from handloom.grammar.random_derivation import random_design
 from handloom.grammar.rules import REFERENCE_GRAMMAR, load_grammar
 from handloom.grammar.summary import change_summary, palm_map, summarize
 from handloom.paper.hands import PAPER_HANDS
-from handloom.parts.fitting_steps import StepCollides, apply_fitting_step, fitting_steps
+from handloom.parts.fitting_steps import (
+    StepCollides,
+    apply_fitting_step,
+    collision_of,
+    fitting_steps,
+)
 
 MAX_COUNT_GRID = 3
 MAX_COUNT_SEGMENTS = 8  # eight segments already give hands of over 5,000 digits
@@ -376,13 +380,11 @@ def random_(
     ] = 24,
 ) -> None:
     """Write a random complete design whose parts do not collide."""
-    from handloom.parts.collisions import change_collides
-
     design = random_design(
         load_grammar(REFERENCE_GRAMMAR),
         seed,
         size=size,
-        veto=lambda d, change: change_collides(d, changed_parts(change)),
+        veto=collision_of,
     )
     save(output, design, REFERENCE_GRAMMAR)
     out().print(

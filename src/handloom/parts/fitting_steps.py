@@ -28,10 +28,16 @@ class StepCollides(RuleNotApplicable):
     """The rule applies, but the parts it adds would overlap parts already there."""
 
 
+def collision_of(updated: Design, change: Change, assembly: Assembly | None = None) -> str | None:
+    """Why the parts ``change`` made would not fit in ``updated``, or None (``assembly``: the
+    updated design's, if it is already assembled). Also the veto of a random derivation that
+    keeps to what ``rules`` offers."""
+    return change_collides(updated, changed_parts(change), assembly)
+
+
 def refuse_collision(updated: Design, change: Change, assembly: Assembly | None = None) -> None:
-    """Raise :class:`StepCollides` if the parts ``change`` made would not fit in ``updated``
-    (``assembly``: the updated design's, if it is already assembled)."""
-    collision = change_collides(updated, changed_parts(change), assembly)
+    """Raise :class:`StepCollides` if the parts ``change`` made would not fit in ``updated``."""
+    collision = collision_of(updated, change, assembly)
     if collision is not None:
         raise StepCollides(f"{change.step.describe()}: {collision}")
 
@@ -65,6 +71,6 @@ def fitting_steps(design: Design, at: Collection[str] | None = None) -> list[App
         if wanted is not None and application.step.at.lower() not in wanted:
             continue
         updated, change = apply_step(design, application.step)
-        if change_collides(updated, changed_parts(change)) is None:
+        if collision_of(updated, change) is None:
             found.append(application)
     return found
