@@ -24,6 +24,11 @@ JsonOpt = Annotated[bool, typer.Option("--json", help="Print JSON instead of tex
 
 # Made per call so that the terminal width (COLUMNS) of this run is the one used. markup=False:
 # paths and messages (``$.derivation[3]``, ``[options]``) are printed as they are.
+def counted(count: int, word: str, plural: str | None = None) -> str:
+    """The number and its word in agreement: "1 decrease", "3 decreases"."""
+    return f"{count} {word if count == 1 else plural or word + 's'}"
+
+
 def out() -> Console:
     return Console(highlight=False, soft_wrap=True, markup=False)
 

@@ -11,7 +11,7 @@ import typer
 from pydantic import ValidationError
 from rich.console import Console
 
-from handloom.cli.app import consoles, fail
+from handloom.cli.app import consoles, counted, fail
 from handloom.errors import HandloomError
 
 OPS = ("cover", "select", "deselect", "remove", "readout", "show")
@@ -229,7 +229,8 @@ def _show(
         )
         out.print(
             f"{'':12} {len(knit.mesh.courses)} courses, {knit.mesh.loop_count} stitches "
-            f"({counts['increase']} increases, {counts['decrease']} decreases)"
+            f"({counted(counts['increase'], 'increase')}, "
+            f"{counted(counts['decrease'], 'decrease')})"
         )
         out.print(
             f"{'':12} {len(knit.matrix.rows)} rows × {len(knit.matrix.columns)} columns → "
