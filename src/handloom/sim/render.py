@@ -4,6 +4,8 @@ renderer. ``handloom.sim`` sets ``MUJOCO_GL=egl`` unless the environment chose a
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import mujoco
@@ -11,6 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from handloom.errors import HandloomError
+from handloom.files import write_bytes_atomic
 
 
 class RenderError(HandloomError):
@@ -29,22 +32,37 @@ def _offscreen() -> None:
     gl_context.GLContext = GLContext
 
 
-def _camera(model: mujoco.MjModel, data: mujoco.MjData) -> mujoco.MjvCamera:
-    """Looking down at the parts (the bodies with a mesh), from the palmar side's corner."""
-    meshed = sorted({int(model.geom_bodyid[g]) for g in range(model.ngeom)
-                     if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH})  # fmt: skip
-    points = data.xipos[meshed] if meshed else data.xipos
-    camera = mujoco.MjvCamera()
-    camera.lookat[:] = points.mean(axis=0)
-    span = float(np.ptp(points, axis=0).max()) if len(points) > 1 else 0.0
-    camera.distance = 3.5 * max(span, 0.08)
-    camera.azimuth, camera.elevation = 120.0, -45.0
-    return camera
+def _mesh_corners(model: mujoco.MjModel, data: mujoco.MjData) -> NDArray[np.float64]:
+    """The corners of every mesh geom's bounding box, in the world (the parts as they are)."""
+    signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], dtype=float)
+    corners = []
+    for g in range(model.ngeom):
+        if model.geom_type[g] != mujoco.mjtGeom.mjGEOM_MESH:
+            continue
+        centre, half = model.geom_aabb[g, :3], model.geom_aabb[g, 3:]
+        local = centre + signs * half
+        corners.append(data.geom_xpos[g] + local @ data.geom_xmat[g].reshape(3, 3).T)
+    return np.concatenate(corners) if corners else np.asarray(data.xipos, dtype=np.float64)
 
 
-def render(data: mujoco.MjData, model: mujoco.MjModel, width: int = 640, height: int = 480
-           ) -> NDArray[np.uint8]:  # fmt: skip
-    """The hand as it is in ``data``, as an RGB image (height × width × 3)."""
+def camera(model: mujoco.MjModel, data: mujoco.MjData, margin: float = 1.0) -> mujoco.MjvCamera:
+    """Looking down at the parts from the palmar side's corner, far enough back that the
+    sphere round them fills the picture's height (times ``margin``)."""
+    corners = _mesh_corners(model, data)
+    low, high = corners.min(axis=0), corners.max(axis=0)
+    radius = max(float(np.linalg.norm(high - low)) / 2, 0.02)
+    fovy = np.radians(float(model.vis.global_.fovy))
+    view = mujoco.MjvCamera()
+    view.lookat[:] = (low + high) / 2
+    view.distance = margin * radius / np.sin(fovy / 2)
+    view.azimuth, view.elevation = 120.0, -45.0
+    return view
+
+
+@contextmanager
+def offscreen(model: mujoco.MjModel, width: int = 640, height: int = 480
+              ) -> Iterator[mujoco.Renderer]:  # fmt: skip
+    """MuJoCo's renderer for ``model``, drawing offscreen, closed at the end."""
     _offscreen()
     try:
         renderer = mujoco.Renderer(model, height, width)
@@ -54,17 +72,37 @@ def render(data: mujoco.MjData, model: mujoco.MjModel, width: int = 640, height:
             "or MUJOCO_GL=osmesa (Debian's libosmesa6) before importing mujoco"
         ) from None
     try:
-        renderer.update_scene(data, _camera(model, data))
-        return np.asarray(renderer.render(), dtype=np.uint8)
+        yield renderer
     finally:
         renderer.close()
 
 
-def render_png(xml: Path, png: Path, width: int = 640, height: int = 480) -> None:
-    """A picture of the model in ``xml`` at rest, written to ``png``."""
+def draw(renderer: mujoco.Renderer, data: mujoco.MjData, view: mujoco.MjvCamera
+         ) -> NDArray[np.uint8]:  # fmt: skip
+    renderer.update_scene(data, view)
+    return np.asarray(renderer.render(), dtype=np.uint8)
+
+
+def render(data: mujoco.MjData, model: mujoco.MjModel, width: int = 640, height: int = 480
+           ) -> NDArray[np.uint8]:  # fmt: skip
+    """The hand as it is in ``data``, as an RGB image (height × width × 3)."""
+    with offscreen(model, width, height) as renderer:
+        return draw(renderer, data, camera(model, data))
+
+
+def png_bytes(image: NDArray[np.uint8]) -> bytes:
+    import io
+
     from PIL import Image
 
+    buffer = io.BytesIO()
+    Image.fromarray(image).save(buffer, format="png")
+    return buffer.getvalue()
+
+
+def render_png(xml: Path, png: Path, width: int = 640, height: int = 480) -> None:
+    """A picture of the model in ``xml`` at rest, written to ``png``."""
     model = mujoco.MjModel.from_xml_path(str(xml))
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
-    Image.fromarray(render(data, model, width, height)).save(png)
+    write_bytes_atomic(png, png_bytes(render(data, model, width, height)))
