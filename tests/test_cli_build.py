@@ -7,8 +7,10 @@ import json
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 import trimesh
+from PIL import Image
 from typer.testing import CliRunner
 
 from conftest import ROOT
@@ -32,6 +34,21 @@ def test_build_writes_the_package_and_reports_progress(tmp_path: Path) -> None:
     for name in ("hand.glb", "bom.csv", "assembly.md", "report.json", "images/hand.png"):
         assert (out / name).exists(), name
     assert len(list((out / "parts").glob("*.stl"))) == 7
+    # the hand in simulation: drawn at rest and closed, and in the sheet with each motor's turn
+    assert "sim/hand.png  sim/closed.png" in output
+    rest, closed = (
+        np.asarray(Image.open(out / "sim" / n).convert("RGB"), dtype=float)
+        for n in ("hand.png", "closed.png")
+    )
+    assert rest.shape == closed.shape == (480, 640, 3)
+    assert np.abs(rest - closed).mean() > 2  # the fingers moved
+    sheet = (out / "assembly.md").read_text()
+    section = sheet[sheet.index("## In simulation") :]
+    assert "](sim/hand.png)" in section and "](sim/closed.png)" in section
+    rows = [r for r in section.splitlines() if r.startswith("| j") or r.startswith("| k")]
+    assert len(rows) == 6  # a row a motor
+    assert all(r.split("|")[2].strip() in ("flexor", "extensor", "positive", "negative")
+               for r in rows)  # fmt: skip
 
 
 def test_build_json_and_no_pictures(tmp_path: Path) -> None:

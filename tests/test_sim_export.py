@@ -56,6 +56,8 @@ def test_build_writes_sim_with_the_boms_mass(tmp_path):
     bom = sum(float(r["mass_g"]) * int(r["quantity"]) for r in rows)
     model = mujoco.MjModel.from_xml_path(str(out / "sim" / "hand.xml"))
     assert mujoco.mj_getTotalmass(model) * 1000 == pytest.approx(bom, rel=0.01)
+    assert not list((out / "sim").glob("*.png"))  # --no-pictures draws nothing
+    assert "## In simulation" in (out / "assembly.md").read_text()
     assert "sim/hand.xml" not in run("build", ROOT / "examples" / "wing_screw.json", "-o",
                                      tmp_path / "plain", "--no-pictures", "--no-check-knitting",
                                      "--no-sim")  # fmt: skip

@@ -108,15 +108,17 @@ def register(app: typer.Typer) -> None:
                 model = None
                 if sim:
                     from handloom.cli.sim import default_cache
-                    from handloom.sim.export import write_sim
-                    from handloom.sim.from_design import build_sim_model
+                    from handloom.sim.in_build import write_build_sim
 
-                    tell("simulation model", 0, 1)
-                    model = build_sim_model(
-                        result, shape, record.sensors, path.stem, default_cache()
+                    model = write_build_sim(
+                        result,
+                        shape,
+                        record.sensors,
+                        title=path.stem,
+                        pictures=pictures,
+                        cache=default_cache(),
+                        progress=tell,
                     )
-                    write_sim(model, output / "sim")
-                    tell("simulation model", 1, 1)
         except HandloomError as error:
             fail(str(error))
         except OSError as error:
@@ -140,7 +142,12 @@ def register(app: typer.Typer) -> None:
                 from handloom.cli.sim import summary
 
                 out.print(f"simulation: {summary(model)}")
-                out.print("  sim/hand.xml  sim/hand.urdf  sim/meshes/*.stl")
+                drawn = (
+                    "  sim/hand.png  sim/closed.png"
+                    if pictures and model.motors
+                    else ("  sim/hand.png" if pictures else "")
+                )
+                out.print("  sim/hand.xml  sim/hand.urdf  sim/meshes/*.stl" + drawn)
         for warning in result.warnings:
             err.print(Text.assemble(("warning:", "bold yellow"), " ", warning))
         if result.problems:

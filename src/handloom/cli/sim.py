@@ -158,15 +158,10 @@ def video_command(
 
 def summary(model: object) -> str:
     from handloom.sim.model import SimModel
+    from handloom.sim.model import summary as model_summary
 
     assert isinstance(model, SimModel)
-    points = {(t.row_channel, t.column_channel) for t in model.touches}
-    return (
-        f"{len(model.bodies)} bodies, {len(model.joints)} hinges, {len(model.motors)} motors, "
-        f"{len(model.tendons)} cables, {len(points)} sensing points "
-        f"({len(model.touches)} touch sites), "
-        f"{model.mass * 1000:.1f} g"
-    )
+    return model_summary(model)
 
 
 def register(app: typer.Typer) -> None:

@@ -3,17 +3,24 @@ materials, and the steps to put it together."""
 
 from __future__ import annotations
 
+import math
+
 import trimesh
 
 from handloom.files import write_text_atomic
 from handloom.make.hand_model import hand_meshes
-from handloom.make.package import BuildResult, Progress
+from handloom.make.package import BuildResult, Progress, SimulationSection
 from handloom.make.palm_splits import exploded, piece_holding, split_steps
 from handloom.make.render import GREY, YELLOW, Colour, render_png
 
 
 def write_assembly_sheet(
-    result: BuildResult, *, title: str, pictures: bool, progress: Progress
+    result: BuildResult,
+    *,
+    title: str,
+    pictures: bool,
+    progress: Progress,
+    simulation: SimulationSection | None = None,
 ) -> None:
     directory = result.directory
     images = directory / "images"
@@ -47,7 +54,51 @@ def write_assembly_sheet(
                 progress("rendering pictures", len(parts) + 2 + i, total)
                 pattern_png(knit, images / f"cover-{knit.record.name}.png")
         progress("rendering pictures", total, total)
-    write_text_atomic(directory / "assembly.md", _sheet(result, title, pictures))
+    rewrite_assembly_sheet(result, title=title, pictures=pictures, simulation=simulation)
+
+
+def rewrite_assembly_sheet(
+    result: BuildResult, *, title: str, pictures: bool, simulation: SimulationSection | None
+) -> None:
+    """Write assembly.md again (its pictures as they are), for example with the simulation's
+    section once the sim stage has run."""
+    text = _sheet(result, title, pictures) + _simulation_section(simulation)
+    write_text_atomic(result.directory / "assembly.md", text)
+
+
+def _simulation_section(simulation: SimulationSection | None) -> str:
+    if simulation is None:
+        return ""
+    lines = ["", "## In simulation", "", simulation.summary]
+    for file, caption in simulation.pictures:
+        lines += ["", f"![{caption}]({file})"]
+    if simulation.motors:
+        lines += [
+            "",
+            "Each motor, turned by the angle below from the pose you tensioned it in, winds in "
+            "the cable named and asks its joint to the closing end of its free range (open "
+            "loop: the turn is what that cable's routed path loses, over the spool's radius). "
+            "Use it to set each servo's goal limits, and check a finger that does not get "
+            "there: on the printed hand it is held by the same cables.",
+            "",
+            "The last column is where the joint got in simulation with every motor closing "
+            "at once (the picture above): a joint short of its target there is held back by "
+            "another joint's cables.",
+            "",
+            "| motor | winds in | turn (°) | joint to (°) | in simulation (°) |",
+            "|---|---|---|---|---|",
+        ]
+        lines += [
+            f"| {m.joint} | {m.cable} | {math.degrees(m.turn):+.0f} "
+            f"| {math.degrees(m.target):+.0f} | {math.degrees(m.reached):+.0f} |"
+            for m in simulation.motors
+        ]
+    lines += [
+        "",
+        "The model is `sim/hand.xml` (MuJoCo) and `sim/hand.urdf`; `docs/simulation.md` says "
+        "what is in it and how to step it from Python.",
+    ]
+    return "\n".join(lines) + "\n"
 
 
 def _sensing_marks(result: BuildResult) -> list[tuple[trimesh.Trimesh, Colour]]:
@@ -205,4 +256,4 @@ def _sheet(result: BuildResult, title: str, pictures: bool) -> str:
     return "\n".join(lines) + "\n"
 
 
-__all__ = ["GREY", "write_assembly_sheet"]
+__all__ = ["GREY", "rewrite_assembly_sheet", "write_assembly_sheet"]

@@ -20,6 +20,27 @@ Progress = Callable[[str, int, int], None]  # (what, done, total)
 
 
 @dataclass(frozen=True)
+class SimulatedMotor:
+    """What the simulation says of one motor, for the builder: the cable it winds in, the turn
+    that closes its joint (open loop, from the routed geometry) and where the joint got to."""
+
+    joint: str
+    cable: str  # the side a positive turn winds in: flexor, extensor, positive, negative
+    turn: float  # rad: the motor angle that asks the joint to its closing end
+    target: float  # rad: that end of the joint's free range
+    reached: float  # rad: the joint's angle in simulation, all motors closed together
+
+
+@dataclass(frozen=True)
+class SimulationSection:
+    """The assembly sheet's part about the hand in simulation (written by the sim stage)."""
+
+    summary: str
+    pictures: tuple[tuple[str, str], ...] = ()  # (file relative to the build, caption)
+    motors: tuple[SimulatedMotor, ...] = ()
+
+
+@dataclass(frozen=True)
 class BuildResult:
     directory: Path
     assembly: Assembly

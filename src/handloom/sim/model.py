@@ -214,3 +214,14 @@ def hinges(
             )
         )
     return tuple(out), tuple(fixed)
+
+
+def summary(model: SimModel) -> str:
+    """One line: what the model has, as the commands print it."""
+    points = {(t.row_channel, t.column_channel) for t in model.touches}
+    return (
+        f"{len(model.bodies)} bodies, {len(model.joints)} hinges, {len(model.motors)} motors, "
+        f"{len(model.tendons)} cables, {len(points)} sensing points "
+        f"({len(model.touches)} touch sites), "
+        f"{model.mass * 1000:.1f} g"
+    )
