@@ -111,8 +111,7 @@ class Ball:
 def place_balls(xml: Path, model: SimModel) -> tuple[list[Ball], list[str]]:
     """Fixed balls the fingers close on, each clear of the hand at rest, as few as will take
     DEPTH out of every finger's free sweep, and the fingers none can (a finger its cables
-    hold still); a hand with no finger gets one ball pressed on the end farthest from the wrist.
-    """
+    hold still); a hand with no finger gets none (its number is the bare model's cost)."""
     compiled = mujoco.MjModel.from_xml_path(str(xml))
     hand = SimHand(compiled)
     ids = {b.name: compiled.body(b.name).id for b in model.bodies}
@@ -121,9 +120,7 @@ def place_balls(xml: Path, model: SimModel) -> tuple[list[Ball], list[str]]:
     rest = _hull_points(compiled, hand.data, samples, everything)
     chains = fingers(model)
     if not chains:
-        far = rest[np.argmax(np.linalg.norm(rest, axis=1))]
-        outward = far / np.linalg.norm(far)
-        return [Ball(far + outward * (MIN_RADIUS - 0.001), MIN_RADIUS, (), 0.001)], []
+        return [], []  # one rigid part: nothing closes (and MuJoCo checks no fixed-fixed pair)
     stages = close_and_open(hand)
     hand.set_motor_goals(stages[1].goals)
     sweeps: dict[str, list[Points]] = {tip: [] for tip in chains}

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from handloom.sim.hand import SimHand
-from handloom.sim.model import SimMotor
+from handloom.sim.hardware import SPOOL
+from handloom.sim.motion import motor_goal, pulling_cable
 from handloom.sim.readout import NoiseModel
 from sim_hands import HANDS, exported
 
@@ -16,6 +17,15 @@ STILL = 1e-3  # rad/s and rad: what "at rest" allows
 OTHERS = 0.05  # rad: how far a joint may move while another joint's motor alone turns
 REACH = 0.1  # rad: how close to an end of its free range a motor brings its joint
 INSIDE = 0.01  # rad: aimed this far inside each end, so no motor pushes its joint on a stop
+# A held joint's reach is bounded by the stretch of the cables holding it (k·arm² each, against
+# its motor's whole force). The bound leaves out that a holding loop's own joint may turn so its
+# two cables share the stretch (when their lanes differ), which lets the held joint go farther:
+# up to half as far again on the random designs, so the bound is allowed twice.
+HELD_SLACK = 2.0
+HELD_OTHERS = 0.15  # rad: a holding loop's joint, pulled along while a held joint is driven
+# The effective arm is bounded by two quasi-static limits; the joint's weight, the motors'
+# finite stiffness and the arms' change along the turn (bowstrung spans) move it within this.
+ARM_TOLERANCE = 1.15
 
 
 def _hand(name: str) -> SimHand:
@@ -75,56 +85,169 @@ def test_each_cables_moment_arm_is_its_lanes_distance_from_the_pin(name):
         assert abs(arm) == pytest.approx(lane, rel=0.02), f"{cable.joint} {cable.side}"
 
 
-def _geometric_goal(hand: SimHand, rest: np.ndarray, motor: SimMotor, angle: float) -> float:
-    """The motor angle that winds in exactly what the pulling cable's path loses from the rest
-    pose to ``angle`` (MuJoCo's kinematics of the routed path), over the spool's radius."""
-    data = mujoco.MjData(hand.model)
-    data.qpos[:] = rest
-    mujoco.mj_forward(hand.model, data)
-    pull = hand.tendons.index(motor.pull)
-    before = float(data.ten_length[pull])
-    data.qpos[hand.model.joint(motor.joint).qposadr[0]] = angle
-    mujoco.mj_forward(hand.model, data)
-    return (before - float(data.ten_length[pull])) / motor.radius
-
-
-def _resisted(arms: dict[str, np.ndarray], hand: SimHand, joint: str, sense: float) -> bool:
-    """Whether turning ``joint`` this way stretches both cables of another joint's loop: the
-    routing put them on one side of this pin, so that loop holds this joint (a real coupling)."""
+def _holding(arms: dict[str, np.ndarray], hand: SimHand, joint: str, sense: float) -> list[int]:
+    """The cables of other joints' loops that hold ``joint`` this way: where a loop's two
+    cables both pass this pin on one side (the routing put them there), turning it stretches
+    both, and that loop's motor, held at its goal, cannot pay out either side."""
+    held = []
     for other in hand.motors:
         if other == joint:
             continue
         ids = [i for i, t in enumerate(hand.tendons) if t.startswith(f"{other}-")]
         if all(sense * arms[joint][i] > 1e-4 for i in ids):
-            return True
-    return False
+            held += ids
+    return held
+
+
+def _following(arms: dict[str, np.ndarray], hand: SimHand, joint: str) -> dict[str, float]:
+    """The other joints that turn with ``joint``, and by how much a radian: those whose loop
+    crosses its pin so that both cables keep their lengths only if that joint turns too (the
+    ratio that cancels both cables' change, to a tenth: the routing's own coupling)."""
+    out = {}
+    for other in hand.motors:
+        if other == joint:
+            continue
+        ids = [i for i, t in enumerate(hand.tendons) if t.startswith(f"{other}-")]
+        here, own = arms[joint][ids], arms[other][ids]
+        if np.abs(here).max() < 1e-4:
+            continue  # the loop does not cross this pin
+        ratio = -float(own @ here) / float(own @ own)
+        if np.abs(here + ratio * own).max() < 0.1 * np.abs(here).max():  # bowstrung arms vary
+            out[other] = ratio
+    return out
+
+
+def _held_reach(hand: SimHand, poses: list[dict[str, np.ndarray]], joint: str,
+                holding: list[int]) -> float:  # fmt: skip
+    """How far (rad) a held joint can turn at most: its motor's whole force (torque limit over
+    spool radius) on its pulling cable's arm, against the stretch of every cable that turning
+    stretches (the holding loops' and its own released side), k·arm² each; the arms taken at
+    whichever of ``poses`` (moment arms at the start and the end of the turn) allows more."""
+    model = hand.model
+    actuator = model.actuator(f"motor-{joint}")
+    force = float(model.actuator_forcerange[actuator.id, 1])  # N·m of the motor's torque
+    force *= float(model.actuator_gear[actuator.id, 0])  # over the spool radius: N on the cable
+    pull = pulling_cable(hand, joint)
+    release = [i for i, t in enumerate(hand.tendons) if t.startswith(f"{joint}-") and i != pull]
+    k = model.tendon_stiffness
+    reach = 0.0
+    for arms in poses:
+        stiffness = sum(float(k[i]) * float(arms[joint][i]) ** 2 for i in holding + release)
+        reach = max(reach, force * abs(float(arms[joint][pull])) / stiffness)
+    return reach
 
 
 @pytest.mark.parametrize("name", [h for h in HANDS if exported(h).model.motors])
 def test_each_motor_alone_turns_its_joint_through_its_free_range_and_back(name):
     """The motor's goal is what the joint's angle asks of its cable (the geometry's moment
-    arms), open loop; the other motors keep their goals at zero."""
+    arms), open loop; the other motors keep their goals at zero. A direction in which another
+    loop holds the joint is driven too: the joint turns that way, but no farther than its
+    motor's force can stretch the holding cables."""
     hand = _hand(name)
     hand.step(0.5)
     rest, rest_q = hand.joint_angles(), hand.data.qpos.copy()
     arms = moment_arms(hand)
     limits = {j.name: j.range for j in exported(name).model.joints}
-    reached = 0
+    reached, held = set(), set()
     for motor in exported(name).model.motors:
         for end in (*limits[motor.joint], rest[motor.joint]):
             sense = float(np.sign(end - rest[motor.joint]))
-            if end != rest[motor.joint] and _resisted(arms, hand, motor.joint, sense):
-                continue
+            # an end within REACH of rest is where the joint already is: nothing holds it there
+            far = abs(end - rest[motor.joint]) > REACH
+            holding = _holding(arms, hand, motor.joint, sense) if far else []
             aim = end - sense * INSIDE
-            hand.set_motor_goals({motor.joint: _geometric_goal(hand, rest_q, motor, aim)})
+            hand.set_motor_goals({motor.joint: motor_goal(hand, motor.joint, aim, rest_q)})
             hand.step(1.0)
             angles = hand.joint_angles()
-            assert abs(angles[motor.joint] - end) < REACH, (motor.joint, end, angles)
-            reached += end != rest[motor.joint]
+            turned = angles[motor.joint] - rest[motor.joint]
+            if holding:
+                # it turns that way or not at all, stops short of the end (it is held), and
+                # no farther than the holding cables' stretch allows
+                reach = _held_reach(hand, [arms, moment_arms(hand)], motor.joint, holding)
+                assert sense * turned > -STILL, (motor.joint, end, turned)
+                assert abs(turned) < abs(end - rest[motor.joint]) - REACH, (motor.joint, end)
+                assert abs(turned) <= HELD_SLACK * reach, (motor.joint, end, turned, reach)
+                held.add(motor.joint)
+            else:
+                assert abs(angles[motor.joint] - end) < REACH, (motor.joint, end, angles)
+                reached |= {motor.joint} if far else set()
+            pulled = {hand.tendons[i].split("-")[0] for i in holding}
+            follow = _following(arms, hand, motor.joint)
             for other, angle in angles.items():
-                if other != motor.joint:
-                    assert abs(angle - rest[other]) < OTHERS, (motor.joint, other, angle)
-    assert reached >= len(exported(name).model.motors)  # each joint went at least one way
+                if other == motor.joint:
+                    continue
+                if other in follow:
+                    # its loop crosses this pin so that it keeps its length only if that joint
+                    # turns too: it follows the way the arms say, no farther than they ask
+                    # (its own stop, or a third loop that holds it, may keep it short)
+                    low, high = limits[other]
+                    asked = float(np.clip(rest[other] + follow[other] * turned, low, high))
+                    moved, most = angle - rest[other], asked - rest[other]
+                    assert -OTHERS < moved * np.sign(most) < abs(most) + REACH, (
+                        motor.joint, other, angle, asked
+                    )  # fmt: skip
+                else:
+                    # a holding loop's joint is pulled along by its stretched cables
+                    allowed = HELD_OTHERS if other in pulled else OTHERS
+                    assert abs(angle - rest[other]) < allowed, (motor.joint, other, angle)
+    # each joint went to an end at least one way, unless other loops hold it every way it turns
+    # (the scissors' j6 and j16: both cables of j8's and j18's loops pass them on one side)
+    assert reached | held == set(hand.motors)
+    assert reached, "no joint reached an end"
+
+
+def _two_cable_arm(hand: SimHand, poses: list[dict[str, np.ndarray]], joint: str
+                   ) -> tuple[float, float]:  # fmt: skip
+    """The range the joint's effective arm (cable travel per radian of joint) must lie in: its
+    pulling cable's own arm, when the released side pays out more than it needs and goes slack;
+    the two sides' stiffness-weighted balance, Σk·a²/Σk·a, when both stay taut (a released
+    side whose arm is the longer is stretched by the turn). A bowstrung span's arm changes as
+    the joint turns: both are taken at each of ``poses`` (the turn's start and end)."""
+    pull = pulling_cable(hand, joint)
+    release = next(i for i, t in enumerate(hand.tendons) if t.startswith(f"{joint}-") and i != pull)
+    k = hand.model.tendon_stiffness
+    bounds = []
+    for arms in poses:
+        a_pull, a_release = abs(float(arms[joint][pull])), abs(float(arms[joint][release]))
+        balance = (k[pull] * a_pull**2 + k[release] * a_release**2) / (
+            k[pull] * a_pull + k[release] * a_release
+        )
+        bounds += [a_pull, float(balance)]
+    return min(bounds), max(bounds)
+
+
+@pytest.mark.parametrize("name", [h for h in HANDS if exported(h).model.motors])
+def test_joint_angle_against_motor_angle_follows_the_moment_arms(name):
+    """A motor turned by θ moves its cable r·θ; the joint turns r·θ over its effective arm,
+    which the two cables' arms (MuJoCo's ∂length/∂angle, the lanes' distances from the pin)
+    bound. Measured at a third of the free range, away from the stops, for each joint whose pin
+    no other loop crosses (the others' coupling is the motor test's): within ARM_TOLERANCE."""
+    hand = _hand(name)
+    hand.step(0.5)
+    rest, rest_q = hand.joint_angles(), hand.data.qpos.copy()
+    arms = moment_arms(hand)
+    checked = 0
+    for joint in hand.motors:
+        low, high = hand.model.joint(joint).range
+        sense = 1.0 if high - rest[joint] >= rest[joint] - low else -1.0
+        crossing = [i for i, t in enumerate(hand.tendons)
+                    if not t.startswith(f"{joint}-") and abs(arms[joint][i]) > 1e-4]  # fmt: skip
+        if crossing:
+            continue  # other loops cross its pin: the motor test checks how they couple
+        aim = rest[joint] + sense * (high - low) / 3
+        theta = motor_goal(hand, joint, aim, rest_q)
+        hand.set_motor_goals({joint: theta})
+        hand.step(1.0)
+        turned = hand.joint_angles()[joint] - rest[joint]
+        effective = hand.motor_angles()[joint] * SPOOL.radius / turned
+        shortest, longest = _two_cable_arm(hand, [arms, moment_arms(hand)], joint)
+        assert shortest / ARM_TOLERANCE <= effective <= longest * ARM_TOLERANCE, (
+            joint, effective, shortest, longest
+        )  # fmt: skip
+        checked += 1
+        hand.set_motor_goals({joint: 0.0})
+        hand.step(1.0)
+    assert checked >= 1
 
 
 def test_a_motor_turns_toward_its_goal_at_its_speed_and_moves_its_spool_by_the_arc():
