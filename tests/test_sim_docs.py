@@ -36,12 +36,13 @@ def test_the_simulation_page_runs_as_written(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
     monkeypatch.setenv("COLUMNS", "200")
-    block = re.search(r"```console\n\$ (.*?)\n(.*?)```", PAGE, flags=re.S)
-    assert block is not None
-    command, expected = block.groups()
-    result = CliRunner().invoke(app, shlex.split(command)[1:], catch_exceptions=False)
-    assert result.exit_code == 0, result.output
-    assert result.output == expected
+    blocks = re.findall(r"```console\n\$ (.*?)\n(.*?)```", PAGE, flags=re.S)
+    assert len(blocks) == 2  # the export, then the video of what it wrote
+    for command, expected in blocks:
+        result = CliRunner().invoke(app, shlex.split(command)[1:], catch_exceptions=False)
+        assert result.exit_code == 0, result.output
+        assert result.output == expected
+    assert (tmp_path / "build" / "egg.mp4").stat().st_size > 10_000
     _check_picture(tmp_path / "build" / "egg-sim.png")
     python = re.findall(r"```python\n(.*?)```", PAGE, flags=re.S)
     assert python

@@ -76,8 +76,9 @@ def _simulation_section(simulation: SimulationSection | None) -> str:
         lines += [
             "",
             "Each motor, turned by the angle below from the pose you tensioned it in, winds in "
-            "the cable named and asks its joint to the closing end of its free range (open "
-            "loop: the turn is what that cable's routed path loses, over the spool's radius). "
+            "the cable named; all turned together, they ask every joint to the closing end of "
+            "its free range (open loop: a turn is what that cable's routed path loses between "
+            "the two poses, over the spool's radius). "
             "Use it to set each servo's goal limits, and check a finger that does not get "
             "there: on the printed hand it is held by the same cables.",
             "",

@@ -20,7 +20,7 @@ from handloom.sim.export import write_sim
 from handloom.sim.from_design import build_sim_model
 from handloom.sim.hand import SimHand
 from handloom.sim.model import SimModel, summary
-from handloom.sim.motion import close_and_open, closing_end, motor_goal, pulling_cable
+from handloom.sim.motion import close_and_open, closing_end, pulling_cable
 from handloom.sim.readout import NoiseModel
 from handloom.sim.render import camera, draw, offscreen, png_bytes
 
@@ -33,9 +33,9 @@ def simulation_section(xml: Path, model: SimModel, pictures: bool) -> Simulation
     """Close every motor together in simulation (the video's first move), and say where each
     joint got; with ``pictures``, draw the hand at rest and closed beside ``xml``."""
     hand = SimHand.load(xml, NoiseModel(enabled=False))
-    rest = hand.data.qpos.copy()
     targets = {j: closing_end(hand, j) for j in hand.motors}
-    turns = {j: motor_goal(hand, j, targets[j], rest) for j in hand.motors}
+    stages = close_and_open(hand)
+    turns = stages[1].goals  # every joint to its closing end together
     cables = {j: hand.tendons[pulling_cable(hand, j)].removeprefix(f"{j}-") for j in hand.motors}
     shown: list[tuple[str, str]] = []
     with offscreen(hand.model) if pictures else nullcontext() as renderer:
@@ -46,8 +46,7 @@ def simulation_section(xml: Path, model: SimModel, pictures: bool) -> Simulation
             )
             shown.append((f"{SIM}/{REST_PICTURE}", "the hand in simulation, at rest"))
         if hand.motors:
-            stages = close_and_open(hand)
-            hand.set_motor_goals(stages[1].goals)  # all closed
+            hand.set_motor_goals(turns)
             hand.step(stages[1].seconds)
             if renderer is not None:
                 image = draw(renderer, hand.data, view)
