@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import json
 import shutil
+import statistics
 import tempfile
 import time
 from dataclasses import dataclass
@@ -46,6 +47,7 @@ from timing import median_seconds
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 HANDS = ("egg", "wing_screw", "water_bottle", "scissors")
 REPEATS = 3
+SPEED_REPEATS = 5
 SECONDS = 2.0  # simulated, per speed run
 CLEARANCE = 0.001  # m: the ball's gap to the hand at rest
 DEPTH = 0.004  # m: how far into the ball every finger's free sweep goes
@@ -233,8 +235,12 @@ def _measure(name: str) -> dict[str, object]:
     balls, unreached = place_balls(xml, model)
     ours_model = with_balls(xml, model, balls, boxes=False)
     boxes_model = with_balls(xml, model, balls, boxes=True)
-    ours, ours_contacts = closing_speed(ours_model, model)
-    boxes, boxes_contacts = closing_speed(boxes_model, model)
+    # interleaved, so that a busy machine slows both alike; the median of each
+    runs = [(closing_speed(ours_model, model), closing_speed(boxes_model, model))
+            for _ in range(SPEED_REPEATS)]  # fmt: skip
+    ours = statistics.median(r[0][0] for r in runs)
+    boxes = statistics.median(r[1][0] for r in runs)
+    ours_contacts, boxes_contacts = runs[0][0][1], runs[0][1][1]
     timestep = float(ours_model.opt.timestep)
     shutil.rmtree(out, ignore_errors=True)
     shutil.rmtree(cache, ignore_errors=True)
