@@ -10,7 +10,9 @@ read-out frames out.
 Open ``model`` first; ``hardware`` holds every number of the motors, cables and sensors with
 its source, ``cables`` turns routed paths into tendons, ``collision`` makes the convex pieces,
 ``touch`` the sensing sites, ``mjcf`` and ``urdf`` write the files, ``readout`` makes frames,
-``render`` draws offscreen.
+``render`` draws offscreen, ``motion`` plans the motors' goals (every joint closing and
+opening), ``video`` films that, and ``in_build`` is the build's last stage (``sim/``, its
+pictures and the assembly sheet's section).
 """
 
 import os
