@@ -16,7 +16,8 @@ PIPELINE: tuple[tuple[str, str, str], ...] = (
     ("shape", "shape/", "Shape, deformed parts"),
     ("knit", "knit/", "covers, programs, map"),
     ("make", "make/", "BuildResult"),
-    ("sim", "sim/", ""),
+    ("sim", "sim/", "MJCF, SimHand"),
+    ("tasks", "tasks/", ""),
 )
 SHELLS = ("studio", "cli")
 BOX_W, BOX_H, GAP, LEFT, TOP = 104, 44, 40, 20, 150

@@ -28,6 +28,7 @@ STAGES: tuple[tuple[str, ...], ...] = (
     ("knit",),
     ("make",),
     ("sim",),
+    ("tasks",),
     ("paper",),
     ("studio",),
     ("cli",),

@@ -68,3 +68,14 @@ def render_png(xml: Path, png: Path, width: int = 640, height: int = 480) -> Non
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     Image.fromarray(render(data, model, width, height)).save(png)
+
+
+def offscreen_renderer(model: mujoco.MjModel, width: int = 640, height: int = 480
+                       ) -> mujoco.Renderer:  # fmt: skip
+    """A renderer to draw many pictures of ``model`` offscreen (close it when done); at most
+    the model's offscreen buffer (640 × 480 unless its MJCF says more)."""
+    _offscreen()
+    try:
+        return mujoco.Renderer(model, height, width)
+    except Exception as problem:  # the GL back end's own errors carry no common type
+        raise RenderError(f"MuJoCo cannot draw offscreen here ({problem})") from None

@@ -1,0 +1,128 @@
+"""The ``task`` commands: run one of the paper's tasks on a design in simulation, and list them."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from handloom.cli.app import JsonOpt, consoles, fail
+from handloom.cli.sim import default_cache
+from handloom.errors import HandloomError
+
+task_app = typer.Typer(
+    help="Tasks: the paper's four tasks run on a design in simulation, under tactile "
+    "finite-state controllers.",
+    no_args_is_help=True,
+)
+
+
+@task_app.command("list")
+def list_command(as_json: JsonOpt = False) -> None:
+    """Name the tasks and what each needs of a hand."""
+    from handloom.tasks.registry import tasks
+
+    out, _ = consoles()
+    known = tasks()
+    if as_json:
+        out.print(json.dumps([{"task": t.name, "does": t.summary, "needs": t.needs}
+                              for t in known.values()], indent=2))  # fmt: skip
+        return
+    for t in known.values():
+        out.print(f"{t.name}: {t.summary}\n  needs: {t.needs}")
+
+
+@task_app.command("run")
+def run_command(
+    name: Annotated[
+        str,
+        typer.Argument(
+            metavar="TASK",
+            help="egg, wing_screw, water_bottle or scissors (handloom task list)",
+            show_default=False,
+        ),
+    ],
+    design: Annotated[
+        Path, typer.Argument(help="The design file (JSON), or a build folder.", show_default=False)
+    ],
+    trials: Annotated[int, typer.Option(min=1, help="How many trials, seeds S, S+1, ...")] = 1,
+    seed: Annotated[int, typer.Option(help="The first trial's seed.")] = 0,
+    video: Annotated[Path | None, typer.Option(help="Draw the first trial (.mp4 or .gif).")] = None,
+    log: Annotated[Path | None, typer.Option(help="Write every trial's HDF5 log.")] = None,
+    plot: Annotated[
+        Path | None,
+        typer.Option(help="Plot the first trial's p_max per finger (.png, .svg or .pdf)."),
+    ] = None,
+    machine: Annotated[
+        Path | None, typer.Option(help="A machine file (TOML) instead of the task's own.")
+    ] = None,
+    as_json: JsonOpt = False,
+) -> None:
+    """Run TASK on DESIGN: print each trial's success and why (which state failed), and the
+    success rate; optionally write the log, the plot and a video. Exit 0 even if trials fail."""
+    from handloom.tasks.hand_model import hand_files
+    from handloom.tasks.machine import load_machine
+    from handloom.tasks.registry import task
+
+    out, err = consoles()
+    for target in (video, log, plot):
+        if target is not None and not target.parent.is_dir():
+            fail(f"{target}: its folder {target.parent} does not exist")
+    try:
+        chosen = task(name)
+        rules = load_machine(machine) if machine else chosen.machine()
+        recorder = None
+        if video is not None:
+            from handloom.tasks.video import VideoRecorder
+
+            recorder = VideoRecorder(video)
+        if not as_json:
+            err.print(f"building the simulation of {design} ...")
+        hand = hand_files(design, cache=default_cache())
+        results = _run(chosen, hand, rules, seed, trials, recorder, as_json)
+        if log is not None:
+            from handloom.tasks.log import write_log
+
+            write_log(log, results)
+        if plot is not None:
+            from handloom.tasks.plot import plot_trial
+
+            plot_trial(results[0], plot)
+        if recorder is not None:
+            recorder.write()
+    except HandloomError as error:
+        fail(str(error))
+    except OSError as error:
+        fail(f"{error.filename}: {error.strerror}")
+    successes = sum(r.verdict.success for r in results)
+    if as_json:
+        out.print(json.dumps({
+            "task": chosen.name, "design": str(design), "trials": len(results),
+            "successes": successes, "rate": successes / len(results),
+            "verdicts": [r.summary() for r in results],
+        }, indent=2))  # fmt: skip
+        return
+    out.print(f"{chosen.name} on {hand.name}: {successes}/{len(results)} trials succeeded "
+              f"({100 * successes / len(results):.0f}%)")  # fmt: skip
+
+
+def _run(chosen: object, hand: object, rules: object, seed: int, trials: int,
+         recorder: object, quiet: bool) -> list:  # type: ignore[type-arg]  # fmt: skip
+    from handloom.tasks.trial import run_trial
+
+    out, _ = consoles()
+    results = []
+    for k in range(trials):
+        result = run_trial(chosen, hand, seed + k, rules, recorder if k == 0 else None)  # type: ignore[arg-type]
+        results.append(result)
+        if not quiet:
+            mark = "ok  " if result.verdict.success else "FAIL"
+            out.print(f"{mark} seed {result.seed}: {result.verdict.why} "
+                      f"({result.simulated_s:.1f} s simulated, {result.wall_s:.1f} s)")  # fmt: skip
+    return results
+
+
+def register(app: typer.Typer) -> None:
+    app.add_typer(task_app, name="task")

@@ -1,0 +1,165 @@
+"""Run a :class:`~handloom.tasks.machine.Machine` against a :class:`~handloom.tasks.interface.Hand`:
+one tick a read-out frame, as the real loop runs (read a frame, decide, send goals and the
+wrist's pose).
+
+The controller sees only what the hand interface gives (frames, motor ranges and roles, time),
+so the same object drives the simulation and a real hand.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation, Slerp
+
+from handloom.tasks.interface import Hand
+from handloom.tasks.machine import GROUPS, Machine, State, TaskFileError, Transition, Waypoint
+from handloom.tasks.tactile import TactileProcessor
+
+Pose = tuple[NDArray[np.float64], Rotation]
+# A waypoint (the grasp point in the scene's frame) → where the flange goes.
+ToFlange = Callable[[Waypoint], Pose]
+
+
+@dataclass(frozen=True)
+class Tick:
+    """What the controller saw and did at one frame."""
+
+    time: float
+    frame: NDArray[np.uint16]
+    p_max: NDArray[np.float64]
+    state: str
+    goals: dict[str, float]
+    flange: NDArray[np.float64]  # x, y, z, qw, qx, qy, qz
+
+
+def _quaternion_wxyz(rotation: Rotation) -> NDArray[np.float64]:
+    x, y, z, w = rotation.as_quat()
+    return np.array([w, x, y, z])
+
+
+class Controller:
+    def __init__(self, machine: Machine, hand: Hand, tactile: TactileProcessor,
+                 to_flange: ToFlange) -> None:  # fmt: skip
+        self.machine, self.hand, self.tactile, self.to_flange = machine, hand, tactile, to_flange
+        self._check_names()
+        self.goals = {m: 0.0 for m in hand.motors}
+        self.state = machine.start
+        self.outcome: str | None = None  # "success" / "failure" once an end state is entered
+        self.why = ""
+        self.transitions: list[tuple[float, str]] = []  # (time, state entered)
+        start = machine.states[machine.start]
+        self.flange = to_flange(machine.waypoints[start.wrist[0]])
+        self._enter(machine.start, hand.time)
+
+    def _check_names(self) -> None:
+        motors = set(self.hand.motors)
+        fingers = set(self.tactile.fingers)
+        for name, state in self.machine.states.items():
+            for field in ("motors", "ramp"):
+                for key in getattr(state, field):
+                    if key not in GROUPS and key not in motors:
+                        raise TaskFileError(
+                            f"task {self.machine.task}: states.{name}.{field}: {key!r} is neither "
+                            f"a group {list(GROUPS)} nor a motor of this hand {sorted(motors)}"
+                        )
+            for k, t in enumerate(state.next):
+                unknown = set(t.fingers or ()) - fingers
+                if unknown:
+                    raise TaskFileError(
+                        f"task {self.machine.task}: states.{name}.next[{k}].fingers: "
+                        f"{sorted(unknown)} are not fingers of this hand {sorted(fingers)}"
+                    )
+
+    def _motors_of(self, key: str) -> list[str]:
+        if key == "all":
+            return list(self.hand.motors)
+        if key in ("flex", "spread"):
+            return [m for m in self.hand.motors if self.hand.motor_role(m) == key]
+        return [key]
+
+    def _enter(self, name: str, now: float) -> None:
+        self.state = name
+        self.transitions.append((now, name))
+        state = self.machine.states[name]
+        self._since = now
+        for key, goal in state.motors.items():
+            for motor in self._motors_of(key):
+                low, high = self.hand.motor_range(motor)
+                self.goals[motor] = float(np.clip(goal, low, high))
+        self._ramps = {m: rate for key, rate in state.ramp.items() for m in self._motors_of(key)}
+        # The wrist's path: from where it is, through each waypoint, one leg per wrist_seconds.
+        self._legs = [self.flange] + [
+            self.to_flange(self.machine.waypoints[w]) for w in state.wrist
+        ]
+        if state.end is not None:
+            self.outcome = state.end
+            self.why = self.why or state.why
+
+    def _wrist_at(self, state: State, now: float) -> tuple[Pose, bool]:
+        if len(self._legs) == 1:
+            return self._legs[0], True
+        legs = (now - self._since) / state.wrist_seconds
+        k = min(int(legs), len(self._legs) - 2)
+        u = float(np.clip(legs - k, 0.0, 1.0))
+        (p0, r0), (p1, r1) = self._legs[k], self._legs[k + 1]
+        turn = Slerp([0.0, 1.0], Rotation.concatenate([r0, r1]))(u)
+        return (p0 + u * (p1 - p0), turn), legs >= len(self._legs) - 1
+
+    def _ramps_done(self) -> bool:
+        for motor, rate in self._ramps.items():
+            low, high = self.hand.motor_range(motor)
+            if (rate > 0 and self.goals[motor] < high) or (rate < 0 and self.goals[motor] > low):
+                return False
+        return True
+
+    def _holds(self, t: Transition, p_max: NDArray[np.float64], now: float, wrist_done: bool
+               ) -> bool:  # fmt: skip
+        if t.when == "baseline_done":
+            return self.tactile.ready
+        if t.when == "wrist_done":
+            return wrist_done
+        if t.when == "motors_done":
+            return self._ramps_done()
+        if t.when == "after":
+            assert t.seconds is not None
+            return now - self._since >= t.seconds
+        assert t.threshold is not None
+        level = self.machine.thresholds[t.threshold]
+        names = t.fingers or tuple(self.tactile.fingers)
+        values = [float(p_max[self.tactile.fingers.index(n)]) for n in names]
+        hits = (
+            sum(1 for v in values if v >= level)
+            if t.when == "fingers_over"
+            else sum(1 for v in values if v < level)
+        )
+        return hits >= (t.count or len(names))
+
+    def tick(self, dt: float) -> Tick:
+        """Read a frame, take the transition that holds, and send goals and the wrist's pose for
+        the next ``dt`` seconds."""
+        now = self.hand.time
+        frame = self.hand.tactile_frame()
+        p_max = self.tactile.process(frame)
+        state = self.machine.states[self.state]
+        pose, wrist_done = self._wrist_at(state, now)
+        if self.outcome is None:
+            for t in state.next:
+                if self._holds(t, p_max, now, wrist_done):
+                    if self.machine.states[t.to].end == "failure":
+                        self.why = t.why
+                    self.flange = pose
+                    self._enter(t.to, now)
+                    state = self.machine.states[self.state]
+                    pose, wrist_done = self._wrist_at(state, now)
+                    break
+        for motor, rate in self._ramps.items():
+            low, high = self.hand.motor_range(motor)
+            self.goals[motor] = float(np.clip(self.goals[motor] + rate * dt, low, high))
+        self.hand.set_motor_goals(self.goals)
+        self.hand.move_wrist(pose[0], _quaternion_wxyz(pose[1]))
+        position = np.concatenate([pose[0], _quaternion_wxyz(pose[1])])
+        return Tick(now, frame, p_max, self.state, dict(self.goals), position)

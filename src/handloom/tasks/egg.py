@@ -1,0 +1,117 @@
+"""The egg task's scene: a hen's egg lying on a table; picked up, shaken, put back; it breaks if
+any contact force on it passes :data:`BREAKING_FORCE`.
+
+Numbers and their sources:
+
+- size 45 × 60 mm and mass about 60 g: the issue's; a large hen's egg (EU class L is 63–73 g,
+  M 53–63 g), so the mass is drawn from 55–65 g;
+- breaking force: the static force that cracks a hen's egg between flat plates is mostly
+  30–50 N in the poultry literature; a hand's contact is more of a point load, so the limit is
+  set lower, at 25 N on any one contact;
+- friction 0.6 between shell and the knitted cover (assumed: no value is published; the hand's
+  Onyx has 0.5 and MuJoCo takes the larger of the two).
+
+The judge reads only the egg's path, not the state names: lifted at least
+:data:`LIFT` above its rest, held still in the hand while up (moved at most :data:`SLIP`
+relative to the flange), back on the table within :data:`PLACED` of where it was, unbroken.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from handloom.tasks.scene import HandInfo, Scene, TrialRecord, Verdict
+
+RADIUS = 0.0225  # m, the egg's half width
+HALF_LENGTH = 0.030  # m
+MASS = (0.055, 0.065)  # kg
+POSITION_JITTER = 0.004  # m, each way in x and y: where the egg is put down
+BREAKING_FORCE = 25.0  # N on one contact
+FRICTION = 0.6
+LIFT = 0.03  # m
+SLIP = 0.010  # m
+PLACED = 0.02  # m
+TABLE_TOP = 0.0
+
+
+class _Watch:
+    """The largest normal force on the egg over the trial, and when."""
+
+    def __init__(self) -> None:
+        self.egg_geom = -1
+        self.peak = 0.0
+        self.peak_time = 0.0
+        self._force = np.zeros(6)
+
+    def __call__(self, data: mujoco.MjData) -> None:
+        if self.egg_geom < 0:
+            self.egg_geom = int(data.model.geom("egg").id)
+        n = data.ncon
+        if n == 0:
+            return
+        geoms = data.contact.geom[:n]
+        for i in np.flatnonzero((geoms == self.egg_geom).any(axis=1)):
+            mujoco.mj_contactForce(data.model, data, int(i), self._force)
+            if self._force[0] > self.peak:
+                self.peak, self.peak_time = float(self._force[0]), float(data.time)
+
+
+def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scene:
+    mass = float(rng.uniform(*MASS))
+    dx, dy = (float(v) for v in rng.uniform(-POSITION_JITTER, POSITION_JITTER, 2))
+    spec.worldbody.add_geom(
+        name="table", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.3, 0.3, 0.01],
+        pos=[0, 0, TABLE_TOP], rgba=[0.55, 0.45, 0.35, 1],
+    )  # fmt: skip
+    egg = spec.worldbody.add_body(name="egg", pos=[dx, dy, TABLE_TOP + RADIUS])
+    # Lying on its side, its long axis along x.
+    x, y, z, w = Rotation.from_euler("y", 90, degrees=True).as_quat()
+    egg.quat = [w, x, y, z]
+    # The hand's MJCF gives every body its inertia (no inertia from geoms): so does the egg.
+    egg.mass = mass
+    side = mass / 5 * (RADIUS**2 + HALF_LENGTH**2)
+    egg.inertia = [side, side, mass / 5 * 2 * RADIUS**2]
+    egg.ipos, egg.iquat = [0, 0, 0], [1, 0, 0, 0]
+    egg.explicitinertial = True
+    egg.add_freejoint()
+    egg.add_geom(
+        name="egg", type=mujoco.mjtGeom.mjGEOM_ELLIPSOID, size=[RADIUS, RADIUS, HALF_LENGTH],
+        friction=[FRICTION, 0.005, 0.0005], condim=6, rgba=[0.95, 0.9, 0.8, 1],
+    )  # fmt: skip
+    watch = _Watch()
+    rest = TABLE_TOP + RADIUS
+
+    def judge(record: TrialRecord) -> Verdict:
+        if watch.peak > BREAKING_FORCE:
+            return Verdict(False, f"the egg broke: {watch.peak:.1f} N at {watch.peak_time:.2f} s "
+                                  f"(limit {BREAKING_FORCE:g} N)")  # fmt: skip
+        z = record.object_pose[:, 2]
+        up = z > rest + LIFT
+        if not up.any():
+            return Verdict(False, f"the egg was never lifted {LIFT * 100:g} cm (highest "
+                                  f"{(z.max() - rest) * 1000:.0f} mm)")  # fmt: skip
+        # While up, the egg's place in the flange's frame must not change (no slip, no drop).
+        flange = record.flange[up]
+        turn = Rotation.from_quat(flange[:, [4, 5, 6, 3]])
+        held = turn.inv().apply(record.object_pose[up, :3] - flange[:, :3])
+        slip = float(np.linalg.norm(held - held[0], axis=1).max())
+        if slip > SLIP:
+            return Verdict(False, f"the egg moved {slip * 1000:.0f} mm in the hand while lifted")
+        end = record.object_pose[-1, :3]
+        if abs(end[2] - rest) > 0.005:
+            return Verdict(False, f"the egg is not back on the table (z {end[2] * 1000:.0f} mm)")
+        moved = float(np.hypot(end[0] - dx, end[1] - dy))
+        if moved > PLACED:
+            return Verdict(False, f"the egg was put back {moved * 1000:.0f} mm from its place")
+        return Verdict(True, f"picked up, shaken and put back; peak force {watch.peak:.1f} N")
+
+    return Scene(
+        origin=np.array([0.0, 0.0, TABLE_TOP + RADIUS]),
+        turn=Rotation.identity(),
+        object_body="egg",
+        judge=judge,
+        monitor=watch,
+        values={"egg_mass_kg": mass, "egg_dx_m": dx, "egg_dy_m": dy},
+    )

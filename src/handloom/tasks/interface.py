@@ -1,0 +1,49 @@
+"""The hand a controller drives: motors, tactile frames and the wrist, nothing else.
+
+The same controller object runs on the simulation (:class:`~handloom.tasks.sim_hand.TaskSimHand`)
+and, behind this protocol, on a real hand: Dynamixel motors, the read-out board and the arm.
+A controller never reads the physics; it sees only what a real hand would give it.
+"""
+
+from __future__ import annotations
+
+from typing import Literal, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+MotorRole = Literal["flex", "spread"]
+
+
+class Hand(Protocol):
+    @property
+    def motors(self) -> list[str]:
+        """The motors, named by the joints they drive."""
+        ...
+
+    def motor_range(self, motor: str) -> tuple[float, float]:
+        """The motor's goal range (rad): its joint's free range."""
+        ...
+
+    def motor_role(self, motor: str) -> MotorRole:
+        """``flex`` curls a finger toward its sensors; ``spread`` turns it in the palm's plane."""
+        ...
+
+    def set_motor_goals(self, goals: dict[str, float]) -> None: ...
+
+    def tactile_frame(self) -> NDArray[np.uint16]:
+        """One frame from the read-out board (rows × columns, raw)."""
+        ...
+
+    def move_wrist(self, position: NDArray[np.float64], quaternion: NDArray[np.float64]) -> None:
+        """Put the arm's flange at ``position`` (m), turned by ``quaternion`` (w, x, y, z)."""
+        ...
+
+    @property
+    def time(self) -> float:
+        """Seconds since the start."""
+        ...
+
+    def advance(self, seconds: float) -> None:
+        """Let ``seconds`` pass (the simulation steps; a real hand waits)."""
+        ...

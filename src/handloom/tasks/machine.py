@@ -1,0 +1,162 @@
+"""A controller as data: the states, transitions, thresholds and wrist waypoints of one task,
+read from a TOML file and checked before anything runs.
+
+Each state may move the wrist along waypoints, set motor goals, and ramp motors at a speed;
+it leaves by the first of its transitions whose condition holds, or it is an end state
+(``end = "success"`` or ``"failure"``). Motors are named by their joint, or by group: ``all``,
+``flex`` (curl a finger toward its sensors) and ``spread`` (turn it in the palm's plane), so
+one file fits every hand that has what the task needs. ``docs/tasks.md`` lists the fields.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from handloom.errors import HandloomError
+from handloom.files import read_text
+
+GROUPS = ("all", "flex", "spread")
+Condition = Literal[
+    "baseline_done",  # the tactile baseline is taken (the first frames, before contact)
+    "wrist_done",  # the wrist has reached the state's last waypoint
+    "motors_done",  # every ramp of the state has reached its motor's limit
+    "after",  # ``seconds`` in this state
+    "fingers_over",  # at least ``count`` fingers (default all) at or over ``threshold``
+    "fingers_under",  # at least ``count`` fingers (default all) under ``threshold``
+]
+
+
+class TaskFileError(HandloomError):
+    """A task's machine file is malformed: the message names the file, the field and why."""
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Transition(_Strict):
+    to: str
+    when: Condition
+    seconds: float | None = Field(default=None, gt=0)
+    threshold: str | None = None
+    count: int | None = Field(default=None, ge=1)
+    fingers: tuple[str, ...] | None = None  # cover names of the sensor map; default all
+    why: str = ""  # said when this transition ends the trial in failure
+
+
+class Waypoint(_Strict):
+    """Where the hand's grasp point goes, in the scene's frame (m), and the hand's turn (degrees
+    about x, then y, then z, fixed axes)."""
+
+    position: tuple[float, float, float]
+    turn_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+class State(_Strict):
+    wrist: tuple[str, ...] = ()  # waypoints visited in turn
+    wrist_seconds: float = Field(default=1.0, gt=0)  # per leg
+    motors: dict[str, float] = {}  # motor or group → goal (rad), clipped to the motor's range
+    ramp: dict[str, float] = {}  # motor or group → speed (rad/s; + flexes), to its range's end
+    end: Literal["success", "failure"] | None = None
+    why: str = ""  # an end state's reason
+    next: tuple[Transition, ...] = ()
+
+    @field_validator("wrist", mode="before")
+    @classmethod
+    def _one_waypoint(cls, value: object) -> object:
+        return (value,) if isinstance(value, str) else value
+
+
+class Machine(_Strict):
+    task: str
+    description: str
+    start: str
+    frame_rate_hz: float = Field(gt=0)
+    baseline_frames: int = Field(default=15, ge=1)
+    time_limit_s: float = Field(default=60.0, gt=0)  # a trial that runs longer fails
+    thresholds: dict[str, float]
+    waypoints: dict[str, Waypoint]
+    states: dict[str, State]
+
+
+def _problems(machine: Machine) -> list[str]:
+    out = []
+    if machine.start not in machine.states:
+        out.append(f"start: {machine.start!r} is not a state")
+    elif not machine.states[machine.start].wrist:
+        out.append(f"states.{machine.start}: the start state names the wrist's first waypoint")
+    for name, state in machine.states.items():
+        where = f"states.{name}"
+        for waypoint in state.wrist:
+            if waypoint not in machine.waypoints:
+                out.append(f"{where}.wrist: {waypoint!r} is not in [waypoints]")
+        if state.end is not None and state.next:
+            out.append(f"{where}: an end state has no transitions (next)")
+        if state.end is None and not state.next:
+            out.append(f"{where}: neither an end state nor any transition out")
+        for k, t in enumerate(state.next):
+            at = f"{where}.next[{k}]"
+            if t.to not in machine.states:
+                out.append(f"{at}.to: {t.to!r} is not a state")
+            if t.when == "after" and t.seconds is None:
+                out.append(f"{at}: 'after' needs seconds")
+            if t.when.startswith("fingers_"):
+                if t.threshold is None:
+                    out.append(f"{at}: {t.when!r} needs a threshold")
+                elif t.threshold not in machine.thresholds:
+                    out.append(
+                        f"{at}.threshold: {t.threshold!r} is not one of the thresholds "
+                        f"{sorted(machine.thresholds)}"
+                    )
+    reached, todo = set(), [machine.start]
+    while todo:
+        name = todo.pop()
+        if name in reached or name not in machine.states:
+            continue
+        reached.add(name)
+        todo.extend(t.to for t in machine.states[name].next)
+    if machine.start in machine.states:
+        for name in machine.states:
+            if name not in reached:
+                out.append(f"states.{name}: cannot be reached from {machine.start!r}")
+        if not any(machine.states[n].end == "success" for n in reached):
+            out.append("states: no success end state can be reached")
+    return out
+
+
+def parse_machine(text: str, source: str) -> Machine:
+    """The machine in TOML ``text``; ``source`` names it in errors."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as problem:
+        raise TaskFileError(f"{source}: not valid TOML: {problem}") from None
+    try:
+        machine = Machine.model_validate(data)
+    except ValidationError as problem:
+        lines = []
+        for e in problem.errors():
+            where = ".".join(str(p) for p in e["loc"]) or "(top)"
+            lines.append(f"{source}: {where}: {e['msg']}")
+        raise TaskFileError("\n".join(lines)) from None
+    problems = _problems(machine)
+    if problems:
+        raise TaskFileError("\n".join(f"{source}: {p}" for p in problems))
+    return machine
+
+
+def load_machine(path: Path) -> Machine:
+    return parse_machine(read_text(Path(path), "task machine file", TaskFileError), str(path))
+
+
+def shipped_machine_text(task: str) -> str:
+    """The TOML shipped for ``task`` (package data ``tasks/data/TASK.toml``)."""
+    return resources.files("handloom.tasks").joinpath("data", f"{task}.toml").read_text("utf-8")
+
+
+def shipped_machine(task: str) -> Machine:
+    return parse_machine(shipped_machine_text(task), f"handloom/tasks/data/{task}.toml")

@@ -1,0 +1,54 @@
+"""The tasks by name, as the paper's hands are named, and what each needs of a hand."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from handloom.errors import HandloomError
+from handloom.tasks.egg import build as build_egg
+from handloom.tasks.machine import Machine, shipped_machine
+from handloom.tasks.scene import HandInfo, Scene
+
+Builder = Callable[[mujoco.MjSpec, HandInfo, np.random.Generator], Scene]
+
+
+class UnknownTask(HandloomError):
+    """No task has that name."""
+
+
+@dataclass(frozen=True)
+class Task:
+    name: str
+    summary: str
+    needs: str  # what a hand needs to do it, in words
+    build: Builder
+
+    def machine(self) -> Machine:
+        return shipped_machine(self.name)
+
+
+def _tasks() -> dict[str, Task]:
+    return {
+        "egg": Task(
+            "egg",
+            "pick a hen's egg off a table, shake it, put it back, without breaking it",
+            "sensorised fingers that close around a 45 × 60 mm egg (the paper's: four, 3 must "
+            "feel it)",
+            build_egg,
+        ),
+    }
+
+
+def tasks() -> dict[str, Task]:
+    return _tasks()
+
+
+def task(name: str) -> Task:
+    known = _tasks()
+    if name not in known:
+        raise UnknownTask(f"no task {name!r}: the tasks are {', '.join(known)}")
+    return known[name]

@@ -1,0 +1,67 @@
+"""What a task scene is: the objects added to the hand's MuJoCo spec, the frame its waypoints
+are in, a watch on every physics step, and a judge of the trial.
+
+A task's builder makes one per trial: ``build(spec, hand, rng) -> Scene``. It adds its objects
+to ``spec`` (the hand's ``mujoco.MjSpec``; the mount is placed by the runner) and draws this
+trial's random values from ``rng``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
+
+
+@dataclass(frozen=True)
+class HandInfo:
+    """What a scene may know of the hand: its sensor map and its grasp point."""
+
+    name: str
+    sensor_map: dict[str, Any]
+
+    @property
+    def grasp_point(self) -> NDArray[np.float64]:
+        """The centroid of the sensing points (m, the hand's frame): what waypoints place."""
+        points = np.array([p["position"] for p in self.sensor_map["points"]], dtype=np.float64)
+        centre: NDArray[np.float64] = points.mean(axis=0) / 1000.0
+        return centre
+
+
+@dataclass(frozen=True)
+class Verdict:
+    success: bool
+    why: str
+
+
+@dataclass
+class TrialRecord:
+    """A trial as the judge sees it: per frame, the time, the state and the object's pose."""
+
+    times: NDArray[np.float64]
+    states: list[str]
+    object_pose: NDArray[np.float64]  # per frame: x, y, z, qw, qx, qy, qz (m)
+    flange: NDArray[np.float64]  # per frame: the same for the arm's flange
+    p_max: NDArray[np.float64]  # per frame and finger
+    outcome: str | None  # the controller's end: "success", "failure" or None (out of time)
+    why: str
+
+
+@dataclass
+class Scene:
+    origin: NDArray[np.float64]  # where the waypoints' frame is, in the world (m)
+    turn: Rotation  # how it is turned
+    object_body: str  # its pose is logged every frame
+    judge: Callable[[TrialRecord], Verdict]
+    monitor: Callable[[mujoco.MjData], None] | None = None
+    values: dict[str, float] = field(default_factory=dict)  # this trial's random draws
+
+
+def body_pose(data: mujoco.MjData, body: str) -> NDArray[np.float64]:
+    b = data.body(body)
+    return np.concatenate([b.xpos, b.xquat]).astype(np.float64)

@@ -1,0 +1,64 @@
+"""The :class:`~handloom.tasks.interface.Hand` protocol over the simulation's
+:class:`~handloom.sim.hand.SimHand`, with a hook the scene uses to watch every physics step."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from handloom.sim.hand import SimHand
+from handloom.tasks.interface import MotorRole
+
+# A joint whose axis lies within this angle of the palm's normal turns in the palm's plane.
+SPREAD_COSINE = np.cos(np.radians(30))
+
+
+class TaskSimHand:
+    def __init__(self, hand: SimHand, monitor: Callable[[mujoco.MjData], None] | None = None
+                 ) -> None:  # fmt: skip
+        self.sim = hand
+        self.monitor = monitor
+        model = hand.model
+        self._range = {m: tuple(float(v) for v in model.joint(m).range) for m in hand.motors}
+        # Body frames are parallel to the hand's at rest (sim/model.py), and the hand's palm
+        # faces +z: the sensors' side, toward which the fingers flex.
+        self._role: dict[str, MotorRole] = {
+            m: "spread" if abs(float(model.joint(m).axis[2])) > SPREAD_COSINE else "flex"
+            for m in hand.motors
+        }
+
+    @property
+    def motors(self) -> list[str]:
+        return list(self.sim.motors)
+
+    def motor_range(self, motor: str) -> tuple[float, float]:
+        low, high = self._range[motor]
+        return low, high
+
+    def motor_role(self, motor: str) -> MotorRole:
+        return self._role[motor]
+
+    def set_motor_goals(self, goals: dict[str, float]) -> None:
+        self.sim.set_motor_goals(goals)
+
+    def tactile_frame(self) -> NDArray[np.uint16]:
+        return self.sim.tactile_frame()
+
+    def move_wrist(self, position: NDArray[np.float64], quaternion: NDArray[np.float64]) -> None:
+        self.sim.move_mount(position, quaternion)
+
+    @property
+    def time(self) -> float:
+        return self.sim.time
+
+    def advance(self, seconds: float) -> None:
+        steps = max(1, round(seconds / float(self.sim.model.opt.timestep)))
+        if self.monitor is None:
+            self.sim.step(steps * float(self.sim.model.opt.timestep))
+            return
+        for _ in range(steps):
+            self.sim.step()
+            self.monitor(self.sim.data)

@@ -1,0 +1,97 @@
+"""The paper's processing of touch readings (Section V), for simulated and real frames alike.
+
+1. Zero mean: each channel's mean over the first ``baseline_frames`` frames (15 in the paper),
+   taken before the hand touches anything, is subtracted from every later frame.
+2. Clip at 0: a shift of the fabric can read as negative pressure.
+3. p_max: each finger's reading is the largest value over its sensing points, its firmest
+   contact. A finger's sensing points are its cover's points in the design's sensor map, so no
+   channel is ever typed per hand.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from handloom.errors import HandloomError
+
+BASELINE_FRAMES = 15  # the paper: "the first fifteen time steps"
+
+
+class TactileError(HandloomError):
+    """A sensor map or a frame that the processing cannot use; the message says which."""
+
+
+@dataclass(frozen=True)
+class Patch:
+    """One finger's sensing points: its cover's (row channel, column channel) pairs."""
+
+    name: str
+    rows: tuple[int, ...]
+    columns: tuple[int, ...]
+
+
+def patches(sensor_map: dict[str, Any]) -> tuple[Patch, ...]:
+    """Each cover of the sensor map as one finger's patch, in the map's cover order."""
+    try:
+        names = [str(c["name"]) for c in sensor_map["covers"]]
+        points: dict[str, list[tuple[int, int]]] = {n: [] for n in names}
+        for index, point in enumerate(sensor_map["points"]):
+            cover = str(point["cover"])
+            if cover not in points:
+                raise TactileError(f"sensor map: points[{index}] is on cover {cover!r}, not listed")
+            points[cover].append((int(point["row_channel"]), int(point["column_channel"])))
+    except (KeyError, TypeError, ValueError) as problem:
+        raise TactileError(f"sensor map: missing or malformed field {problem}") from None
+    out = []
+    for name in names:
+        if points[name]:
+            rows, columns = zip(*points[name], strict=True)
+            out.append(Patch(name, tuple(rows), tuple(columns)))
+    if not out:
+        raise TactileError("sensor map: no sensing points, so no finger can feel anything")
+    return tuple(out)
+
+
+@dataclass
+class TactileProcessor:
+    """Feed it every frame in order; it gives each finger's p_max once it has its baseline."""
+
+    patches: tuple[Patch, ...]
+    baseline_frames: int = BASELINE_FRAMES
+    _sum: NDArray[np.float64] | None = field(default=None, repr=False)
+    _count: int = 0
+    _zero: NDArray[np.float64] | None = field(default=None, repr=False)
+
+    @property
+    def fingers(self) -> list[str]:
+        return [p.name for p in self.patches]
+
+    @property
+    def ready(self) -> bool:
+        """True once the baseline frames are in."""
+        return self._zero is not None
+
+    def process(self, frame: NDArray[np.generic]) -> NDArray[np.float64]:
+        """Each finger's p_max for ``frame`` (raw units above its baseline; zeros while the
+        baseline is being taken)."""
+        values = np.asarray(frame, dtype=np.float64)
+        if values.ndim != 2:
+            raise TactileError(f"a frame is rows × columns; this one has shape {values.shape}")
+        for p in self.patches:
+            if max(p.rows) >= values.shape[0] or max(p.columns) >= values.shape[1]:
+                raise TactileError(
+                    f"finger {p.name}: channel ({max(p.rows)}, {max(p.columns)}) is outside "
+                    f"the {values.shape[0]} × {values.shape[1]} frame"
+                )
+        if self._zero is None:
+            self._sum = values.copy() if self._sum is None else self._sum + values
+            self._count += 1
+            if self._count >= self.baseline_frames:
+                self._zero = self._sum / self._count
+            return np.zeros(len(self.patches))
+        zeroed = np.clip(values - self._zero, 0.0, None)
+        return np.array([zeroed[p.rows, p.columns].max() for p in self.patches])

@@ -1,0 +1,157 @@
+"""One seeded trial of a task on a hand, and a run of trials.
+
+A trial: the task's scene is added to the hand's MJCF, the mount is put where the machine's
+start state says, the read-out's noise (offsets, drift, the layers' shift) is drawn from the
+seed, and the controller ticks once a frame until it reaches an end state or the machine's time
+runs out. The scene's judge then says whether the task was done, and why not.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
+
+from handloom.sim.hand import SimHand
+from handloom.sim.readout import NoiseModel
+from handloom.tasks.controller import Controller, Pose, Tick
+from handloom.tasks.hand_model import HandFiles
+from handloom.tasks.machine import Machine, Waypoint
+from handloom.tasks.registry import Task
+from handloom.tasks.scene import Scene, TrialRecord, Verdict, body_pose
+from handloom.tasks.sim_hand import TaskSimHand
+from handloom.tasks.tactile import TactileProcessor, patches
+
+# Called once a frame with the trial's MuJoCo model and data (e.g. to draw a video frame).
+Watcher = Callable[[mujoco.MjModel, mujoco.MjData], None]
+
+
+@dataclass
+class TrialResult:
+    task: str
+    hand: str
+    seed: int
+    verdict: Verdict
+    failed_state: str | None  # the state the machine failed in, if it did
+    fingers: list[str]
+    motors: list[str]
+    thresholds: dict[str, float]
+    ticks: list[Tick]
+    object_pose: NDArray[np.float64]
+    transitions: list[tuple[float, str]]
+    values: dict[str, float]
+    simulated_s: float
+    wall_s: float
+
+    def summary(self) -> dict[str, object]:
+        return {
+            "seed": self.seed,
+            "success": self.verdict.success,
+            "why": self.verdict.why,
+            "failed_state": self.failed_state,
+            "states": [s for _, s in self.transitions],
+            "simulated_s": round(self.simulated_s, 2),
+            "values": {k: round(v, 4) for k, v in self.values.items()},
+        }
+
+
+def flange_for(scene: Scene, grasp_point: NDArray[np.float64]) -> Callable[[Waypoint], Pose]:
+    """A waypoint (the grasp point in the scene's frame, the hand's turn) → the flange's pose."""
+
+    def to_flange(waypoint: Waypoint) -> Pose:
+        turn = scene.turn * Rotation.from_euler("xyz", waypoint.turn_deg, degrees=True)
+        target = scene.origin + scene.turn.apply(np.asarray(waypoint.position, dtype=np.float64))
+        return target - turn.apply(grasp_point), turn
+
+    return to_flange
+
+
+def unfit(machine: Machine, fingers: list[str], roles: list[str]) -> str | None:
+    """Why a hand with these fingers and motor roles cannot run ``machine`` at all, or None."""
+    for name, state in machine.states.items():
+        for t in state.next:
+            if t.when.startswith("fingers_") and (t.count or 1) > len(fingers):
+                return (
+                    f"state {name} needs {t.count} sensorised fingers; the hand has "
+                    f"{len(fingers)} ({', '.join(fingers)})"
+                )
+        for group in (*state.ramp, *state.motors):
+            if group in ("flex", "spread") and group not in roles:
+                return f"state {name} moves the {group} motors; the hand has none"
+    return None
+
+
+def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = None,
+              watch: Watcher | None = None) -> TrialResult:  # fmt: skip
+    import time
+
+    started = time.perf_counter()
+    machine = machine or task.machine()
+    rng = np.random.default_rng(seed)
+    spec = mujoco.MjSpec.from_file(str(hand.xml))
+    scene = task.build(spec, hand.info, rng)
+    to_flange = flange_for(scene, hand.info.grasp_point)
+    position, turn = to_flange(machine.waypoints[machine.states[machine.start].wrist[0]])
+    x, y, z, w = turn.as_quat()
+    mount = spec.body("mount")
+    mount.pos, mount.quat = position.tolist(), [w, x, y, z]
+    model = spec.compile()
+    sim = SimHand(model, NoiseModel(seed=seed))
+    driven = TaskSimHand(sim, scene.monitor)
+    tactile = TactileProcessor(patches(hand.sensor_map), machine.baseline_frames)
+    cannot = unfit(machine, tactile.fingers, [driven.motor_role(m) for m in driven.motors])
+    if cannot is not None:
+        return TrialResult(task.name, hand.name, seed, Verdict(False, f"unfit hand: {cannot}"),
+                           machine.start, tactile.fingers, driven.motors,
+                           dict(machine.thresholds), [], np.zeros((0, 7)), [], scene.values,
+                           0.0, time.perf_counter() - started)  # fmt: skip
+    controller = Controller(machine, driven, tactile, to_flange)
+    dt = 1.0 / machine.frame_rate_hz
+    ticks, poses = [], []
+    while True:
+        ticks.append(controller.tick(dt))
+        poses.append(body_pose(sim.data, scene.object_body))
+        if watch is not None:
+            watch(model, sim.data)
+        if controller.outcome is not None or sim.time >= machine.time_limit_s:
+            break
+        driven.advance(dt)
+    record = TrialRecord(
+        times=np.array([t.time for t in ticks]),
+        states=[t.state for t in ticks],
+        object_pose=np.array(poses),
+        flange=np.array([t.flange for t in ticks]),
+        p_max=np.array([t.p_max for t in ticks]),
+        outcome=controller.outcome,
+        why=controller.why,
+    )
+    failed = None
+    if controller.outcome == "success":
+        verdict = scene.judge(record)
+    else:
+        entered = [s for _, s in controller.transitions]
+        failed = (
+            entered[-2] if controller.outcome == "failure" and len(entered) > 1 else entered[-1]
+        )
+        why = controller.why if controller.outcome else f"out of time ({machine.time_limit_s} s)"
+        verdict = Verdict(False, f"failed in state {failed}: {why}")
+    return TrialResult(
+        task=task.name,
+        hand=hand.name,
+        seed=seed,
+        verdict=verdict,
+        failed_state=failed,
+        fingers=tactile.fingers,
+        motors=driven.motors,
+        thresholds=dict(machine.thresholds),
+        ticks=ticks,
+        object_pose=record.object_pose,
+        transitions=controller.transitions,
+        values=scene.values,
+        simulated_s=sim.time,
+        wall_s=time.perf_counter() - started,
+    )

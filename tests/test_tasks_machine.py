@@ -1,0 +1,76 @@
+"""Controllers as data: the shipped machines load, and a malformed one gets an error that names
+the file, the field and the problem."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+
+from handloom.tasks.machine import TaskFileError, parse_machine, shipped_machine_text
+from handloom.tasks.registry import tasks
+
+GOOD = """
+task = "t"
+description = "d"
+start = "a"
+frame_rate_hz = 10.0
+[thresholds]
+grip = 20.0
+[waypoints]
+home = { position = [0, 0, 0.1] }
+[states.a]
+wrist = "home"
+ramp = { flex = 0.5 }
+next = [{ to = "b", when = "fingers_over", threshold = "grip", count = 1 }]
+[states.b]
+end = "success"
+"""
+
+
+@pytest.mark.parametrize("name", sorted(tasks()))
+def test_every_shipped_machine_loads(name):
+    machine = tasks()[name].machine()
+    assert machine.task == name
+    assert machine.states[machine.start].wrist
+
+
+def test_a_good_machine_parses_into_its_states_and_transitions():
+    machine = parse_machine(GOOD, "t.toml")
+    assert machine.states["a"].ramp == {"flex": 0.5}
+    assert machine.states["a"].next[0].threshold == "grip"
+    assert machine.states["a"].wrist == ("home",)
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (('to = "b"', 'to = "c"'), r"t.toml: states.a.next\[0\].to: 'c' is not a state"),
+        (
+            ('threshold = "grip"', 'threshold = "grap"'),
+            r"states.a.next\[0\].threshold: 'grap' is not one of the thresholds \['grip'\]",
+        ),
+        (('wrist = "home"', 'wrist = "hom"'), r"states.a.wrist: 'hom' is not in \[waypoints\]"),
+        (
+            ('when = "fingers_over"', 'when = "finger_over"'),
+            r"states.a.next.0.when: Input should be",
+        ),
+        (("frame_rate_hz = 10.0", "frame_rate_hz = -1"), r"frame_rate_hz: Input should be greater"),
+        (("ramp = {", "rampe = {"), r"states.a.rampe: Extra inputs are not permitted"),
+        (('end = "success"', 'end = "failure"'), r"no success end state can be reached"),
+        (('start = "a"', 'start = "b"'), r"states.a: cannot be reached from 'b'"),
+        (("[states.b]", "[states.b\n"), r"t.toml: not valid TOML"),
+        ((', threshold = "grip"', ""), r"'fingers_over' needs a threshold"),
+    ],
+)
+def test_a_malformed_machine_is_refused_with_the_field_named(change, message):
+    old, new = change
+    assert old in GOOD
+    with pytest.raises(TaskFileError, match=message):
+        parse_machine(GOOD.replace(old, new, 1), "t.toml")
+
+
+def test_the_shipped_egg_machine_is_a_file_a_user_can_copy_and_change():
+    text = shipped_machine_text("egg")
+    changed = parse_machine(re.sub(r"(?m)^grasp = [\d.]+", "grasp = 30.0", text), "mine.toml")
+    assert changed.thresholds["grasp"] == 30.0

@@ -1,0 +1,108 @@
+"""A short real trial of the egg task in MuJoCo, through the command line: its log is the
+schema the docs give and agrees with the tactile processing, its plot is a real PNG, and a
+wrong hand (the wing screw's single finger) is turned away with the reason."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+from PIL import Image
+from typer.testing import CliRunner
+
+from handloom.cli import app
+from handloom.tasks.hand_model import hand_files
+from handloom.tasks.machine import shipped_machine_text
+from handloom.tasks.tactile import TactileProcessor, patches
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+runner = CliRunner()
+
+
+@pytest.fixture(scope="module")
+def egg_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("egg-task")
+    result = runner.invoke(app, [
+        "task", "run", "egg", str(EXAMPLES / "egg.json"), "--log", str(out / "egg.h5"),
+        "--plot", str(out / "egg.png"), "--json",
+    ])  # fmt: skip
+    assert result.exit_code == 0, result.output
+    return out, json.loads(result.stdout)
+
+
+def test_the_run_reports_trials_successes_and_each_verdict(egg_run):
+    _, report = egg_run
+    assert report["task"] == "egg" and report["trials"] == 1
+    assert report["successes"] == sum(v["success"] for v in report["verdicts"])
+    verdict = report["verdicts"][0]
+    assert verdict["seed"] == 0 and verdict["why"]
+    assert verdict["states"][0] == "zero" and verdict["states"][-1] in ("done", "fail")
+
+
+def test_the_log_has_the_community_fields_and_agrees_with_the_processing(egg_run):
+    out, report = egg_run
+    with h5py.File(out / "egg.h5") as f:
+        assert list(f.attrs["trials"]) == ["seed_0"]
+        trial = f["seed_0"]
+        frames = trial["pressure"][()]
+        n = len(frames)
+        assert frames.shape == (n, 32, 32) and frames.dtype == np.uint16
+        assert trial["frame_count"][()].tolist() == list(range(n))
+        ts = trial["ts"][()]
+        assert np.all(np.diff(ts) > 0)
+        states = [trial.attrs["state_names"][i] for i in trial["state"][()]]
+        assert states[0] == "zero" and states[-1] == report["verdicts"][0]["states"][-1]
+        assert trial["object_pose"].shape == (n, 7) and trial["motor_goals"].shape[0] == n
+        fingers = list(trial["p_max"].attrs["fingers"])
+        logged = trial["p_max"][()]
+        assert bool(trial.attrs["success"]) == report["verdicts"][0]["success"]
+    # The logged p_max is what the paper's processing makes of the logged frames.
+    sensor_map = hand_files(EXAMPLES / "egg.json", out / "hand").sensor_map
+    processor = TactileProcessor(patches(sensor_map))
+    assert [p.name for p in processor.patches] == fingers
+    again = np.array([processor.process(frame) for frame in frames])
+    np.testing.assert_allclose(again, logged)
+    assert logged.max() > 0  # the fingers felt something
+
+
+def test_the_plot_is_a_picture(egg_run):
+    out, _ = egg_run
+    with Image.open(out / "egg.png") as picture:
+        assert picture.size[0] > 600 and picture.size[1] > 300
+
+
+def test_a_hand_with_one_finger_is_turned_away_from_the_egg_with_the_reason():
+    result = runner.invoke(app, ["task", "run", "egg", str(EXAMPLES / "wing_screw.json"),
+                                 "--json"])  # fmt: skip
+    assert result.exit_code == 0, result.output
+    report = json.loads(result.stdout)
+    assert report["successes"] == 0
+    assert re.search(r"needs 3 sensorised fingers; the hand has 1", report["verdicts"][0]["why"])
+
+
+def test_a_changed_machine_file_is_the_one_that_runs(tmp_path):
+    text = shipped_machine_text("egg")
+    mine = tmp_path / "mine.toml"
+    mine.write_text(re.sub(r"(?m)^grasp = [\d.]+", "grasp = 1000.0", text), encoding="utf-8")
+    result = runner.invoke(app, ["task", "run", "egg", str(EXAMPLES / "egg.json"),
+                                 "--machine", str(mine), "--json"])  # fmt: skip
+    assert result.exit_code == 0, result.output
+    verdict = json.loads(result.stdout)["verdicts"][0]
+    assert not verdict["success"] and verdict["failed_state"] == "close"  # 1000 is never felt
+
+
+def test_task_list_names_the_tasks_and_what_they_need():
+    result = runner.invoke(app, ["task", "list", "--json"])
+    assert result.exit_code == 0
+    listed = {t["task"]: t for t in json.loads(result.stdout)}
+    assert "egg" in listed and listed["egg"]["needs"]
+
+
+def test_an_unknown_task_is_named():
+    result = runner.invoke(app, ["task", "run", "omelette", str(EXAMPLES / "egg.json")])
+    assert result.exit_code == 1
+    assert "no task 'omelette': the tasks are egg" in result.stderr
