@@ -51,10 +51,13 @@ class Transition(_Strict):
 
 class Waypoint(_Strict):
     """Where the hand's grasp point goes, in the scene's frame (m), and the hand's turn (degrees
-    about x, then y, then z, fixed axes)."""
+    about x, then y, then z, fixed axes); then the arm's last joint turns the hand by
+    ``wrist_deg`` about its wrist axis (the hand's y, from the wrist to the fingertips; positive
+    is clockwise looking along it)."""
 
     position: tuple[float, float, float]
     turn_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    wrist_deg: float = 0.0
 
 
 class State(_Strict):

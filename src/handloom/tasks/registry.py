@@ -12,6 +12,7 @@ from handloom.errors import HandloomError
 from handloom.tasks.egg import build as build_egg
 from handloom.tasks.machine import Machine, shipped_machine
 from handloom.tasks.scene import HandInfo, Scene
+from handloom.tasks.wing_screw import build as build_wing_screw
 
 Builder = Callable[[mujoco.MjSpec, HandInfo, np.random.Generator], Scene]
 
@@ -39,6 +40,13 @@ def _tasks() -> dict[str, Task]:
             "sensorised fingers that close around a 45 × 60 mm egg (the paper's: four, 3 must "
             "feel it)",
             build_egg,
+        ),
+        "wing_screw": Task(
+            "wing_screw",
+            "tighten a wing screw, half a turn of the wrist at a time, until it is tight",
+            "a sensorised finger off the wrist's axis, its sensing face leading as the wrist "
+            "turns clockwise (the paper's: one rigid finger, offset 20 mm)",
+            build_wing_screw,
         ),
     }
 

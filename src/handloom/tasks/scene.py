@@ -60,6 +60,8 @@ class Scene:
     judge: Callable[[TrialRecord], Verdict]
     monitor: Callable[[mujoco.MjData], None] | None = None
     values: dict[str, float] = field(default_factory=dict)  # this trial's random draws
+    # The point of the hand (m, the hand's frame) that waypoints place; None: the grasp point.
+    anchor: NDArray[np.float64] | None = None
 
 
 def body_pose(data: mujoco.MjData, body: str) -> NDArray[np.float64]:

@@ -21,6 +21,8 @@ class TaskSimHand:
                  ) -> None:  # fmt: skip
         self.sim = hand
         self.monitor = monitor
+        self._mount = int(hand.model.body("mount").mocapid[0])
+        self._wrist_goal: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
         model = hand.model
         self._range = {m: tuple(float(v) for v in model.joint(m).range) for m in hand.motors}
         # Body frames are parallel to the hand's at rest (sim/model.py), and the hand's palm
@@ -48,7 +50,10 @@ class TaskSimHand:
         return self.sim.tactile_frame()
 
     def move_wrist(self, position: NDArray[np.float64], quaternion: NDArray[np.float64]) -> None:
-        self.sim.move_mount(position, quaternion)
+        # The arm gets there over the next advance, as a UR's servo loop moves between the
+        # poses it is sent; a jump once a frame would kick whatever the hand touches.
+        self._wrist_goal = (np.asarray(position, dtype=np.float64),
+                            np.asarray(quaternion, dtype=np.float64))  # fmt: skip
 
     @property
     def time(self) -> float:
@@ -56,9 +61,18 @@ class TaskSimHand:
 
     def advance(self, seconds: float) -> None:
         steps = max(1, round(seconds / float(self.sim.model.opt.timestep)))
-        if self.monitor is None:
-            self.sim.step(steps * float(self.sim.model.opt.timestep))
-            return
-        for _ in range(steps):
+        data = self.sim.data
+        start_position = data.mocap_pos[self._mount].copy()
+        start_turn = data.mocap_quat[self._mount].copy()
+        goal = self._wrist_goal
+        if goal is not None and np.dot(start_turn, goal[1]) < 0:
+            start_turn = -start_turn  # the same turn: interpolate the short way
+        for k in range(steps):
+            if goal is not None:
+                u = (k + 1) / steps
+                turn = start_turn + u * (goal[1] - start_turn)
+                self.sim.move_mount(start_position + u * (goal[0] - start_position),
+                                    turn / np.linalg.norm(turn))  # fmt: skip
             self.sim.step()
-            self.monitor(self.sim.data)
+            if self.monitor is not None:
+                self.monitor(data)

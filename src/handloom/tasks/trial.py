@@ -60,10 +60,15 @@ class TrialResult:
 
 
 def flange_for(scene: Scene, grasp_point: NDArray[np.float64]) -> Callable[[Waypoint], Pose]:
-    """A waypoint (the grasp point in the scene's frame, the hand's turn) → the flange's pose."""
+    """A waypoint (the grasp point in the scene's frame, the hand's turn and the wrist's) → the
+    flange's pose."""
 
     def to_flange(waypoint: Waypoint) -> Pose:
-        turn = scene.turn * Rotation.from_euler("xyz", waypoint.turn_deg, degrees=True)
+        turn = (
+            scene.turn
+            * Rotation.from_euler("xyz", waypoint.turn_deg, degrees=True)
+            * Rotation.from_euler("y", waypoint.wrist_deg, degrees=True)
+        )
         target = scene.origin + scene.turn.apply(np.asarray(waypoint.position, dtype=np.float64))
         return target - turn.apply(grasp_point), turn
 
@@ -94,7 +99,8 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
     rng = np.random.default_rng(seed)
     spec = mujoco.MjSpec.from_file(str(hand.xml))
     scene = task.build(spec, hand.info, rng)
-    to_flange = flange_for(scene, hand.info.grasp_point)
+    anchor = hand.info.grasp_point if scene.anchor is None else scene.anchor
+    to_flange = flange_for(scene, anchor)
     position, turn = to_flange(machine.waypoints[machine.states[machine.start].wrist[0]])
     x, y, z, w = turn.as_quat()
     mount = spec.body("mount")
