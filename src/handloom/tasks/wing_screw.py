@@ -144,8 +144,10 @@ def _add_screw(spec: mujoco.MjSpec, at: tuple[float, float], height: float, ahea
                       size=list(LOBE), pos=[side * LOBE_CENTRE, 0, LOBE_HEIGHT],
                       friction=[FRICTION, 0.005, 0.0001], condim=3, solref=CONTACT_SOLREF,
                       rgba=steel)  # fmt: skip
+    # The thread: the screw sinks a pitch a turn (stiff, as the hand's contacts are: 2 ms).
     spec.add_equality(type=mujoco.mjtEq.mjEQ_JOINT, name1="screw-sink", name2="screw-turn",
-                      data=[0.0, -PITCH / (2 * math.pi)] + [0.0] * 10)  # fmt: skip
+                      data=[0.0, -PITCH / (2 * math.pi)] + [0.0] * 10,
+                      solref=[0.002, 1.0])  # fmt: skip
 
 
 def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scene:
