@@ -1,0 +1,78 @@
+"""The :class:`~handloom.tasks.interface.Hand` protocol over the simulation's
+:class:`~handloom.sim.hand.SimHand`, with a hook the scene uses to watch every physics step."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from handloom.sim.hand import SimHand
+from handloom.tasks.interface import MotorRole
+
+# A joint whose axis lies within this angle of the palm's normal turns in the palm's plane.
+SPREAD_COSINE = np.cos(np.radians(30))
+
+
+class TaskSimHand:
+    def __init__(self, hand: SimHand, monitor: Callable[[mujoco.MjData], None] | None = None
+                 ) -> None:  # fmt: skip
+        self.sim = hand
+        self.monitor = monitor
+        self._mount = int(hand.model.body("mount").mocapid[0])
+        self._wrist_goal: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
+        model = hand.model
+        self._range = {m: tuple(float(v) for v in model.joint(m).range) for m in hand.motors}
+        # Body frames are parallel to the hand's at rest (sim/model.py), and the hand's palm
+        # faces +z: the sensors' side, toward which the fingers flex.
+        self._role: dict[str, MotorRole] = {
+            m: "spread" if abs(float(model.joint(m).axis[2])) > SPREAD_COSINE else "flex"
+            for m in hand.motors
+        }
+
+    @property
+    def motors(self) -> list[str]:
+        return list(self.sim.motors)
+
+    def motor_range(self, motor: str) -> tuple[float, float]:
+        low, high = self._range[motor]
+        return low, high
+
+    def motor_role(self, motor: str) -> MotorRole:
+        return self._role[motor]
+
+    def set_motor_goals(self, goals: dict[str, float]) -> None:
+        self.sim.set_motor_goals(goals)
+
+    def tactile_frame(self) -> NDArray[np.uint16]:
+        return self.sim.tactile_frame()
+
+    def move_wrist(self, position: NDArray[np.float64], quaternion: NDArray[np.float64]) -> None:
+        # The arm gets there over the next advance, as a UR's servo loop moves between the
+        # poses it is sent; a jump once a frame would kick whatever the hand touches.
+        self._wrist_goal = (np.asarray(position, dtype=np.float64),
+                            np.asarray(quaternion, dtype=np.float64))  # fmt: skip
+
+    @property
+    def time(self) -> float:
+        return self.sim.time
+
+    def advance(self, seconds: float) -> None:
+        steps = max(1, round(seconds / float(self.sim.model.opt.timestep)))
+        data = self.sim.data
+        start_position = data.mocap_pos[self._mount].copy()
+        start_turn = data.mocap_quat[self._mount].copy()
+        goal = self._wrist_goal
+        if goal is not None and np.dot(start_turn, goal[1]) < 0:
+            start_turn = -start_turn  # the same turn: interpolate the short way
+        for k in range(steps):
+            if goal is not None:
+                u = (k + 1) / steps
+                turn = start_turn + u * (goal[1] - start_turn)
+                self.sim.move_mount(start_position + u * (goal[0] - start_position),
+                                    turn / np.linalg.norm(turn))  # fmt: skip
+            self.sim.step()
+            if self.monitor is not None:
+                self.monitor(data)
