@@ -12,6 +12,7 @@ from handloom.errors import HandloomError
 from handloom.tasks.egg import build as build_egg
 from handloom.tasks.machine import Machine, shipped_machine
 from handloom.tasks.scene import HandInfo, Scene
+from handloom.tasks.water_bottle import build as build_water_bottle
 
 Builder = Callable[[mujoco.MjSpec, HandInfo, np.random.Generator], Scene]
 
@@ -39,6 +40,14 @@ def _tasks() -> dict[str, Task]:
             "sensorised fingers that close around a 45 × 60 mm egg (the paper's: four, 3 must "
             "feel it)",
             build_egg,
+        ),
+        "water_bottle": Task(
+            "water_bottle",
+            "weigh a water bottle on two fingers; pour it if full, drop it in a bin if empty",
+            "two lower fingers, sensorised (covers lower-left and lower-right), that cradle a "
+            "65 × 230 mm bottle lying across them, and motors j12, j18 (flex) and k5 (spread) as "
+            "the paper's bottle hand has",
+            build_water_bottle,
         ),
     }
 
