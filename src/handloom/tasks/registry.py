@@ -44,9 +44,9 @@ def _tasks() -> dict[str, Task]:
         "water_bottle": Task(
             "water_bottle",
             "weigh a water bottle on two fingers; pour it if full, drop it in a bin if empty",
-            "two lower fingers, sensorised (covers lower-left and lower-right), that cradle a "
-            "65 × 230 mm bottle lying across them, and motors j12, j18 (flex) and k5 (spread) as "
-            "the paper's bottle hand has",
+            "two lower fingers, sensorised (covers lower-left and lower-right), that cradle an "
+            "80 × 280 mm bottle lying across them, and motors j12 (flex) and k5 (spread) as the "
+            "paper's bottle hand has",
             build_water_bottle,
         ),
     }

@@ -3,7 +3,7 @@ its two lower fingers; the hand "weighs" it on them, pours a full one, and drops
 into a bin.
 
 The scene's frame has its origin where the bottle's centre is handed over, z up, x along the
-bottle (its neck toward -x), and the bin on the floor toward -y. The bottle is held there by
+bottle (its neck toward -x), and the bin on the floor toward +x. The bottle is held there by
 the person (a weld to the world) until :data:`RELEASE` s, after the controller's baseline, and
 then let go 5 mm above the fingers.
 
@@ -17,7 +17,11 @@ Numbers and their sources:
   water (filled to the shoulder or the neck), so the draws are
   :data:`EMPTY_MASS` and :data:`FULL_MASS`; whether it is full is drawn too, even odds;
 - where it is put: :data:`JITTER_X` along the fingers and :data:`JITTER_Y` across them (a
-  person's hand-over, from a fixed place as the paper's objects were);
+  person's hand-over, from a fixed place as the paper's objects were), about 36 mm across the
+  fingers from their near edge (the machine's ``hold`` waypoint). The bottle's rounded end
+  touches a finger at one point, and the fingers' sensing points feel only within 2.7 mm of
+  themselves: wider draws put the bottle between them, where no finger feels it
+  (docs/tasks.md says more);
 - friction 0.5 between PET and the knitted cover (assumed: none is published; PET on nylon is
   0.2–0.4 dry, a knit grips more), and rolling friction :data:`ROLLING`: the cover's 2 mm of
   knit gives under the bottle, so a round bottle lying on a finger does not roll away on the
