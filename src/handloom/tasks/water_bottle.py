@@ -17,8 +17,9 @@ Numbers and their sources:
   water (filled to the shoulder or the neck), so the draws are
   :data:`EMPTY_MASS` and :data:`FULL_MASS`; whether it is full is drawn too, even odds;
 - where it is put: :data:`JITTER_X` along the fingers and :data:`JITTER_Y` across them (a
-  person's hand-over, from a fixed place as the paper's objects were), about 36 mm across the
-  fingers from their near edge (the machine's ``hold`` waypoint). The bottle's rounded end
+  person's hand-over, from a fixed place as the paper's objects were), its axis at 36 mm on
+  the palm's y axis, the lower fingers spanning 30–50 mm (the machine's ``hold`` waypoint
+  puts it there). The bottle's rounded end
   touches a finger at one point, and the fingers' sensing points feel only within 2.7 mm of
   themselves: wider draws put the bottle between them, where no finger feels it
   (docs/tasks.md says more);
