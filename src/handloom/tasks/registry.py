@@ -12,6 +12,7 @@ from handloom.errors import HandloomError
 from handloom.tasks.egg import build as build_egg
 from handloom.tasks.machine import Machine, shipped_machine
 from handloom.tasks.scene import HandInfo, Scene
+from handloom.tasks.water_bottle import build as build_water_bottle
 from handloom.tasks.wing_screw import build as build_wing_screw
 
 Builder = Callable[[mujoco.MjSpec, HandInfo, np.random.Generator], Scene]
@@ -47,6 +48,14 @@ def _tasks() -> dict[str, Task]:
             "a sensorised finger off the wrist's axis, its sensing face leading as the wrist "
             "turns clockwise (the paper's: one rigid finger, offset 20 mm)",
             build_wing_screw,
+        ),
+        "water_bottle": Task(
+            "water_bottle",
+            "weigh a water bottle on two fingers; pour it if full, drop it in a bin if empty",
+            "two lower fingers, sensorised (covers lower-left and lower-right), that cradle an "
+            "80 × 280 mm bottle lying across them, and motors j12 (flex) and k5 (spread) as the "
+            "paper's bottle hand has",
+            build_water_bottle,
         ),
     }
 

@@ -23,6 +23,7 @@ class TaskSimHand:
         self.monitor = monitor
         self._mount = int(hand.model.body("mount").mocapid[0])
         self._wrist_goal: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
+        self._placed = False
         model = hand.model
         self._range = {m: tuple(float(v) for v in model.joint(m).range) for m in hand.motors}
         # Body frames are parallel to the hand's at rest (sim/model.py), and the hand's palm
@@ -54,6 +55,9 @@ class TaskSimHand:
         # poses it is sent; a jump once a frame would kick whatever the hand touches.
         self._wrist_goal = (np.asarray(position, dtype=np.float64),
                             np.asarray(quaternion, dtype=np.float64))  # fmt: skip
+        if not self._placed:  # the hand starts where the first pose puts it
+            self.sim.move_mount(*self._wrist_goal)
+            self._placed = True
 
     @property
     def time(self) -> float:
