@@ -43,7 +43,7 @@ PROPERTY_COVERS = (
 COVERS: list[tuple[str, dict[str, Any]]] = [
     ("wing_screw", {"name": "palm-only", "start": "s2", "sides": ("palmar",),
                     "gauge": (30, 40), "sensing": ((10, 14), (30, 14), (30, 11))}),
-    ("scissors", {"name": "turned", "start": "j6", "sides": ("right", "dorsal"),
+    ("scissors", {"name": "turned", "start": "j11", "sides": ("right", "dorsal"),
                   "gauge": (30, 40), "sensing": ((5, 15),)}),
     ("water_bottle", {"name": "palm", "palm": ("c1", "c4"), "sides": ("dorsal",),
                       "gauge": (25, 30), "sensing": ((3, 12), (12, 12), (12, 15))}),

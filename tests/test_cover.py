@@ -101,11 +101,11 @@ def test_courses_hold_what_their_length_holds(egg):
 
 
 def test_a_turned_chain_keeps_its_sides():
-    """The scissors' side fingers turn 90° at the knuckle and back at l7: the cover's palmar
+    """The scissors' middle finger turns 90° at the knuckle and back at l12: the cover's palmar
     side is still one side of the finger all along."""
     assembly, _ = _hand("scissors", shaped=False)
     points = knit_points(assembly)
-    mesh = stitch_mesh(unfold(assembly, points, CoverSpec("c", ("palmar",), start="j6")))
+    mesh = stitch_mesh(unfold(assembly, points, CoverSpec("c", ("palmar",), start="j11")))
     normals = np.array([s.normal for s in mesh.stitches])
     assert (normals @ normals[0] > 0.99).all()
 

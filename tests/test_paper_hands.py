@@ -40,15 +40,16 @@ COUNTS = {
 
 TIP = "j(distal:a(distal:t))"
 SOLID4 = "s(distal:s(distal:s(distal:s)))"
-SCISSORS_SIDE = "n(finger@90:j(distal:l(distal@270:j(distal:a(distal:t)))))"
+SCISSORS_MIDDLE = "n(finger@90:j(distal:l(distal@270:j(distal:a(distal:t)))))"
+SCISSORS_POINTER = "n(finger@270:j(distal:l(distal@90:j(distal:a(distal:t)))))"
 KEYS = {
     "egg": f"w(up:c(left:c(up:k(finger:f2(branch0:{TIP},branch1:{TIP}))),"
     f"right:c(up:k(finger:f2(branch0:{TIP},branch1:{TIP})))));p",
     "wing_screw": "w(up:k(finger:s(distal:s(distal:s))));p",
     "water_bottle": f"w(up:c(up:c(up:k(finger:{SOLID4}),left:c,right:c),"
     f"left:n(finger:j(distal:l(distal:{SOLID4}))),right:n(finger:j(distal:l(distal:{SOLID4})))));p",
-    "scissors": "w(up:c(up:c(up:n(finger:j(distal:l(distal:j(distal:a(distal:t)))))),"
-    f"left:{SCISSORS_SIDE},right:{SCISSORS_SIDE}));p",
+    "scissors": f"w(up:c(up:{SCISSORS_POINTER},left:n(finger:j(distal:l(distal:j(distal:a("
+    f"distal:t))))),right:c(up:{SCISSORS_MIDDLE})));p",
 }
 
 
@@ -121,17 +122,18 @@ def test_scissors_graph_and_joints():
         (0, 0): "w",
         (0, 1): "c",
         (-1, 1): "n",
-        (0, 2): "c",
-        (0, 3): "n",
-        (1, 1): "n",
+        (1, 1): "c",
+        (1, 2): "n",
+        (0, 2): "n",
     }
     for knuckle in design.palm_slots():
         assert _chain(design, _finger(design, knuckle)) == ["j", "l", "j", "a", "t"]
     by_node = {j.node: j.type for j in design.joints()}
-    # The side fingers abduct at their proximal joint and flex at the distal one; the thumb flexes.
+    # The pointer and middle finger, side by side, abduct at their proximal joint and flex at the
+    # distal one; the thumb, on the side, flexes.
     assert by_node == {
-        "j6": "pin ab/adduction", "j8": "pin flexion",
-        "j11": "pin flexion", "j13": "pin flexion",
+        "j6": "pin flexion", "j8": "pin flexion",
+        "j11": "pin ab/adduction", "j13": "pin flexion",
         "j16": "pin ab/adduction", "j18": "pin flexion",
     }  # fmt: skip
 

@@ -135,17 +135,19 @@ SCISSORS = PaperHand(
     title="Scissors: a thumb and two fingers that abduct to fill the larger handle",
     steps=(
         _s("Rp1", "W0", side="up"),
-        _s("Rp6", "C1", side="left"),
-        _s("Rp5", "C1", side="up"),
-        _s("Rp6", "C3", side="up"),
+        _s("Rp6", "C1", side="left"),  # the thumb's knuckle, on the side
+        _s("Rp5", "C1", side="right"),
+        _s("Rp6", "C3", side="up"),  # the middle finger's
         _s("Rp7", "C3"),
-        _s("Rp6", "C1", side="right"),
+        _s("Rp6", "C1", side="up"),  # the pointer's, beside the middle finger's
         _s("Rp7", "C1"),
-        # Side fingers: the proximal joint ab/adducts (turn 90), the distal one flexes
-        # (turned back by 270, so 360 in all). The thumb flexes at both joints.
-        *_scissors_finger("n2", 6, (90, 270)),
-        *_scissors_finger("n4", 11, (0, 0)),
-        *_scissors_finger("n5", 16, (90, 270)),
+        # The pointer and middle finger point the same way, side by side, to share the large
+        # handle hole. Each abducts at its proximal joint, away from the other (the middle
+        # finger turned 90, the pointer 270), and flexes at the distal one (turned back, 360 in
+        # all). The thumb flexes at both joints.
+        *_scissors_finger("n2", 6, (0, 0)),
+        *_scissors_finger("n4", 11, (90, 270)),
+        *_scissors_finger("n5", 16, (270, 90)),
         _s("Rf2", "P"),
     ),
 )

@@ -44,7 +44,7 @@ PAPER_COVERS: Final[dict[str, tuple[PaperCover, ...]]] = {
         PaperCover("lower-left", "j12", (3, 2)),
         PaperCover("lower-right", "j18", (3, 2)),
     ),
-    "scissors": (PaperCover("thumb", "j11", (3, 2)),),
+    "scissors": (PaperCover("thumb", "j6", (3, 2)),),
 }
 
 

@@ -95,7 +95,7 @@ def _scissors_edits(assembly: Assembly) -> tuple[Edit, ...]:
         Edit("taper", finger=1, by=0.85),
         Edit("taper", finger=2, by=0.85),
         Edit("taper", finger=3, by=0.85),
-        Edit("widen", part="t15", by=0.85),
+        Edit("widen", part="t10", by=0.85),
     )
 
 
