@@ -41,6 +41,22 @@ def _quaternion_wxyz(rotation: Rotation) -> NDArray[np.float64]:
     return np.array([w, x, y, z])
 
 
+def motors_of(hand: Hand, key: str) -> list[str]:
+    """The motors a state's key names: a group of :data:`~handloom.tasks.machine.GROUPS`, or
+    one motor."""
+    if key == "all":
+        return list(hand.motors)
+    if key in ("flex", "spread"):
+        return [m for m in hand.motors if hand.motor_role(m) == key]
+    if key in ("flex_distal", "flex_proximal"):
+        outermost = key == "flex_distal"
+        return [
+            m for m in hand.motors
+            if hand.motor_role(m) == "flex" and hand.motor_outermost(m) == outermost
+        ]  # fmt: skip
+    return [key]
+
+
 class Controller:
     def __init__(self, machine: Machine, hand: Hand, tactile: TactileProcessor,
                  to_flange: ToFlange) -> None:  # fmt: skip
@@ -75,11 +91,7 @@ class Controller:
                     )
 
     def _motors_of(self, key: str) -> list[str]:
-        if key == "all":
-            return list(self.hand.motors)
-        if key in ("flex", "spread"):
-            return [m for m in self.hand.motors if self.hand.motor_role(m) == key]
-        return [key]
+        return motors_of(self.hand, key)
 
     def _enter(self, name: str, now: float) -> None:
         self.state = name

@@ -29,6 +29,10 @@ class Hand(Protocol):
         """``flex`` curls a finger toward its sensors; ``spread`` turns it in the palm's plane."""
         ...
 
+    def motor_outermost(self, motor: str) -> bool:
+        """True if no other motor moves a part further out on this motor's finger."""
+        ...
+
     def set_motor_goals(self, goals: dict[str, float]) -> None: ...
 
     def tactile_frame(self) -> NDArray[np.uint16]:

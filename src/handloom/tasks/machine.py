@@ -4,8 +4,10 @@ read from a TOML file and checked before anything runs.
 Each state may move the wrist along waypoints, set motor goals, and ramp motors at a speed;
 it leaves by the first of its transitions whose condition holds, or it is an end state
 (``end = "success"`` or ``"failure"``). Motors are named by their joint, or by group: ``all``,
-``flex`` (curl a finger toward its sensors) and ``spread`` (turn it in the palm's plane), so
-one file fits every hand that has what the task needs. ``docs/tasks.md`` lists the fields.
+``flex`` (curl a finger toward its sensors) and ``spread`` (turn it in the palm's plane), and
+``flex_distal`` / ``flex_proximal`` (the outermost flex motor of each finger / the flex motors
+before it), so one file fits every hand that has what the task needs. ``docs/tasks.md`` lists
+the fields.
 """
 
 from __future__ import annotations
@@ -20,7 +22,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from handloom.errors import HandloomError
 from handloom.files import read_text
 
-GROUPS = ("all", "flex", "spread")
+# flex_distal: the outermost flex motor of each finger; flex_proximal: the flex motors before it
+GROUPS = ("all", "flex", "spread", "flex_distal", "flex_proximal")
 Condition = Literal[
     "baseline_done",  # the tactile baseline is taken (the first frames, before contact)
     "wrist_done",  # the wrist has reached the state's last waypoint

@@ -12,6 +12,7 @@ from handloom.errors import HandloomError
 from handloom.tasks.egg import build as build_egg
 from handloom.tasks.machine import Machine, shipped_machine
 from handloom.tasks.scene import HandInfo, Scene
+from handloom.tasks.scissors import build as build_scissors
 
 Builder = Callable[[mujoco.MjSpec, HandInfo, np.random.Generator], Scene]
 
@@ -39,6 +40,13 @@ def _tasks() -> dict[str, Task]:
             "sensorised fingers that close around a 45 × 60 mm egg (the paper's: four, 3 must "
             "feel it)",
             build_egg,
+        ),
+        "scissors": Task(
+            "scissors",
+            "put on office scissors, cut a sheet of paper, stop on a sheet of acrylic",
+            "a thumb with a sensorised pad that flexes at a proximal joint, beside two fingers "
+            "that point the same way, spread and flex at their distal joints (the paper's)",
+            build_scissors,
         ),
     }
 

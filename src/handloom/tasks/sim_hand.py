@@ -29,6 +29,19 @@ class TaskSimHand:
             m: "spread" if abs(float(model.joint(m).axis[2])) > SPREAD_COSINE else "flex"
             for m in hand.motors
         }
+        bodies = {m: int(model.joint(m).bodyid[0]) for m in hand.motors}
+
+        def below(body: int, top: int) -> bool:
+            while body > 0:
+                body = int(model.body_parentid[body])
+                if body == top:
+                    return True
+            return False
+
+        self._outermost = {
+            m: not any(below(bodies[o], bodies[m]) for o in hand.motors if o != m)
+            for m in hand.motors
+        }
 
     @property
     def motors(self) -> list[str]:
@@ -40,6 +53,9 @@ class TaskSimHand:
 
     def motor_role(self, motor: str) -> MotorRole:
         return self._role[motor]
+
+    def motor_outermost(self, motor: str) -> bool:
+        return self._outermost[motor]
 
     def set_motor_goals(self, goals: dict[str, float]) -> None:
         self.sim.set_motor_goals(goals)

@@ -18,9 +18,10 @@ from scipy.spatial.transform import Rotation
 
 from handloom.sim.hand import SimHand
 from handloom.sim.readout import NoiseModel
-from handloom.tasks.controller import Controller, Pose, Tick
+from handloom.tasks.controller import Controller, Pose, Tick, motors_of
 from handloom.tasks.hand_model import HandFiles
-from handloom.tasks.machine import Machine, Waypoint
+from handloom.tasks.interface import Hand
+from handloom.tasks.machine import GROUPS, Machine, Waypoint
 from handloom.tasks.registry import Task
 from handloom.tasks.scene import Scene, TrialRecord, Verdict, body_pose
 from handloom.tasks.sim_hand import TaskSimHand
@@ -70,8 +71,8 @@ def flange_for(scene: Scene, grasp_point: NDArray[np.float64]) -> Callable[[Wayp
     return to_flange
 
 
-def unfit(machine: Machine, fingers: list[str], roles: list[str]) -> str | None:
-    """Why a hand with these fingers and motor roles cannot run ``machine`` at all, or None."""
+def unfit(machine: Machine, fingers: list[str], hand: Hand) -> str | None:
+    """Why a hand with these fingers and motors cannot run ``machine`` at all, or None."""
     for name, state in machine.states.items():
         for t in state.next:
             if t.when.startswith("fingers_") and (t.count or 1) > len(fingers):
@@ -80,7 +81,7 @@ def unfit(machine: Machine, fingers: list[str], roles: list[str]) -> str | None:
                     f"{len(fingers)} ({', '.join(fingers)})"
                 )
         for group in (*state.ramp, *state.motors):
-            if group in ("flex", "spread") and group not in roles:
+            if group in GROUPS and group != "all" and not motors_of(hand, group):
                 return f"state {name} moves the {group} motors; the hand has none"
     return None
 
@@ -103,7 +104,7 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
     sim = SimHand(model, NoiseModel(seed=seed))
     driven = TaskSimHand(sim, scene.monitor)
     tactile = TactileProcessor(patches(hand.sensor_map), machine.baseline_frames)
-    cannot = unfit(machine, tactile.fingers, [driven.motor_role(m) for m in driven.motors])
+    cannot = unfit(machine, tactile.fingers, driven)
     if cannot is not None:
         return TrialResult(task.name, hand.name, seed, Verdict(False, f"unfit hand: {cannot}"),
                            machine.start, tactile.fingers, driven.motors,

@@ -1,0 +1,148 @@
+"""The scissors task's objects: office scissors lying open on a stand, a sheet of paper and a
+sheet of acrylic held upright, added to the hand's ``mujoco.MjSpec``.
+
+The scissors are two halves on a pivot. The lower half carries the large handle hole (a ring
+the pointer and middle finger go through, with room for them to spread) and the lower blade;
+the upper half carries the upper blade and the thumb's handle, a slot open at the top that the
+thumb drops into. The scissors are drawn in the scene's frame for a hand held fingers down,
+thumb level and blades forward (+x), and placed open: the hinge's zero is the open pose and it
+closes toward ``-OPEN_ANGLE``. The blades and sheets do not collide (a cut is not a contact):
+the cut is modelled on the hinge (:mod:`~handloom.tasks.scissors_cut`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+# The scissors (m, kg). A 20 cm office pair: 11 cm blades, a large handle hole ~70 × 32 mm
+# inside, 40-90 g (steel blades, plastic handles; the halves' mass sits by the blades).
+OPEN_ANGLE = 0.35  # rad between the blades as placed, 20°
+BLADE_LENGTH = 0.118  # from the pivot to the tip
+RING_CENTRE = (0.0, 0.094)  # the large hole's centre from the pivot, in the scissors' plane
+RING_INNER = (0.0138, 0.036)  # its inner half sizes (x: across the fingers, y: the spread way)
+BAR = 0.005  # handle bar width
+BAR_HALF_HEIGHT = 0.004
+RING_HALF_HEIGHT = 0.008  # the large handle is deeper, so it cannot tilt on the fingers
+THUMB_SLOT_Y = (-0.048, -0.026)  # the thumb's slot along the thumb, from the pivot: short of j8
+THUMB_SLOT_HALF_GAP = 0.0133  # half the slot's width: the thumb's 23.6 mm and 1.5 mm each side
+# The slot's floor and the top of its walls above the scissors' plane: the floor meets the
+# thumb's underside, so the thumb carries the upper half as a thumb carries its handle.
+THUMB_SLOT_Z = (0.0885, 0.17)
+MASS = (0.05, 0.09)
+LOWER_SHARE = 0.55  # of the mass, the half with the large handle
+FRICTION = 0.8  # knitted cover on the printed handle (assumed; MuJoCo takes the larger)
+
+# The sheets, upright (in the x-z plane), their cut edge facing the hand (-x).
+SHEET_HEIGHT = 0.16
+SHEET_LENGTH = 0.20
+PAPER_THICKNESS = 0.0001  # 80 g/m² copy paper
+ACRYLIC_THICKNESS = 0.002  # a 2 mm acrylic (PMMA) sheet
+
+
+@dataclass(frozen=True)
+class Sheet:
+    """A sheet's cut edge (x), its lower face (y) and its vertical extent (z), in the scene."""
+
+    name: str
+    edge_x: float
+    face_y: float
+    z: tuple[float, float]
+    thickness: float
+
+
+def _box(body: mujoco.MjsBody, name: str, centre: tuple[float, float, float],
+         half: tuple[float, float, float], rgba: list[float], touches: bool,
+         yaw: float = 0.0) -> None:  # fmt: skip
+    c, s = np.cos(yaw / 2), np.sin(yaw / 2)
+    geom = body.add_geom(
+        name=name, type=mujoco.mjtGeom.mjGEOM_BOX, pos=list(centre), size=list(half),
+        quat=[c, 0, 0, s], rgba=rgba, friction=[FRICTION, 0.005, 0.0001],
+    )  # fmt: skip
+    if not touches:
+        geom.contype, geom.conaffinity = 0, 0
+
+
+def _inertia(body: mujoco.MjsBody, mass: float, centre: tuple[float, float, float],
+             size: tuple[float, float, float]) -> None:  # fmt: skip
+    """A box's inertia about ``centre``: the hand's MJCF takes no inertia from geoms."""
+    a, b, c = size
+    body.mass = mass
+    body.ipos, body.iquat = list(centre), [1, 0, 0, 0]
+    body.inertia = [mass * (b * b + c * c) / 12, mass * (a * a + c * c) / 12,
+                    mass * (a * a + b * b) / 12]  # fmt: skip
+    body.explicitinertial = True
+
+
+def add_scissors(spec: mujoco.MjSpec, pivot: NDArray[np.float64], mass: float) -> None:
+    """The scissors, open, their pivot at ``pivot`` (the scene's frame)."""
+    steel, plastic = [0.75, 0.75, 0.78, 1], [0.15, 0.3, 0.75, 1]
+    lower = spec.worldbody.add_body(name="scissors", pos=pivot.tolist())
+    lower.add_freejoint()
+    _inertia(lower, mass * LOWER_SHARE, (0.04, 0.01, 0.0), (0.15, 0.06, 0.008))
+    (cx, cy), (ix, iy), h = RING_CENTRE, RING_INNER, BAR_HALF_HEIGHT
+    rise, rh = RING_HALF_HEIGHT - h, RING_HALF_HEIGHT  # level with the arm underneath
+    for sign in (-1, 1):
+        _box(lower, f"ring_side{sign:+d}", (cx + sign * (ix + BAR / 2), cy, rise),
+             (BAR / 2, iy + BAR, rh), plastic, True)  # fmt: skip
+        _box(lower, f"ring_end{sign:+d}", (cx, cy + sign * (iy + BAR / 2), rise),
+             (ix, BAR / 2, rh), plastic, True)  # fmt: skip
+    near_end = cy - iy - BAR
+    _box(lower, "lower_arm", (0, near_end / 2, 0), (0.004, near_end / 2, h), plastic, True)
+    _box(lower, "lower_blade", (0.008 + BLADE_LENGTH / 2 - 0.004, -0.0015, -0.002),
+         (BLADE_LENGTH / 2 - 0.004, 0.0015, 0.002), steel, True)  # fmt: skip
+    lower.add_geom(name="pivot", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[0.008, 0.004],
+                   rgba=steel, contype=0, conaffinity=0)  # fmt: skip
+
+    upper = lower.add_body(name="scissors_upper")
+    upper.add_joint(name="scissors_hinge", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1],
+                    range=[-OPEN_ANGLE, 0.0], limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+                    damping=0.002, frictionloss=0.002)  # fmt: skip
+    _inertia(upper, mass * (1 - LOWER_SHARE), (0.03, 0.0, 0.01), (0.12, 0.06, 0.02))
+    reach = 0.008 + BLADE_LENGTH / 2 - 0.004
+    a = OPEN_ANGLE
+    _box(upper, "upper_blade",
+         (reach * np.cos(a) - 0.0015 * np.sin(a), reach * np.sin(a) + 0.0015 * np.cos(a), 0.002),
+         (BLADE_LENGTH / 2 - 0.004, 0.0015, 0.002), steel, False, yaw=a)  # fmt: skip
+    # The thumb's handle: an arm back from the pivot, a post up to the thumb, and a slot.
+    y0, y1 = THUMB_SLOT_Y
+    ymid, yhalf = (y0 + y1) / 2, (y1 - y0) / 2
+    z0, z1 = THUMB_SLOT_Z
+    _box(upper, "upper_arm", (0, ymid / 2, h), (0.004, abs(ymid) / 2, h), plastic, False)
+    _box(upper, "thumb_post", (0, ymid, z0 / 2), (0.004, 0.004, z0 / 2), plastic, False)
+    g, wall = THUMB_SLOT_HALF_GAP, 0.0015
+    _box(upper, "thumb_floor", (0, ymid, z0 - 0.002), (g + 2 * wall, yhalf, 0.002), plastic, True)
+    for side, sign in (("palmar", -1), ("dorsal", 1)):
+        _box(upper, f"thumb_{side}", (sign * (g + wall), ymid, (z0 + z1) / 2),
+             (wall, yhalf, (z1 - z0) / 2), plastic, True)  # fmt: skip
+
+
+def add_stand(spec: mujoco.MjSpec, pivot: NDArray[np.float64]) -> None:
+    """A table the scissors lie on, blades and pivot on it, the large handle over its edge so
+    the fingers can go through the hole."""
+    top = pivot[2] - BAR_HALF_HEIGHT
+    edge = pivot[1] + 0.03  # clear of the fingers as they spread
+    far = pivot[1] - 0.09
+    spec.worldbody.add_geom(
+        name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.6, 0.6, 0.01],
+        pos=[0.2, 0.0, top - 0.25], rgba=[0.5, 0.5, 0.5, 1],
+    )  # fmt: skip
+    spec.worldbody.add_geom(
+        name="stand", type=mujoco.mjtGeom.mjGEOM_BOX,
+        pos=[pivot[0] + 0.05, (edge + far) / 2, top - 0.005],
+        size=[0.09, (edge - far) / 2, 0.005], rgba=[0.55, 0.45, 0.35, 1],
+        friction=[0.5, 0.005, 0.0001],
+    )  # fmt: skip
+
+
+def add_sheet(spec: mujoco.MjSpec, sheet: Sheet, rgba: list[float]) -> None:
+    z0, z1 = sheet.z
+    spec.worldbody.add_geom(
+        name=sheet.name, type=mujoco.mjtGeom.mjGEOM_BOX,
+        pos=[sheet.edge_x + SHEET_LENGTH / 2, sheet.face_y + sheet.thickness / 2, (z0 + z1) / 2],
+        size=[SHEET_LENGTH / 2, max(sheet.thickness / 2, 0.0002), (z1 - z0) / 2],
+        rgba=rgba, contype=0, conaffinity=0,
+    )  # fmt: skip
