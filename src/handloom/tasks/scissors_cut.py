@@ -27,8 +27,8 @@ import numpy as np
 from handloom.tasks.scissors_model import BLADE_LENGTH, OPEN_ANGLE, Sheet
 
 PAPER_CUT_FORCE = 2.0  # N at the blades' crossing point
-ACRYLIC_STIFFNESS = 2.0e4  # N/m at the blade's edge
-ACRYLIC_DAMPING = 20.0  # N s/m
+ACRYLIC_STIFFNESS = 2.0e5  # N/m at the blade's edge
+ACRYLIC_DAMPING = 200.0  # N s/m
 SQUARE = 0.9  # the blades must lie within ~25° of the sheets' plane to cut at all
 
 
@@ -75,17 +75,19 @@ class CutWatch:
             return 0.0
         below = sheet.face_y - pivot[1]  # the sheet's lower face above the lower blade's line
         edge = (sheet.edge_x - pivot[0]) * along[0] + below * along[1]  # along the blade
-        if below < 0 or edge > BLADE_LENGTH or below > BLADE_LENGTH * np.sin(angle):
-            return 0.0  # not in the blades' mouth
-        state.engaged = True
+        if below < 0 or edge > BLADE_LENGTH:
+            return 0.0  # beside the blades, or short of their tips
+        if not state.engaged:
+            if below > BLADE_LENGTH * np.sin(angle):
+                return 0.0  # not in the open blades' mouth
+            state.engaged = True
         edge = max(edge, 0.0)
-        # The upper blade's line across the sheet's plane: where a point at distance a along
-        # the blade is at height a (tan(angle) across_y + along_y).
-        rise = np.tan(angle) * across[1] + along[1]
+        # The upper blade's line across the sheet's plane: a point at distance a along the blade
+        # is at height a * rise above the lower blade's line.
+        rise = np.tan(max(angle, 0.0)) * across[1] + along[1]
         if sheet.name == "paper":
-            if rise <= below / BLADE_LENGTH:
-                state.through = state.through or state.reach >= edge
-                state.reach = BLADE_LENGTH if state.through else state.reach
+            if rise * BLADE_LENGTH <= below:  # the blades cross beyond their tips
+                state.through, state.reach = True, BLADE_LENGTH
                 return 0.0
             crossing = below / rise
             if crossing < edge:

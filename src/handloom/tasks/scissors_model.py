@@ -22,8 +22,8 @@ from numpy.typing import NDArray
 # inside, 40-90 g (steel blades, plastic handles; the halves' mass sits by the blades).
 OPEN_ANGLE = 0.35  # rad between the blades as placed, 20°
 BLADE_LENGTH = 0.118  # from the pivot to the tip
-RING_CENTRE = (0.0, 0.094)  # the large hole's centre from the pivot, in the scissors' plane
-RING_INNER = (0.0138, 0.036)  # its inner half sizes (x: across the fingers, y: the spread way)
+RING_CENTRE = (0.0, 0.0922)  # the large hole's centre from the pivot, in the scissors' plane
+RING_INNER = (0.0138, 0.034)  # its inner half sizes (x: across the fingers, y: the spread way)
 BAR = 0.005  # handle bar width
 BAR_HALF_HEIGHT = 0.004
 RING_HALF_HEIGHT = 0.008  # the large handle is deeper, so it cannot tilt on the fingers
@@ -31,7 +31,13 @@ THUMB_SLOT_Y = (-0.048, -0.026)  # the thumb's slot along the thumb, from the pi
 THUMB_SLOT_HALF_GAP = 0.0133  # half the slot's width: the thumb's 23.6 mm and 1.5 mm each side
 # The slot's floor and the top of its walls above the scissors' plane: the floor meets the
 # thumb's underside, so the thumb carries the upper half as a thumb carries its handle.
-THUMB_SLOT_Z = (0.0885, 0.17)
+THUMB_SLOT_Z = (0.0878, 0.17)
+# The thumb's middle sensing points (the sensor map's, as the paper hand stands in the scissors)
+THUMB_PAD_Y = -0.0455
+THUMB_PAD_Z = (0.0955, 0.1045)
+THUMB_PAD_RADIUS = 0.003
+THUMB_REST_END = -0.100  # the handle's end under the thumb's tip, from the pivot
+THUMB_REST_WIDTH = 0.045  # how far it reaches on the thumb's palmar side
 MASS = (0.05, 0.09)
 LOWER_SHARE = 0.55  # of the mass, the half with the large handle
 FRICTION = 0.8  # knitted cover on the printed handle (assumed; MuJoCo takes the larger)
@@ -100,7 +106,8 @@ def add_scissors(spec: mujoco.MjSpec, pivot: NDArray[np.float64], mass: float) -
     upper = lower.add_body(name="scissors_upper")
     upper.add_joint(name="scissors_hinge", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1],
                     range=[-OPEN_ANGLE, 0.0], limited=mujoco.mjtLimited.mjLIMITED_TRUE,
-                    damping=0.002, frictionloss=0.002)  # fmt: skip
+                    damping=0.002, frictionloss=0.002, armature=1e-5, solref_limit=[0.002, 1.0],
+                    solimp_limit=[0.95, 0.99, 0.001, 0.5, 2.0])  # fmt: skip
     _inertia(upper, mass * (1 - LOWER_SHARE), (0.03, 0.0, 0.01), (0.12, 0.06, 0.02))
     reach = 0.008 + BLADE_LENGTH / 2 - 0.004
     a = OPEN_ANGLE
@@ -115,9 +122,20 @@ def add_scissors(spec: mujoco.MjSpec, pivot: NDArray[np.float64], mass: float) -
     _box(upper, "thumb_post", (0, ymid, z0 / 2), (0.004, 0.004, z0 / 2), plastic, False)
     g, wall = THUMB_SLOT_HALF_GAP, 0.0015
     _box(upper, "thumb_floor", (0, ymid, z0 - 0.002), (g + 2 * wall, yhalf, 0.002), plastic, True)
+    # The handle runs on under the rest of the thumb, wide enough for its tip to flex over it:
+    # the thumb carries the scissors along its length, so they cannot roll off it.
+    x0, x1, ya = -THUMB_REST_WIDTH, g + 2 * wall, THUMB_REST_END
+    _box(upper, "thumb_rest", ((x0 + x1) / 2, (y0 + ya) / 2, z0 - 0.002),
+         ((x1 - x0) / 2, (y0 - ya) / 2, 0.002), plastic, True)  # fmt: skip
     for side, sign in (("palmar", -1), ("dorsal", 1)):
         _box(upper, f"thumb_{side}", (sign * (g + wall), ymid, (z0 + z1) / 2),
-             (wall, yhalf, (z1 - z0) / 2), plastic, True)  # fmt: skip
+             (wall, yhalf, (z1 - z0) / 2), plastic, sign > 0)  # fmt: skip
+    # The palmar wall bears on the thumb's pad through two bosses over its middle sensing
+    # points, where a handle's rim would press (a flat wall touches a convex piece at corners).
+    for k, z in enumerate(THUMB_PAD_Z):
+        upper.add_geom(name=f"thumb_pad{k}", type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                       size=[THUMB_PAD_RADIUS], pos=[-(g - THUMB_PAD_RADIUS), THUMB_PAD_Y, z],
+                       rgba=plastic, friction=[FRICTION, 0.005, 0.0001])  # fmt: skip
 
 
 def add_stand(spec: mujoco.MjSpec, pivot: NDArray[np.float64]) -> None:

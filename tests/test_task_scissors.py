@@ -1,0 +1,165 @@
+"""The scissors task: its machine, the cut modelled on the scissors' hinge (paper is cut through,
+acrylic stops the blades), the paper hand going into the scissors, and a wrong hand."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from handloom.cli import app
+from handloom.tasks.hand_model import hand_files
+from handloom.tasks.machine import parse_machine, shipped_machine, shipped_machine_text
+from handloom.tasks.registry import task
+from handloom.tasks.scissors_cut import CutWatch, SheetState
+from handloom.tasks.scissors_model import (
+    ACRYLIC_THICKNESS,
+    BLADE_LENGTH,
+    OPEN_ANGLE,
+    PAPER_THICKNESS,
+    Sheet,
+    add_scissors,
+)
+from handloom.tasks.trial import run_trial
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+runner = CliRunner()
+
+
+def test_the_machine_follows_the_paper_state_by_state():
+    machine = shipped_machine("scissors")
+    order, state = [], machine.start
+    while machine.states[state].end is None:
+        order.append(state)
+        state = machine.states[state].next[0].to
+    # Don: extend, into the scissors, spread, flex the distal joints; cut: open, forward, close
+    # until the threshold; the same on the acrylic.
+    assert order == [
+        "zero", "don", "spread", "grip", "lift", "to_paper", "open_paper", "forward_paper",
+        "cut_paper", "paper_done", "to_acrylic", "forward_acrylic", "cut_acrylic",
+        "acrylic_done",
+    ]  # fmt: skip
+    assert machine.states["spread"].motors.keys() == {"spread"}
+    assert machine.states["grip"].motors.keys() == {"flex_distal"}
+    cut = machine.states["cut_paper"]
+    assert cut.ramp.keys() == {"flex_proximal"} and cut.next[0].threshold == "cut"
+    forward = np.subtract(machine.waypoints["paper_in"].position,
+                          machine.waypoints["paper_ready"].position)  # fmt: skip
+    assert forward == pytest.approx([0.10, 0, 0])  # the prescribed advance
+
+
+def test_a_threshold_is_data():
+    text = re.sub(r"(?m)^cut = [\d.]+", "cut = 12.5", shipped_machine_text("scissors"))
+    assert parse_machine(text, "mine.toml").thresholds["cut"] == 12.5
+
+
+def _scissors_alone(sheet: Sheet) -> tuple[mujoco.MjModel, mujoco.MjData, CutWatch]:
+    """The scissors held still in the air with a sheet between their blades, the hinge driven
+    shut by a torque as a thumb would."""
+    spec = mujoco.MjSpec()
+    spec.option.gravity = [0, 0, 0]
+    spec.compiler.degree = False  # as the hand's MJCF: radians
+    spec.option.timestep = 0.0005  # as the hand's
+    add_scissors(spec, np.zeros(3), 0.07)
+    spec.add_equality(
+        type=mujoco.mjtEq.mjEQ_WELD, name1="scissors", objtype=mujoco.mjtObj.mjOBJ_BODY
+    )  # held where they are
+    far = {"paper": Sheet("paper", 9.0, 9.0, (-1, 1), PAPER_THICKNESS),
+           "acrylic": Sheet("acrylic", 9.0, 9.0, (-1, 1), ACRYLIC_THICKNESS)}  # fmt: skip
+    far[sheet.name] = sheet
+    watch = CutWatch(SheetState(far["paper"]), SheetState(far["acrylic"]))
+    model = spec.compile()
+    return model, mujoco.MjData(model), watch
+
+
+def _close(model: mujoco.MjModel, data: mujoco.MjData, watch: CutWatch, torque: float) -> None:
+    """Shut the blades as a thumb does: a servo whose goal moves at 0.3 rad/s, its torque
+    limited to ``torque`` (N·m)."""
+    dof = int(model.joint("scissors_hinge").dofadr[0])
+    adr = int(model.joint("scissors_hinge").qposadr[0])
+    for step in range(8000):  # 4 s
+        watch(data)
+        goal = max(-OPEN_ANGLE - 0.1, -0.3 * step * model.opt.timestep)
+        push = 5.0 * (goal - data.qpos[adr]) - 0.05 * data.qvel[dof]
+        data.qfrc_applied[dof] += float(np.clip(push, -torque, torque))
+        mujoco.mj_step(model, data)
+
+
+def test_paper_between_the_blades_is_cut_through():
+    paper = Sheet("paper", 0.03, 0.0015, (-0.05, 0.05), PAPER_THICKNESS)
+    model, data, watch = _scissors_alone(paper)
+    _close(model, data, watch, torque=0.5)  # 0.5 N·m, more than paper's 2 N at the tip
+    assert watch.paper.engaged and watch.paper.through
+    assert watch.paper.reach == BLADE_LENGTH
+    assert watch.lowest_angle < 0.01  # closed
+
+
+def test_a_weak_push_does_not_cut_paper_through():
+    paper = Sheet("paper", 0.03, 0.0015, (-0.05, 0.05), PAPER_THICKNESS)
+    model, data, watch = _scissors_alone(paper)
+    _close(model, data, watch, torque=0.1)  # 0.1 N·m balances 2 N at 5 cm: stuck mid-cut
+    assert watch.paper.engaged and not watch.paper.through
+    assert 0.03 < watch.paper.reach < 0.06
+
+
+def test_acrylic_stops_the_blades_however_hard_they_are_pushed():
+    acrylic = Sheet("acrylic", 0.03, 0.0015, (-0.05, 0.05), ACRYLIC_THICKNESS)
+    model, data, watch = _scissors_alone(acrylic)
+    _close(model, data, watch, torque=1.0)
+    stop = np.arctan((0.0015 + ACRYLIC_THICKNESS) / 0.03)
+    assert watch.acrylic.engaged
+    assert watch.lowest_angle == pytest.approx(stop, abs=0.02)  # open on the sheet
+    assert watch.acrylic.pressed < ACRYLIC_THICKNESS / 2
+    assert watch.acrylic.peak_force > 20  # the thumb's push, borne by the sheet
+
+
+def test_a_sheet_outside_the_blades_is_not_touched():
+    beside = Sheet("paper", 0.03, -0.01, (-0.05, 0.05), PAPER_THICKNESS)  # under the lower blade
+    model, data, watch = _scissors_alone(beside)
+    _close(model, data, watch, torque=0.5)
+    assert not watch.paper.engaged and not watch.paper.through
+
+
+@pytest.fixture(scope="module")
+def scissors_hand(tmp_path_factory):
+    return hand_files(EXAMPLES / "scissors.json", tmp_path_factory.mktemp("scissors-hand"))
+
+
+def test_the_paper_hand_goes_into_the_scissors_and_spreads_in_the_large_hole(scissors_hand):
+    """A short real trial: the don and the spread, up to the grip. The pointer and the middle
+    finger both press the large handle's ends."""
+    full = shipped_machine("scissors")
+    spread = full.states["spread"]
+    short = {name: full.states[name] for name in ("zero", "don", "done")}
+    short["spread"] = spread.model_copy(update={"next": (
+        spread.next[0].model_copy(update={"to": "done"}),)})  # fmt: skip
+    machine = full.model_copy(update={"states": short})
+    touching: set[str] = set()
+
+    def watch(model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        for c in data.contact[: data.ncon]:
+            names = {model.geom(int(g)).name for g in c.geom}
+            ring = {n for n in names if n.startswith("ring_end")}
+            if ring:
+                touching.update(f"{r}:{model.body(int(model.geom_bodyid[g])).name}"
+                                for r in ring for g in c.geom)  # fmt: skip
+
+    result = run_trial(task("scissors"), scissors_hand, 0, machine=machine, watch=watch)
+    assert [s for _, s in result.transitions][:3] == ["zero", "don", "spread"]
+    assert "ring_end-1:segment-j16" in touching  # the pointer presses one end
+    assert "ring_end+1:segment-j11" in touching  # the middle finger the other
+    assert result.simulated_s < 5
+
+
+def test_the_egg_hand_is_turned_away_from_the_scissors():
+    result = runner.invoke(app, ["task", "run", "scissors", str(EXAMPLES / "egg.json"),
+                                 "--json"])  # fmt: skip
+    assert result.exit_code == 0, result.output
+    verdict = json.loads(result.stdout)["verdicts"][0]
+    assert not verdict["success"]
+    assert "flex_proximal motors; the hand has none" in verdict["why"]
