@@ -132,9 +132,10 @@ def add_scissors(spec: mujoco.MjSpec, pivot: NDArray[np.float64], mass: float) -
              (wall, yhalf, (z1 - z0) / 2), plastic, sign > 0)  # fmt: skip
     # The palmar wall bears on the thumb's pad through two bosses over its middle sensing
     # points, where a handle's rim would press (a flat wall touches a convex piece at corners).
+    proud = g - 0.001 + THUMB_PAD_RADIUS  # 1 mm proud of the wall's inner face
     for k, z in enumerate(THUMB_PAD_Z):
         upper.add_geom(name=f"thumb_pad{k}", type=mujoco.mjtGeom.mjGEOM_SPHERE,
-                       size=[THUMB_PAD_RADIUS], pos=[-(g - THUMB_PAD_RADIUS), THUMB_PAD_Y, z],
+                       size=[THUMB_PAD_RADIUS], pos=[-proud, THUMB_PAD_Y, z],
                        rgba=plastic, friction=[FRICTION, 0.005, 0.0001])  # fmt: skip
 
 
