@@ -30,7 +30,8 @@ RING_HALF_HEIGHT = 0.008  # the large handle is deeper, so it cannot tilt on the
 THUMB_SLOT_Y = (-0.048, -0.026)  # the thumb's slot along the thumb, from the pivot: short of j8
 THUMB_SLOT_HALF_GAP = 0.0133  # half the slot's width: the thumb's 23.6 mm and 1.5 mm each side
 # The slot's floor and the top of its walls above the scissors' plane: the floor meets the
-# thumb's underside, so the thumb carries the upper half as a thumb carries its handle.
+# thumb's underside as the hand stands in the scissors (it sets the handle's height; open at
+# the top, the slot cannot carry the scissors when the hand lifts: the ring on the fingers must).
 THUMB_SLOT_Z = (0.0878, 0.17)
 # The thumb's middle sensing points (the sensor map's, as the paper hand stands in the scissors)
 THUMB_PAD_Y = -0.0455
@@ -122,8 +123,7 @@ def add_scissors(spec: mujoco.MjSpec, pivot: NDArray[np.float64], mass: float) -
     _box(upper, "thumb_post", (0, ymid, z0 / 2), (0.004, 0.004, z0 / 2), plastic, False)
     g, wall = THUMB_SLOT_HALF_GAP, 0.0015
     _box(upper, "thumb_floor", (0, ymid, z0 - 0.002), (g + 2 * wall, yhalf, 0.002), plastic, True)
-    # The handle runs on under the rest of the thumb, wide enough for its tip to flex over it:
-    # the thumb carries the scissors along its length, so they cannot roll off it.
+    # The handle runs on under the rest of the thumb, wide enough for its tip to flex over it.
     x0, x1, ya = -THUMB_REST_WIDTH, g + 2 * wall, THUMB_REST_END
     _box(upper, "thumb_rest", ((x0 + x1) / 2, (y0 + ya) / 2, z0 - 0.002),
          ((x1 - x0) / 2, (y0 - ya) / 2, 0.002), plastic, True)  # fmt: skip
