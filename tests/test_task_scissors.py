@@ -37,8 +37,8 @@ def test_the_machine_follows_the_paper_state_by_state():
     while machine.states[state].end is None:
         order.append(state)
         state = machine.states[state].next[0].to
-    # Don: extend, into the scissors, spread, flex the distal joints; cut: open, forward, close
-    # until the threshold; the same on the acrylic.
+    # Don: extend, the scissors put on, spread, flex the distal joints; cut: open, forward,
+    # close until the threshold; the same on the acrylic.
     assert order == [
         "zero", "don", "spread", "grip", "lift", "to_paper", "open_paper", "forward_paper",
         "cut_paper", "paper_done", "to_acrylic", "forward_acrylic", "cut_acrylic",
@@ -50,7 +50,7 @@ def test_the_machine_follows_the_paper_state_by_state():
     assert cut.ramp.keys() == {"flex_proximal"} and cut.next[0].threshold == "cut"
     forward = np.subtract(machine.waypoints["paper_in"].position,
                           machine.waypoints["paper_ready"].position)  # fmt: skip
-    assert forward == pytest.approx([0.10, 0, 0])  # the prescribed advance
+    assert forward == pytest.approx([-0.10, 0, 0])  # the prescribed advance, palm first
 
 
 def test_a_threshold_is_data():
@@ -69,8 +69,8 @@ def _scissors_alone(sheet: Sheet) -> tuple[mujoco.MjModel, mujoco.MjData, CutWat
     spec.add_equality(
         type=mujoco.mjtEq.mjEQ_WELD, name1="scissors", objtype=mujoco.mjtObj.mjOBJ_BODY
     )  # held where they are
-    far = {"paper": Sheet("paper", 9.0, 9.0, (-1, 1), PAPER_THICKNESS),
-           "acrylic": Sheet("acrylic", 9.0, 9.0, (-1, 1), ACRYLIC_THICKNESS)}  # fmt: skip
+    far = {"paper": Sheet("paper", -9.0, 9.0, (-1, 1), PAPER_THICKNESS),
+           "acrylic": Sheet("acrylic", -9.0, 9.0, (-1, 1), ACRYLIC_THICKNESS)}  # fmt: skip
     far[sheet.name] = sheet
     watch = CutWatch(SheetState(far["paper"]), SheetState(far["acrylic"]))
     model = spec.compile()
@@ -91,7 +91,7 @@ def _close(model: mujoco.MjModel, data: mujoco.MjData, watch: CutWatch, torque: 
 
 
 def test_paper_between_the_blades_is_cut_through():
-    paper = Sheet("paper", 0.03, 0.0015, (-0.05, 0.05), PAPER_THICKNESS)
+    paper = Sheet("paper", -0.03, -0.0015, (-0.05, 0.05), PAPER_THICKNESS)
     model, data, watch = _scissors_alone(paper)
     _close(model, data, watch, torque=0.5)  # 0.5 N·m, more than paper's 2 N at the tip
     assert watch.paper.engaged and watch.paper.through
@@ -100,7 +100,7 @@ def test_paper_between_the_blades_is_cut_through():
 
 
 def test_a_weak_push_does_not_cut_paper_through():
-    paper = Sheet("paper", 0.03, 0.0015, (-0.05, 0.05), PAPER_THICKNESS)
+    paper = Sheet("paper", -0.03, -0.0015, (-0.05, 0.05), PAPER_THICKNESS)
     model, data, watch = _scissors_alone(paper)
     _close(model, data, watch, torque=0.1)  # 0.1 N·m balances 2 N at 5 cm: stuck mid-cut
     assert watch.paper.engaged and not watch.paper.through
@@ -108,7 +108,7 @@ def test_a_weak_push_does_not_cut_paper_through():
 
 
 def test_acrylic_stops_the_blades_however_hard_they_are_pushed():
-    acrylic = Sheet("acrylic", 0.03, 0.0015, (-0.05, 0.05), ACRYLIC_THICKNESS)
+    acrylic = Sheet("acrylic", -0.03, -0.0015, (-0.05, 0.05), ACRYLIC_THICKNESS)
     model, data, watch = _scissors_alone(acrylic)
     _close(model, data, watch, torque=1.0)
     stop = np.arctan((0.0015 + ACRYLIC_THICKNESS) / 0.03)
@@ -119,7 +119,7 @@ def test_acrylic_stops_the_blades_however_hard_they_are_pushed():
 
 
 def test_a_sheet_outside_the_blades_is_not_touched():
-    beside = Sheet("paper", 0.03, -0.01, (-0.05, 0.05), PAPER_THICKNESS)  # under the lower blade
+    beside = Sheet("paper", -0.03, 0.01, (-0.05, 0.05), PAPER_THICKNESS)  # beyond the lower blade
     model, data, watch = _scissors_alone(beside)
     _close(model, data, watch, torque=0.5)
     assert not watch.paper.engaged and not watch.paper.through
@@ -130,9 +130,9 @@ def scissors_hand(tmp_path_factory):
     return hand_files(EXAMPLES / "scissors.json", tmp_path_factory.mktemp("scissors-hand"))
 
 
-def test_the_paper_hand_goes_into_the_scissors_and_spreads_in_the_large_hole(scissors_hand):
-    """A short real trial: the don and the spread, up to the grip. The pointer and the middle
-    finger both press the large handle's ends."""
+def test_the_paper_hand_in_the_scissors_spreads_in_the_large_hole(scissors_hand):
+    """A short real trial: the scissors put on and the spread, up to the grip. The pointer and
+    the middle finger both press the large handle's ends."""
     full = shipped_machine("scissors")
     spread = full.states["spread"]
     short = {name: full.states[name] for name in ("zero", "don", "done")}
@@ -163,3 +163,18 @@ def test_the_egg_hand_is_turned_away_from_the_scissors():
     verdict = json.loads(result.stdout)["verdicts"][0]
     assert not verdict["success"]
     assert "flex_proximal motors; the hand has none" in verdict["why"]
+
+
+def test_the_paper_hand_lifts_the_scissors_off_the_stand(scissors_hand):
+    """A short real trial up to the lift: the flexed fingertips and the thumb's handle carry
+    the scissors up with the hand."""
+    full = shipped_machine("scissors")
+    lift = full.states["lift"]
+    short = {name: full.states[name] for name in ("zero", "don", "spread", "grip", "done")}
+    short["lift"] = lift.model_copy(update={"next": (
+        lift.next[0].model_copy(update={"to": "done"}),)})  # fmt: skip
+    result = run_trial(task("scissors"), scissors_hand, 1, machine=full.model_copy(
+        update={"states": short}))  # fmt: skip
+    z = result.object_pose[:, 2]
+    lifted = np.subtract(full.waypoints["lifted"].position, full.waypoints["donned"].position)
+    assert z[-1] - z[0] > 0.8 * lifted[2]

@@ -7,10 +7,10 @@ on its pressure threshold rather than pushing on. The scissors' geometry is in
 :mod:`~handloom.tasks.scissors_model`, the cut in :mod:`~handloom.tasks.scissors_cut`.
 
 The scene's frame is the paper hand's grasp point (the centroid of its thumb's sensing points)
-as the hand stands on the scissors, fingers down, thumb level, palm facing -x; the machine's
-waypoints place that point. Random by seed: where the scissors lie (±:data:`PLACE_JITTER` in x
-and y) and their mass (:data:`~handloom.tasks.scissors_model.MASS`), and where each sheet's edge
-(±:data:`EDGE_JITTER`) and face (±:data:`FACE_JITTER`) are.
+as the hand stands in the scissors, fingers down, thumb level, palm and blades facing -x; the
+machine's waypoints place that point. Random by seed: where the scissors lie
+(±:data:`PLACE_JITTER` in x and y) and their mass (:data:`~handloom.tasks.scissors_model.MASS`),
+and where each sheet's edge (±:data:`EDGE_JITTER`) and face (±:data:`FACE_JITTER`) are.
 
 The judge reads the scissors' path and the cut: held (after the lift, the scissors move at most
 :data:`SLIP` against the flange), paper cut through, acrylic not cut and the trial ended by the
@@ -40,8 +40,8 @@ from handloom.tasks.scissors_model import (
 # the thumb's first joint (its axis is the scissors' pivot axis), 10 cm below the thumb.
 PIVOT = np.array([0.0102, 0.0458, -0.100])
 PLACE_JITTER = 0.001  # m, each way in x and y
-# The sheets' stations: their edges 40 cm ahead of the stand, the acrylic 20 cm to the side.
-PAPER_EDGE = 0.40
+# The sheets' stations: their edges 40 cm ahead of the stand (-x), the acrylic 20 cm aside.
+PAPER_EDGE = -0.40
 ACRYLIC_SIDE = -0.20
 CUT_HEIGHT = 0.08  # the grasp point's height while cutting
 SHEET_GAP = 0.002  # the sheet's lower face above the lower blade's line, as aimed
@@ -61,12 +61,12 @@ def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scen
     add_scissors(spec, pivot, mass)
     blade_z = PIVOT[2] + CUT_HEIGHT
     z = (blade_z - SHEET_HEIGHT / 2, blade_z + SHEET_HEIGHT / 2)
-    paper = Sheet("paper", PAPER_EDGE + paper_dx, PIVOT[1] + SHEET_GAP + paper_dy, z,
+    paper = Sheet("paper", PAPER_EDGE + paper_dx, PIVOT[1] - SHEET_GAP + paper_dy, z,
                   PAPER_THICKNESS)  # fmt: skip
     acrylic = Sheet(
         "acrylic",
         PAPER_EDGE + acrylic_dx,
-        PIVOT[1] + ACRYLIC_SIDE + SHEET_GAP + acrylic_dy,
+        PIVOT[1] + ACRYLIC_SIDE - SHEET_GAP + acrylic_dy,
         z,
         ACRYLIC_THICKNESS,
     )

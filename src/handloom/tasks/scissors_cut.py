@@ -62,7 +62,7 @@ class CutWatch:
         self.lowest_angle = min(self.lowest_angle, angle)
         pivot = data.xpos[body]
         turn = data.xmat[body].reshape(3, 3)
-        along, across = turn[:, 0], turn[:, 1]  # the lower blade, and toward the upper one
+        along, across = -turn[:, 0], -turn[:, 1]  # the lower blade, and toward the upper one
         torque = 0.0
         for state in (self.paper, self.acrylic):
             torque += self._resist(state, pivot, along, across, angle, float(data.qvel[dadr]))
@@ -71,10 +71,10 @@ class CutWatch:
     def _resist(self, state: SheetState, pivot: np.ndarray, along: np.ndarray,
                 across: np.ndarray, angle: float, speed: float) -> float:  # fmt: skip
         sheet = state.sheet
-        if along[0] < SQUARE or across[1] < SQUARE or not sheet.z[0] < pivot[2] < sheet.z[1]:
-            return 0.0
-        below = sheet.face_y - pivot[1]  # the sheet's lower face above the lower blade's line
-        edge = (sheet.edge_x - pivot[0]) * along[0] + below * along[1]  # along the blade
+        if -along[0] < SQUARE or -across[1] < SQUARE or not sheet.z[0] < pivot[2] < sheet.z[1]:
+            return 0.0  # blades forward (-x), the upper one toward -y, level with the sheet
+        below = (sheet.face_y - pivot[1]) / across[1]  # the sheet's face off the lower blade
+        edge = (sheet.edge_x - pivot[0]) * along[0] + (sheet.face_y - pivot[1]) * along[1]
         if below < 0 or edge > BLADE_LENGTH:
             return 0.0  # beside the blades, or short of their tips
         if not state.engaged:
@@ -84,7 +84,7 @@ class CutWatch:
         edge = max(edge, 0.0)
         # The upper blade's line across the sheet's plane: a point at distance a along the blade
         # is at height a * rise above the lower blade's line.
-        rise = np.tan(max(angle, 0.0)) * across[1] + along[1]
+        rise = np.tan(max(angle, 0.0)) + along[1] / across[1]
         if sheet.name == "paper":
             if rise * BLADE_LENGTH <= below:  # the blades cross beyond their tips
                 state.through, state.reach = True, BLADE_LENGTH

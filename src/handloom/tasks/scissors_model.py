@@ -3,11 +3,13 @@ sheet of acrylic held upright, added to the hand's ``mujoco.MjSpec``.
 
 The scissors are two halves on a pivot. The lower half carries the large handle hole (a ring
 the pointer and middle finger go through, with room for them to spread) and the lower blade;
-the upper half carries the upper blade and the thumb's handle, a slot open at the top that the
-thumb drops into. The scissors are drawn in the scene's frame for a hand held fingers down,
-thumb level and blades forward (+x), and placed open: the hinge's zero is the open pose and it
-closes toward ``-OPEN_ANGLE``. The blades and sheets do not collide (a cut is not a contact):
-the cut is modelled on the hinge (:mod:`~handloom.tasks.scissors_cut`).
+the upper half carries the upper blade and the thumb's handle, a box closed round the thumb
+(floor, roof and walls: the scissors are put on the hand, not the hand lowered into them). The
+scissors are drawn in the scene's frame for a hand held fingers down, thumb level, palm and
+blades forward (-x: the blades hang on the side the distal joints flex to, so the flexed
+fingertips carry them), and placed open: the hinge's zero is the open pose and it closes toward
+``-OPEN_ANGLE``. The blades and sheets do not collide (a cut is not a contact): the cut is
+modelled on the hinge (:mod:`~handloom.tasks.scissors_cut`).
 """
 
 from __future__ import annotations
@@ -29,10 +31,9 @@ BAR_HALF_HEIGHT = 0.004
 RING_HALF_HEIGHT = 0.008  # the large handle is deeper, so it cannot tilt on the fingers
 THUMB_SLOT_Y = (-0.048, -0.026)  # the thumb's slot along the thumb, from the pivot: short of j8
 THUMB_SLOT_HALF_GAP = 0.0133  # half the slot's width: the thumb's 23.6 mm and 1.5 mm each side
-# The slot's floor and the top of its walls above the scissors' plane: the floor meets the
-# thumb's underside as the hand stands in the scissors (it sets the handle's height; open at
-# the top, the slot cannot carry the scissors when the hand lifts: the ring on the fingers must).
-THUMB_SLOT_Z = (0.0878, 0.17)
+# The handle's floor and roof above the scissors' plane, 0.2 mm under and 1.5 mm over the
+# thumb as the hand stands in the scissors: the roof takes the scissors' turn about the fingers.
+THUMB_SLOT_Z = (0.0878, 0.1135)
 # The thumb's middle sensing points (the sensor map's, as the paper hand stands in the scissors)
 THUMB_PAD_Y = -0.0455
 THUMB_PAD_Z = (0.0955, 0.1045)
@@ -52,7 +53,8 @@ ACRYLIC_THICKNESS = 0.002  # a 2 mm acrylic (PMMA) sheet
 
 @dataclass(frozen=True)
 class Sheet:
-    """A sheet's cut edge (x), its lower face (y) and its vertical extent (z), in the scene."""
+    """A sheet's cut edge (x; it runs on toward -x), its face toward the lower blade (y; its
+    thickness lies toward -y, the upper blade's side) and its vertical extent (z)."""
 
     name: str
     edge_x: float
@@ -89,7 +91,7 @@ def add_scissors(spec: mujoco.MjSpec, pivot: NDArray[np.float64], mass: float) -
     steel, plastic = [0.75, 0.75, 0.78, 1], [0.15, 0.3, 0.75, 1]
     lower = spec.worldbody.add_body(name="scissors", pos=pivot.tolist())
     lower.add_freejoint()
-    _inertia(lower, mass * LOWER_SHARE, (0.04, 0.01, 0.0), (0.15, 0.06, 0.008))
+    _inertia(lower, mass * LOWER_SHARE, (-0.04, 0.01, 0.0), (0.15, 0.06, 0.008))
     (cx, cy), (ix, iy), h = RING_CENTRE, RING_INNER, BAR_HALF_HEIGHT
     rise, rh = RING_HALF_HEIGHT - h, RING_HALF_HEIGHT  # level with the arm underneath
     for sign in (-1, 1):
@@ -99,7 +101,7 @@ def add_scissors(spec: mujoco.MjSpec, pivot: NDArray[np.float64], mass: float) -
              (ix, BAR / 2, rh), plastic, True)  # fmt: skip
     near_end = cy - iy - BAR
     _box(lower, "lower_arm", (0, near_end / 2, 0), (0.004, near_end / 2, h), plastic, True)
-    _box(lower, "lower_blade", (0.008 + BLADE_LENGTH / 2 - 0.004, -0.0015, -0.002),
+    _box(lower, "lower_blade", (-(0.008 + BLADE_LENGTH / 2 - 0.004), 0.0015, -0.002),
          (BLADE_LENGTH / 2 - 0.004, 0.0015, 0.002), steel, True)  # fmt: skip
     lower.add_geom(name="pivot", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[0.008, 0.004],
                    rgba=steel, contype=0, conaffinity=0)  # fmt: skip
@@ -109,11 +111,11 @@ def add_scissors(spec: mujoco.MjSpec, pivot: NDArray[np.float64], mass: float) -
                     range=[-OPEN_ANGLE, 0.0], limited=mujoco.mjtLimited.mjLIMITED_TRUE,
                     damping=0.002, frictionloss=0.002, armature=1e-5, solref_limit=[0.002, 1.0],
                     solimp_limit=[0.95, 0.99, 0.001, 0.5, 2.0])  # fmt: skip
-    _inertia(upper, mass * (1 - LOWER_SHARE), (0.03, 0.0, 0.01), (0.12, 0.06, 0.02))
+    _inertia(upper, mass * (1 - LOWER_SHARE), (-0.03, 0.0, 0.01), (0.12, 0.06, 0.02))
     reach = 0.008 + BLADE_LENGTH / 2 - 0.004
     a = OPEN_ANGLE
     _box(upper, "upper_blade",
-         (reach * np.cos(a) - 0.0015 * np.sin(a), reach * np.sin(a) + 0.0015 * np.cos(a), 0.002),
+         (-reach * np.cos(a) + 0.0015 * np.sin(a), -reach * np.sin(a) - 0.0015 * np.cos(a), 0.002),
          (BLADE_LENGTH / 2 - 0.004, 0.0015, 0.002), steel, False, yaw=a)  # fmt: skip
     # The thumb's handle: an arm back from the pivot, a post up to the thumb, and a slot.
     y0, y1 = THUMB_SLOT_Y
@@ -132,6 +134,7 @@ def add_scissors(spec: mujoco.MjSpec, pivot: NDArray[np.float64], mass: float) -
              (wall, yhalf, (z1 - z0) / 2), plastic, sign > 0)  # fmt: skip
     # The palmar wall bears on the thumb's pad through two bosses over its middle sensing
     # points, where a handle's rim would press (a flat wall touches a convex piece at corners).
+    _box(upper, "thumb_roof", (0, ymid, z1 + 0.0015), (g + 2 * wall, yhalf, 0.0015), plastic, True)
     proud = g - 0.001 + THUMB_PAD_RADIUS  # 1 mm proud of the wall's inner face
     for k, z in enumerate(THUMB_PAD_Z):
         upper.add_geom(name=f"thumb_pad{k}", type=mujoco.mjtGeom.mjGEOM_SPHERE,
@@ -147,11 +150,11 @@ def add_stand(spec: mujoco.MjSpec, pivot: NDArray[np.float64]) -> None:
     far = pivot[1] - 0.09
     spec.worldbody.add_geom(
         name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.6, 0.6, 0.01],
-        pos=[0.2, 0.0, top - 0.25], rgba=[0.5, 0.5, 0.5, 1],
+        pos=[-0.2, 0.0, top - 0.25], rgba=[0.5, 0.5, 0.5, 1],
     )  # fmt: skip
     spec.worldbody.add_geom(
         name="stand", type=mujoco.mjtGeom.mjGEOM_BOX,
-        pos=[pivot[0] + 0.05, (edge + far) / 2, top - 0.005],
+        pos=[pivot[0] - 0.05, (edge + far) / 2, top - 0.005],
         size=[0.09, (edge - far) / 2, 0.005], rgba=[0.55, 0.45, 0.35, 1],
         friction=[0.5, 0.005, 0.0001],
     )  # fmt: skip
@@ -161,7 +164,7 @@ def add_sheet(spec: mujoco.MjSpec, sheet: Sheet, rgba: list[float]) -> None:
     z0, z1 = sheet.z
     spec.worldbody.add_geom(
         name=sheet.name, type=mujoco.mjtGeom.mjGEOM_BOX,
-        pos=[sheet.edge_x + SHEET_LENGTH / 2, sheet.face_y + sheet.thickness / 2, (z0 + z1) / 2],
+        pos=[sheet.edge_x - SHEET_LENGTH / 2, sheet.face_y - sheet.thickness / 2, (z0 + z1) / 2],
         size=[SHEET_LENGTH / 2, max(sheet.thickness / 2, 0.0002), (z1 - z0) / 2],
         rgba=rgba, contype=0, conaffinity=0,
     )  # fmt: skip
