@@ -12,6 +12,7 @@ from handloom.errors import HandloomError
 from handloom.tasks.egg import build as build_egg
 from handloom.tasks.machine import Machine, shipped_machine
 from handloom.tasks.scene import HandInfo, Scene
+from handloom.tasks.scissors import build as build_scissors
 from handloom.tasks.water_bottle import build as build_water_bottle
 from handloom.tasks.wing_screw import build as build_wing_screw
 
@@ -56,6 +57,13 @@ def _tasks() -> dict[str, Task]:
             "80 × 280 mm bottle lying across them, and motors j12 (flex) and k5 (spread) as the "
             "paper's bottle hand has",
             build_water_bottle,
+        ),
+        "scissors": Task(
+            "scissors",
+            "put on office scissors, cut a sheet of paper, stop on a sheet of acrylic",
+            "a thumb with a sensorised pad that flexes at a proximal joint, beside two fingers "
+            "that point the same way, spread and flex at their distal joints (the paper's)",
+            build_scissors,
         ),
     }
 
