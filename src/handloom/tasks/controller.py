@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial.transform import Rotation, Slerp
+from scipy.spatial.transform import Rotation
 
 from handloom.tasks.interface import Hand
 from handloom.tasks.machine import GROUPS, Machine, State, TaskFileError, Transition, Waypoint
@@ -39,6 +39,18 @@ class Tick:
 def _quaternion_wxyz(rotation: Rotation) -> NDArray[np.float64]:
     x, y, z, w = rotation.as_quat()
     return np.array([w, x, y, z])
+
+
+def _slerp(r0: Rotation, r1: Rotation, u: float) -> Rotation:
+    """The turn a fraction ``u`` of the way from ``r0`` to ``r1`` (the shorter way)."""
+    q0, q1 = r0.as_quat(), r1.as_quat()
+    if float(q0 @ q1) < 0:
+        q1 = -q1
+    angle = float(np.arccos(np.clip(q0 @ q1, -1.0, 1.0)))
+    if angle < 1e-6:
+        return r1
+    q = (np.sin((1 - u) * angle) * q0 + np.sin(u * angle) * q1) / np.sin(angle)
+    return Rotation.from_quat(q)
 
 
 class Controller:
@@ -106,7 +118,7 @@ class Controller:
         k = min(int(legs), len(self._legs) - 2)
         u = float(np.clip(legs - k, 0.0, 1.0))
         (p0, r0), (p1, r1) = self._legs[k], self._legs[k + 1]
-        turn = Slerp([0.0, 1.0], Rotation.concatenate([r0, r1]))(u)
+        turn = r1 if u >= 1.0 else r0 if u <= 0.0 else _slerp(r0, r1, u)
         return (p0 + u * (p1 - p0), turn), legs >= len(self._legs) - 1
 
     def _ramps_done(self) -> bool:

@@ -34,6 +34,7 @@ LIFT = 0.03  # m
 SLIP = 0.010  # m
 PLACED = 0.02  # m
 TABLE_TOP = 0.0
+YAW_DEG = 0.0  # the egg's long axis, turned from the scene's x about z
 
 
 class _Watch:
@@ -66,8 +67,11 @@ def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scen
         pos=[0, 0, TABLE_TOP], rgba=[0.55, 0.45, 0.35, 1],
     )  # fmt: skip
     egg = spec.worldbody.add_body(name="egg", pos=[dx, dy, TABLE_TOP + RADIUS])
-    # Lying on its side, its long axis along x.
-    x, y, z, w = Rotation.from_euler("y", 90, degrees=True).as_quat()
+    # Lying on its side, its long axis along x (turned by YAW_DEG).
+    lying = Rotation.from_euler("z", YAW_DEG, degrees=True) * Rotation.from_euler(
+        "y", 90, degrees=True
+    )
+    x, y, z, w = lying.as_quat()
     egg.quat = [w, x, y, z]
     # The hand's MJCF gives every body its inertia (no inertia from geoms): so does the egg.
     egg.mass = mass

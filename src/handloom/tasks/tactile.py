@@ -65,6 +65,16 @@ class TactileProcessor:
     _sum: NDArray[np.float64] | None = field(default=None, repr=False)
     _count: int = 0
     _zero: NDArray[np.float64] | None = field(default=None, repr=False)
+    _checked: tuple[int, ...] = ()
+
+    def _check(self, shape: tuple[int, ...]) -> None:
+        for p in self.patches:
+            if max(p.rows) >= shape[0] or max(p.columns) >= shape[1]:
+                raise TactileError(
+                    f"finger {p.name}: channel ({max(p.rows)}, {max(p.columns)}) is outside "
+                    f"the {shape[0]} × {shape[1]} frame"
+                )
+        self._checked = shape
 
     @property
     def fingers(self) -> list[str]:
@@ -81,12 +91,8 @@ class TactileProcessor:
         values = np.asarray(frame, dtype=np.float64)
         if values.ndim != 2:
             raise TactileError(f"a frame is rows × columns; this one has shape {values.shape}")
-        for p in self.patches:
-            if max(p.rows) >= values.shape[0] or max(p.columns) >= values.shape[1]:
-                raise TactileError(
-                    f"finger {p.name}: channel ({max(p.rows)}, {max(p.columns)}) is outside "
-                    f"the {values.shape[0]} × {values.shape[1]} frame"
-                )
+        if values.shape != self._checked:
+            self._check(values.shape)
         if self._zero is None:
             self._sum = values.copy() if self._sum is None else self._sum + values
             self._count += 1

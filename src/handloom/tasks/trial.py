@@ -45,7 +45,9 @@ class TrialResult:
     transitions: list[tuple[float, str]]
     values: dict[str, float]
     simulated_s: float
-    wall_s: float
+    wall_s: float  # the trial's loop: stepping, frames, the controller
+    setup_s: float = 0.0  # the scene added and the model compiled
+    cpu_s: float = 0.0  # the loop's processor time (steadier than wall time on a busy machine)
 
     def summary(self) -> dict[str, object]:
         return {
@@ -112,6 +114,8 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
     controller = Controller(machine, driven, tactile, to_flange)
     dt = 1.0 / machine.frame_rate_hz
     ticks, poses = [], []
+    setup_s = time.perf_counter() - started
+    started, cpu = time.perf_counter(), time.process_time()
     while True:
         ticks.append(controller.tick(dt))
         poses.append(body_pose(sim.data, scene.object_body))
@@ -138,7 +142,9 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
             entered[-2] if controller.outcome == "failure" and len(entered) > 1 else entered[-1]
         )
         why = controller.why if controller.outcome else f"out of time ({machine.time_limit_s} s)"
-        verdict = Verdict(False, f"failed in state {failed}: {why}")
+        judged = scene.judge(record)  # what else went wrong (the egg broke, say), if anything
+        also = "" if judged.success else f"; {judged.why}"
+        verdict = Verdict(False, f"failed in state {failed}: {why}{also}")
     return TrialResult(
         task=task.name,
         hand=hand.name,
@@ -154,4 +160,6 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
         values=scene.values,
         simulated_s=sim.time,
         wall_s=time.perf_counter() - started,
+        setup_s=setup_s,
+        cpu_s=time.process_time() - cpu,
     )

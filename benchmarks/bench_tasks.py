@@ -1,0 +1,103 @@
+"""Benchmark the task stage, and make docs/tasks.md's table; prints JSON.
+
+For each registered task: its success rate over 20 seeded trials on its own paper hand and on
+the wrong hands (the wing-screw finger on the egg task, …), the time per trial and its
+real-time factor; and, side by side on the same trial, the simulation alone (the recorded motor
+goals and wrist poses replayed into the same scene, the scene's watch still on) against the
+full trial (frames read, processed, the machine run): the controller's share of the time.
+
+    .venv/bin/python benchmarks/bench_tasks.py            # 20 trials a pair
+    .venv/bin/python benchmarks/bench_tasks.py 5          # fewer
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from handloom.sim.hand import SimHand
+from handloom.sim.readout import NoiseModel
+from handloom.tasks.hand_model import HandFiles, hand_files
+from handloom.tasks.registry import Task, tasks
+from handloom.tasks.trial import TrialResult, flange_for, run_trial
+
+REPEATS = 5
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+# The wrong hands each task is tried on (the issue's: the wing-screw finger on the egg, …).
+WRONG = {"egg": ("wing_screw", "water_bottle"), "wing_screw": ("egg",),
+         "water_bottle": ("wing_screw",), "scissors": ("egg",)}  # fmt: skip
+
+
+def _replay(task: Task, hand: HandFiles, result: TrialResult) -> float:
+    """Processor seconds to step the trial's scene with the recorded goals and wrist poses only."""
+    machine = task.machine()
+    spec = mujoco.MjSpec.from_file(str(hand.xml))
+    scene = task.build(spec, hand.info, np.random.default_rng(result.seed))
+    position, turn = flange_for(scene, hand.info.grasp_point)(
+        machine.waypoints[machine.states[machine.start].wrist[0]]
+    )
+    x, y, z, w = turn.as_quat()
+    spec.body("mount").pos, spec.body("mount").quat = position.tolist(), [w, x, y, z]
+    sim = SimHand(spec.compile(), NoiseModel(seed=result.seed))
+    dt = 1.0 / machine.frame_rate_hz
+    steps = max(1, round(dt / float(sim.model.opt.timestep)))
+    start = time.process_time()
+    for tick in result.ticks[:-1]:
+        sim.set_motor_goals(tick.goals)
+        sim.move_mount(tick.flange[:3], tick.flange[3:])
+        for _ in range(steps):
+            sim.step()
+            if scene.monitor is not None:
+                scene.monitor(sim.data)
+    return time.process_time() - start
+
+
+def _pair(task: Task, hand_name: str, trials: int, folder: Path) -> dict[str, object]:
+    hand = hand_files(EXAMPLES / f"{hand_name}.json", folder / hand_name)
+    results = [run_trial(task, hand, seed) for seed in range(trials)]
+    ran = [r for r in results if r.ticks]
+    row: dict[str, object] = {
+        "task": task.name,
+        "hand": hand_name,
+        "trials": trials,
+        "successes": sum(r.verdict.success for r in results),
+        "failures": sorted({r.verdict.why.split(";")[0] for r in results if not r.verdict.success}),
+    }
+    if ran:
+        simulated = sum(r.simulated_s for r in ran)
+        wall = sum(r.wall_s + r.setup_s for r in ran)
+        full = ran[0]
+        # Side by side, interleaved (the machine is shared): medians of REPEATS each.
+        loops, replays = [], []
+        for _ in range(REPEATS):
+            loops.append(run_trial(task, hand, full.seed).cpu_s)
+            replays.append(_replay(task, hand, full))
+        loop, replay = statistics.median(loops), statistics.median(replays)
+        row |= {
+            "seconds_per_trial": round(wall / len(ran), 2),
+            "simulated_s_per_trial": round(simulated / len(ran), 2),
+            "real_time_factor": round(simulated / wall, 2),
+            "setup_s_per_trial": round(sum(r.setup_s for r in ran) / len(ran), 2),
+            "loop_cpu_s_full": round(loop, 3),
+            "loop_cpu_s_simulation_only": round(replay, 3),
+            "controller_share": round((loop - replay) / replay, 3),
+        }
+    return row
+
+
+if __name__ == "__main__":
+    count = int(sys.argv[1]) if len(sys.argv) > 1 else 20
+    folder = Path(tempfile.mkdtemp(prefix="bench-tasks-"))
+    started = time.perf_counter()
+    rows = []
+    for name, task in tasks().items():
+        for hand_name in (name, *WRONG.get(name, ())):
+            rows.append(_pair(task, hand_name, count, folder))
+    print(json.dumps({"rows": rows, "run_s": round(time.perf_counter() - started, 1)}, indent=2))
