@@ -1,0 +1,83 @@
+"""The egg's measure of success, on egg paths made by hand (the simulated hand never lifts the
+egg yet, so its success path is checked here), and the wrist path's turn interpolation."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation, Slerp
+
+from handloom.tasks import egg
+from handloom.tasks.controller import _slerp
+from handloom.tasks.scene import HandInfo, TrialRecord
+
+
+def _scene():
+    spec = mujoco.MjSpec()
+    scene = egg.build(spec, HandInfo("h", {"points": []}), np.random.default_rng(4))
+    model = spec.compile()  # the scene MuJoCo accepts on its own
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    return scene, model, data
+
+
+def _record(lift: np.ndarray, slip: np.ndarray, end: np.ndarray, start: np.ndarray):
+    """An egg path: at rest at ``start``, carried up by ``lift`` with the flange (plus ``slip``
+    in the hand), put down at ``end``."""
+    n = len(lift)
+    flange = np.zeros((n, 7))
+    flange[:, 3] = 1.0  # no turn
+    flange[:, 2] = 0.2 + lift
+    pose = np.zeros((n, 7))
+    pose[:, 3] = 1.0
+    pose[:, :3] = start + np.outer(lift, [0, 0, 1]) + slip
+    pose[-1, :3] = end
+    return TrialRecord(np.arange(n) * 0.1, ["s"] * n, pose, flange, np.zeros((n, 4)), "success", "")
+
+
+def test_the_scene_is_an_egg_of_the_stated_size_and_mass_on_a_table():
+    scene, model, data = _scene()
+    g = model.geom("egg")
+    assert g.size.tolist() == pytest.approx([egg.RADIUS, egg.RADIUS, egg.HALF_LENGTH])
+    assert egg.MASS[0] <= model.body("egg").mass[0] <= egg.MASS[1]
+    assert data.body("egg").xpos[2] == pytest.approx(egg.RADIUS)
+    assert abs(scene.values["egg_dx_m"]) <= egg.POSITION_JITTER
+
+
+def test_a_lifted_shaken_and_returned_egg_succeeds_and_each_fault_is_named():
+    scene, _, _ = _scene()
+    start = np.array([scene.values["egg_dx_m"], scene.values["egg_dy_m"], egg.RADIUS])
+    lift = np.concatenate([np.zeros(5), np.linspace(0, 0.08, 10), np.full(10, 0.08),
+                           np.linspace(0.08, 0, 10)])  # fmt: skip
+    still = np.zeros((len(lift), 3))
+    assert scene.judge(_record(lift, still, start, start)).success
+    slipping = still.copy()
+    slipping[20:, 2] = -0.015  # slid 15 mm down in the hand while up
+    assert "moved 15 mm in the hand" in scene.judge(_record(lift, slipping, start, start)).why
+    assert "never lifted" in scene.judge(_record(lift * 0.2, still, start, start)).why
+    dropped = start + np.array([0, 0, 0.03])
+    assert "not back on the table" in scene.judge(_record(lift, still, dropped, start)).why
+    away = start + np.array([0.05, 0, 0])
+    assert "put back 50 mm from its place" in scene.judge(_record(lift, still, away, start)).why
+
+
+@pytest.mark.parametrize("press", [0.5, 1.2])
+def test_the_egg_breaks_above_the_limit_and_not_below(press):
+    scene, model, data = _scene()
+    assert scene.monitor is not None
+    data.xfrc_applied[model.body("egg").id, 2] = -press * egg.BREAKING_FORCE  # pressed down
+    for _ in range(400):
+        mujoco.mj_step(model, data)
+        scene.monitor(data)
+    start = np.array([scene.values["egg_dx_m"], scene.values["egg_dy_m"], egg.RADIUS])
+    verdict = scene.judge(_record(np.full(3, 0.05), np.zeros((3, 3)), start, start))
+    assert ("the egg broke" in verdict.why) == (press > 1)
+
+
+@pytest.mark.parametrize("u", [0.0, 0.3, 0.5, 0.99])
+def test_the_wrist_turns_along_the_shorter_arc_as_scipy_does(u):
+    a = Rotation.from_euler("xyz", [180, 0, 0], degrees=True)
+    b = Rotation.from_euler("xyz", [150, 25, -40], degrees=True)
+    ours, theirs = _slerp(a, b, u), Slerp([0, 1], Rotation.concatenate([a, b]))(u)
+    assert (ours * theirs.inv()).magnitude() < 1e-9
