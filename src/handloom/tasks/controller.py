@@ -93,6 +93,10 @@ class Controller:
             return [m for m in self.hand.motors if self.hand.motor_role(m) == key]
         return [key]
 
+    def _sign(self, key: str, motor: str) -> float:
+        """The ``spread`` group's values open the hand (outward) on every side."""
+        return self.hand.outward(motor) if key == "spread" else 1.0
+
     def _enter(self, name: str, now: float) -> None:
         self.state = name
         self.transitions.append((now, name))
@@ -101,8 +105,9 @@ class Controller:
         for key, goal in state.motors.items():
             for motor in self._motors_of(key):
                 low, high = self.hand.motor_range(motor)
-                self.goals[motor] = float(np.clip(goal, low, high))
-        self._ramps = {m: rate for key, rate in state.ramp.items() for m in self._motors_of(key)}
+                self.goals[motor] = float(np.clip(goal * self._sign(key, motor), low, high))
+        self._ramps = {m: rate * self._sign(key, m) for key, rate in state.ramp.items()
+                       for m in self._motors_of(key)}  # fmt: skip
         # The wrist's path: from where it is, through each waypoint, one leg per wrist_seconds.
         self._legs = [self.flange] + [
             self.to_flange(self.machine.waypoints[w]) for w in state.wrist

@@ -29,6 +29,11 @@ class Hand(Protocol):
         """``flex`` curls a finger toward its sensors; ``spread`` turns it in the palm's plane."""
         ...
 
+    def outward(self, motor: str) -> float:
+        """+1 if turning a ``spread`` motor positive moves its finger away from the palm's
+        middle, -1 if toward it (so ``spread = 0.3`` opens both sides of a hand alike)."""
+        ...
+
     def set_motor_goals(self, goals: dict[str, float]) -> None: ...
 
     def tactile_frame(self) -> NDArray[np.uint16]:

@@ -4,8 +4,9 @@ read from a TOML file and checked before anything runs.
 Each state may move the wrist along waypoints, set motor goals, and ramp motors at a speed;
 it leaves by the first of its transitions whose condition holds, or it is an end state
 (``end = "success"`` or ``"failure"``). Motors are named by their joint, or by group: ``all``,
-``flex`` (curl a finger toward its sensors) and ``spread`` (turn it in the palm's plane), so
-one file fits every hand that has what the task needs. ``docs/tasks.md`` lists the fields.
+``flex`` (curl a finger toward its sensors) and ``spread`` (turn it in the palm's plane; a
+positive value turns every finger away from the palm's middle), so one file fits every hand that
+has what the task needs. ``docs/tasks.md`` lists the fields.
 """
 
 from __future__ import annotations

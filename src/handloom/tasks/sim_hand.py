@@ -14,6 +14,7 @@ from handloom.tasks.interface import MotorRole
 
 # A joint whose axis lies within this angle of the palm's normal turns in the palm's plane.
 SPREAD_COSINE = np.cos(np.radians(30))
+AMBIGUOUS = 0.2  # |cos| below this: a turn moves the finger across, not out or in
 
 
 class TaskSimHand:
@@ -29,6 +30,28 @@ class TaskSimHand:
             m: "spread" if abs(float(model.joint(m).axis[2])) > SPREAD_COSINE else "flex"
             for m in hand.motors
         }
+        self._outward = {m: self._outward_sign(m) for m in hand.motors}
+
+    def _outward_sign(self, motor: str) -> float:
+        """From the model at rest, in the palm's frame: where a positive turn moves the finger's
+        centre of mass, against the way from the whole hand's centre of mass to the finger's."""
+        model, data = self.sim.model, self.sim.data
+        joint = model.joint(motor)
+        body = int(joint.bodyid[0])
+        palm = next(b for b in range(model.nbody) if model.body(b).name == "palm")
+        turn = data.xmat[palm].reshape(3, 3)
+        anchor = turn.T @ (data.xanchor[joint.id] - data.xpos[palm])
+        axis = turn.T @ data.xaxis[joint.id]
+        centre = turn.T @ (data.subtree_com[body] - data.xpos[palm])
+        middle = turn.T @ (data.subtree_com[palm] - data.xpos[palm])
+        moves = np.cross(axis, centre - anchor)
+        away = centre - middle
+        away[2] = 0.0  # in the palm's plane
+        cosine = float(moves @ away) / max(
+            1e-12, float(np.linalg.norm(moves) * np.linalg.norm(away))
+        )
+        # A finger on the palm's middle line turns sideways: it has no outward; keep the sign.
+        return -1.0 if cosine < -AMBIGUOUS else 1.0
 
     @property
     def motors(self) -> list[str]:
@@ -40,6 +63,9 @@ class TaskSimHand:
 
     def motor_role(self, motor: str) -> MotorRole:
         return self._role[motor]
+
+    def outward(self, motor: str) -> float:
+        return self._outward[motor]
 
     def set_motor_goals(self, goals: dict[str, float]) -> None:
         self.sim.set_motor_goals(goals)

@@ -1,0 +1,50 @@
+"""The hand interface over the simulation: motor roles and the spread group's outward sign,
+checked by turning each joint in MuJoCo and seeing where its finger goes."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from handloom.sim.hand import SimHand
+from handloom.tasks.hand_model import hand_files
+from handloom.tasks.sim_hand import TaskSimHand
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+@pytest.mark.parametrize("name", ["egg", "water_bottle"])
+def test_flex_curls_toward_the_sensors_and_spread_opens_outward(name, tmp_path):
+    hand = TaskSimHand(SimHand.load(hand_files(EXAMPLES / f"{name}.json", tmp_path).xml))
+    model = hand.sim.model
+    data = mujoco.MjData(model)
+    palm = model.body("palm").id
+    sensors = [i for i in range(model.nsite) if model.site(i).name.startswith("touch")]
+    for motor in hand.motors:
+        joint = model.joint(motor)
+        body = int(joint.bodyid[0])
+        low, high = hand.motor_range(motor)
+        turn = 0.1 if hand.motor_role(motor) == "flex" else 0.1 * hand.outward(motor)
+        data.qpos[:] = 0
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_comPos(model, data)
+        before = data.subtree_com[body].copy()
+        data.qpos[joint.qposadr[0]] = np.clip(turn, low, high)
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_comPos(model, data)
+        after = data.subtree_com[body] - data.xpos[palm]
+        moved = after - (before - data.xpos[palm])
+        if hand.motor_role(motor) == "flex":
+            assert moved[2] > 0, f"{name} {motor}: flexing moves the finger toward the sensors (+z)"
+        else:
+            out = before[:2] - data.subtree_com[palm][:2]  # from the whole hand's centre
+            cosine = moved[:2] @ out / np.linalg.norm(moved[:2]) / np.linalg.norm(out)
+            if abs(cosine) < 0.2:  # a finger on the middle line: no outward, the sign is kept
+                assert hand.outward(motor) == 1.0
+            else:
+                assert cosine > 0, f"{name} {motor}: spread > 0 turns it away from the middle"
+    assert sensors  # the sensors these hands' pads face are on +z (sim/touch.py)
+    assert all(data.site_xmat[i].reshape(3, 3)[2, 2] > 0.5 for i in sensors)
