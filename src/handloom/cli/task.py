@@ -4,13 +4,19 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from handloom.cli.app import JsonOpt, consoles, fail
 from handloom.cli.sim import default_cache
 from handloom.errors import HandloomError
+
+if TYPE_CHECKING:  # the task stage loads only when a task command runs
+    from handloom.tasks.hand_model import HandFiles
+    from handloom.tasks.machine import Machine
+    from handloom.tasks.registry import Task
+    from handloom.tasks.trial import TrialResult, Watcher
 
 task_app = typer.Typer(
     help="Tasks: the paper's four tasks run on a design in simulation, under tactile "
@@ -108,14 +114,14 @@ def run_command(
               f"({100 * successes / len(results):.0f}%)")  # fmt: skip
 
 
-def _run(chosen: object, hand: object, rules: object, seed: int, trials: int,
-         recorder: object, quiet: bool) -> list:  # type: ignore[type-arg]  # fmt: skip
+def _run(chosen: Task, hand: HandFiles, rules: Machine, seed: int, trials: int,
+         recorder: Watcher | None, quiet: bool) -> list[TrialResult]:  # fmt: skip
     from handloom.tasks.trial import run_trial
 
     out, _ = consoles()
     results = []
     for k in range(trials):
-        result = run_trial(chosen, hand, seed + k, rules, recorder if k == 0 else None)  # type: ignore[arg-type]
+        result = run_trial(chosen, hand, seed + k, rules, recorder if k == 0 else None)
         results.append(result)
         if not quiet:
             mark = "ok  " if result.verdict.success else "FAIL"
