@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial.transform import Rotation, Slerp
+from scipy.spatial.transform import Rotation
 
 from handloom.tasks.interface import Hand
 from handloom.tasks.machine import GROUPS, Machine, State, TaskFileError, Transition, Waypoint
@@ -57,6 +57,18 @@ def motors_of(hand: Hand, key: str) -> list[str]:
     return [key]
 
 
+def _slerp(r0: Rotation, r1: Rotation, u: float) -> Rotation:
+    """The turn a fraction ``u`` of the way from ``r0`` to ``r1`` (the shorter way)."""
+    q0, q1 = r0.as_quat(), r1.as_quat()
+    if float(q0 @ q1) < 0:
+        q1 = -q1
+    angle = float(np.arccos(np.clip(q0 @ q1, -1.0, 1.0)))
+    if angle < 1e-6:
+        return r1
+    q = (np.sin((1 - u) * angle) * q0 + np.sin(u * angle) * q1) / np.sin(angle)
+    return Rotation.from_quat(q)
+
+
 class Controller:
     def __init__(self, machine: Machine, hand: Hand, tactile: TactileProcessor,
                  to_flange: ToFlange) -> None:  # fmt: skip
@@ -93,6 +105,10 @@ class Controller:
     def _motors_of(self, key: str) -> list[str]:
         return motors_of(self.hand, key)
 
+    def _sign(self, key: str, motor: str) -> float:
+        """The ``spread`` group's values open the hand (outward) on every side."""
+        return self.hand.outward(motor) if key == "spread" else 1.0
+
     def _enter(self, name: str, now: float) -> None:
         self.state = name
         self.transitions.append((now, name))
@@ -101,8 +117,9 @@ class Controller:
         for key, goal in state.motors.items():
             for motor in self._motors_of(key):
                 low, high = self.hand.motor_range(motor)
-                self.goals[motor] = float(np.clip(goal, low, high))
-        self._ramps = {m: rate for key, rate in state.ramp.items() for m in self._motors_of(key)}
+                self.goals[motor] = float(np.clip(goal * self._sign(key, motor), low, high))
+        self._ramps = {m: rate * self._sign(key, m) for key, rate in state.ramp.items()
+                       for m in self._motors_of(key)}  # fmt: skip
         # The wrist's path: from where it is, through each waypoint, one leg per wrist_seconds.
         self._legs = [self.flange] + [
             self.to_flange(self.machine.waypoints[w]) for w in state.wrist
@@ -118,7 +135,7 @@ class Controller:
         k = min(int(legs), len(self._legs) - 2)
         u = float(np.clip(legs - k, 0.0, 1.0))
         (p0, r0), (p1, r1) = self._legs[k], self._legs[k + 1]
-        turn = Slerp([0.0, 1.0], Rotation.concatenate([r0, r1]))(u)
+        turn = r1 if u >= 1.0 else r0 if u <= 0.0 else _slerp(r0, r1, u)
         return (p0 + u * (p1 - p0), turn), legs >= len(self._legs) - 1
 
     def _ramps_done(self) -> bool:
