@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 from typing import Annotated
 
@@ -17,8 +16,9 @@ sim_app = typer.Typer(
 
 
 def default_cache() -> Path:
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "handloom" / "collision"
+    from handloom.sim.collision import default_cache as library_default  # loaded when used
+
+    return library_default()
 
 
 @sim_app.command("export")

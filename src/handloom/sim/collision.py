@@ -10,6 +10,7 @@ cells) is read back instead of computed again.
 from __future__ import annotations
 
 import hashlib
+import os
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +26,12 @@ CELL_GROWTH = 1.05  # a vertex on a cell's (curved) face still counts as inside 
 CACHE_VERSION = b"cells-v1"
 
 Points = NDArray[np.float64]
+
+
+def default_cache() -> Path:
+    """Where convex pieces are kept between runs (``$XDG_CACHE_HOME/handloom/collision``)."""
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "handloom" / "collision"
 
 
 def _hull(points: Points) -> Points | None:

@@ -7,6 +7,7 @@ from __future__ import annotations
 import re
 import threading
 from collections.abc import Callable, Hashable
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol
 
 from handloom.studio.scene import ComponentMesh, SceneCache
@@ -23,6 +24,7 @@ class PanelHost(Protocol):
     selected: str | None
     parts: dict[str, tuple[Any, Hashable]]  # piece name → (scene handle, version)
     cache: SceneCache
+    root: Path | None  # files are read and written only under it, when set
 
     def do(self, action: Callable[[], Any], locked: bool = True) -> bool:
         """Run one action as a panel's handler does; a refusal is shown, not raised."""
@@ -41,6 +43,10 @@ class PanelHost(Protocol):
         ...
 
     def select(self, node: str | None) -> None: ...
+
+    def confined(self, text: str, what: str) -> Path:
+        """A typed path as the Studio uses it: refused if it leads outside the root."""
+        ...
 
     def add_mesh(self, name: str, mesh: ComponentMesh, opacity: float | None = None) -> Any: ...
 

@@ -13,6 +13,8 @@ server's :class:`Studio` is.
 from __future__ import annotations
 
 import contextlib
+import io
+import socket
 import threading
 import traceback
 from collections.abc import Callable, Hashable
@@ -29,9 +31,17 @@ LATER = 0.3  # s: how long a drag pauses before the slow views follow it
 
 
 class Studio:
-    def __init__(self, state: StudioState, host: str = "127.0.0.1", port: int = 8080) -> None:
+    """The Studio on ``host:port``. Beyond loopback, the page is behind a secret token in its
+    address (:attr:`url`) and files are read and written only under ``root`` (the design's
+    folder unless given); ``root`` confines them on loopback too when given."""
+
+    def __init__(
+        self, state: StudioState, host: str = "127.0.0.1", port: int = 8080,
+        root: Path | None = None,
+    ) -> None:  # fmt: skip
         import viser
 
+        from handloom.studio.gate import TokenGate, is_loopback, new_token
         from handloom.studio.grammar_panel import GrammarPanel
         from handloom.studio.make_panel import MakePanel
         from handloom.studio.shape_panel import ShapePanel
@@ -39,7 +49,18 @@ class Studio:
 
         self.state = state
         self.host = host
-        self.server = viser.ViserServer(host=host, port=port, verbose=False)
+        self.gate: TokenGate | None = None
+        self.token: str | None = None
+        if not is_loopback(host) and root is None:
+            root = state.path.parent if state.path is not None else Path.cwd()
+        self.root = root.resolve() if root is not None else None
+        if is_loopback(host):
+            self.server = viser.ViserServer(host=host, port=port, verbose=False)
+        else:  # viser on loopback, behind the gate that checks the token
+            with contextlib.redirect_stdout(io.StringIO()):  # its banner names the open door
+                self.server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+            self.token = new_token()
+            self.gate = TokenGate(host, port, self.server.get_port(), self.token)
         self.lock = threading.RLock()  # one edit at a time, whichever tab it comes from
         self.selected: str | None = None
         self.parts: dict[str, tuple[Any, Hashable]] = {}  # piece name → (scene handle, version)
@@ -68,7 +89,29 @@ class Studio:
 
     @property
     def url(self) -> str:
+        """The address to open: beyond loopback, with the token (nothing is served without)."""
+        if self.gate is not None:
+            # every address of this machine: name it as other machines reach it
+            shown = socket.gethostname() if self.host in ("0.0.0.0", "::", "") else self.host
+            shown = f"[{shown}]" if ":" in shown else shown  # an IPv6 address
+            return f"http://{shown}:{self.gate.port}/{self.token}/"
         return f"http://{self.host}:{self.server.get_port()}"
+
+    def confined(self, text: str, what: str) -> Path:
+        """The path typed in a box, as the Studio will use it: under the root if there is one
+        (relative paths are taken from the root), refused if it leads outside."""
+        path = Path(text.strip()).expanduser()
+        if not text.strip():
+            raise StudioError(f"type a {what} path first")
+        if self.root is None:
+            return path
+        full = (self.root / path).resolve()
+        if not full.is_relative_to(self.root):
+            raise StudioError(
+                f"{text.strip()}: outside {self.root}, the only folder this Studio reads and "
+                "writes (start it with --root to choose another)"
+            )
+        return full
 
     def _file_folder(self) -> None:
         gui = self.server.gui
@@ -134,7 +177,7 @@ class Studio:
             timer.start()
 
     def _save(self) -> Update:
-        target = Path(self.path_text.value)
+        target = self.confined(self.path_text.value, "file")
         pending = self.discard[1] if self.discard is not None else None
         if pending is not None and target == pending and self.state.path is not None:
             # "Save it first": the design goes to its own file, not over the one to open
@@ -145,7 +188,7 @@ class Studio:
 
     def _reopen(self) -> Update:
         """Open the named file; with unsaved changes, only when asked twice."""
-        path = Path(self.path_text.value)
+        path = self.confined(self.path_text.value, "file")
         if self.state.dirty and self.discard != (self.state.current, path):
             self.discard = (self.state.current, path)
             keep = (
@@ -237,4 +280,6 @@ class Studio:
             self.stopped = True
         for timer in self.timers.values():
             timer.cancel()
+        if self.gate is not None:
+            self.gate.stop()
         self.server.stop()
