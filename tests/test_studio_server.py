@@ -134,7 +134,12 @@ def test_dragging_a_cage_handle_reshapes_or_snaps_back(tmp_path):
     with _paper_studio(tmp_path, "egg", 18460) as studio:
         studio.select("t9")
         shape = studio.shape
-        assert len(shape.handles) == 8 and shape.lines is not None
+        assert not shape.handles and shape.lines is not None, "handles only when asked for"
+        shape.show_handles.value = True
+        assert len(shape.handles) == 8
+        part = np.ptp(studio.state.shape.points[studio.state.assembly.cage.index[
+            studio.state.assembly.design.node("t9").id]], axis=0).min() * SCALE  # fmt: skip
+        assert all(shape.sizes[v] < 0.5 * part for v in shape.handles), "sized to the part"
         vertex = sorted(shape.handles)[-1]
         start = studio.state.shape.points[vertex].copy()
         for step in (0.5, 1.0):  # one drag, two moves: one step to undo
@@ -145,10 +150,10 @@ def test_dragging_a_cage_handle_reshapes_or_snaps_back(tmp_path):
         assert len(studio.state.undo_stack) == 1
         assert "t9" in studio.state.current.shape.cage
         shape.drag(vertex, start + np.array([0.0, -60.0, 0.0]))  # through the part: refused
-        assert "Refused" in studio.message.content
+        assert "Refused" in studio.message.content and "let go" in studio.message.content
         assert np.allclose(studio.state.shape.points[vertex], moved)
+        shape._dropped(vertex)  # let go: the handle goes back where the point is
         assert np.allclose(np.array(shape.handles[vertex].position) / SCALE, moved)
-        studio.state.finish_live_edit()  # the drag ends
         studio.do(studio.state.undo)
         assert np.allclose(studio.state.shape.points[vertex], start)
 
@@ -172,6 +177,7 @@ def test_sliders_edit_live_and_a_gesture_is_one_undo(tmp_path):
         assert shape.sliders["widen"].value == 1.1
         assert len(state.undo_stack) == 2
         shape.target.value = "its whole finger"
+        shape.show_handles.value = True
         assert len(shape.handles) > 8, "the whole finger's cage"
         studio.do(state.undo)
         studio.do(state.undo)

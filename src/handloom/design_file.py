@@ -155,7 +155,15 @@ def parse_record(text: str, source: str) -> DesignRecord:
         raise DesignFileError(
             f"{source}: not JSON: {error.msg} at line {error.lineno} column {error.colno}"
         ) from None
-    version = raw.get("schema_version", SCHEMA_VERSION) if isinstance(raw, dict) else SCHEMA_VERSION
+    if not isinstance(raw, dict) or not {"schema_version", "derivation"} & set(raw):
+        # another file (a build report, a sensor map): say so once, not field by field
+        held = (f"keys {', '.join(list(map(str, raw))[:4])}" + (", …" if len(raw) > 4 else "")
+                if isinstance(raw, dict) and raw else f"a JSON {type(raw).__name__}")  # fmt: skip
+        raise DesignFileError(
+            f"{source}: not a handloom design (one has a schema_version and a derivation; "
+            f"this file has {held})"
+        )
+    version = raw.get("schema_version", SCHEMA_VERSION)
     if version != SCHEMA_VERSION or isinstance(version, bool):
         raise DesignFileError(
             f"{source}: $.schema_version: this handloom reads schema {SCHEMA_VERSION}, "

@@ -16,6 +16,9 @@ from handloom.errors import HandloomError
 from handloom.parts.assembly import Assembly
 
 Array = NDArray[np.float64]
+# mm: a cage closer to rest than this has not moved. Settling the joints after an edit leaves
+# the cages next to it off by ~1e-6 mm of round-off; a design file should not record those.
+MOVED = 1e-4
 
 
 class ShapeRefused(HandloomError):
@@ -29,10 +32,11 @@ class Shape:
     points: Array
 
     def moved(self, assembly: Assembly) -> list[int]:
-        """The nodes whose cage differs from rest."""
+        """The nodes whose cage differs from rest (by more than round-off)."""
         out = []
         for node_id, index in assembly.cage.index.items():
-            if not np.allclose(self.points[index], assembly.cage.points[index], rtol=0, atol=1e-9):
+            if not np.allclose(self.points[index], assembly.cage.points[index], rtol=0,
+                               atol=MOVED):  # fmt: skip
                 out.append(node_id)
         return out
 

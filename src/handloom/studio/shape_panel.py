@@ -1,12 +1,18 @@
 """The Studio's Shape mode: the cage of the selected part (or of its whole finger) with a handle
-on every control point, and the named edits as sliders that act as they move. Joints settle on
-every move; a move the library refuses is undone on screen, with its reason shown.
+on every control point (shown when asked for, sized to the part), and the named edits as sliders
+that act as they move, each with a box for an exact value. Joints settle on every move; a move
+the library refuses is undone on screen, with its reason shown.
 
 A slider reads as the edit made since the part was selected: moving it again replaces its
-earlier edit, and a handle's drag is one edit too, so each gesture is one step to undo."""
+earlier edit, and a handle's drag (from grabbing it to letting go) is one edit too, so each
+gesture is one step to undo. A typed value applies on Enter (or once typing pauses), checked as
+a number in the slider's range; a refused one leaves the edit before it in place."""
 
 from __future__ import annotations
 
+import asyncio
+import math
+import threading
 from typing import Any
 
 import numpy as np
@@ -27,6 +33,39 @@ SLIDERS: dict[str, tuple[float, float, float, float]] = {
     "bend": (-30.0, 30.0, 0.5, 0.0),
 }
 PART, FINGER = "the selected part", "its whole finger"
+TYPED_PAUSE = 1.5  # s: a typed value not yet applied applies once typing pauses this long
+HANDLE_SIZE = 0.3  # of the part's size: a handle big enough to grab, small beside the part
+# viser draws a number box beside each slider that sends every keystroke as a value (typing
+# "100" moves the slider to 1, then 10…): the Studio hides it and gives each slider a box of
+# its own, below it, that applies on Enter.
+HIDE_SLIDER_BOXES = (
+    "<style>.mantine-Slider-root + .mantine-NumberInput-root { display: none; }</style>"
+)
+
+
+def number_text(value: float) -> str:
+    return f"{value:g}"
+
+
+def typed_value(op: str, text: str, accepted: float) -> float:
+    """The number typed in ``op``'s box, checked in its slider's range; refused in the
+    Studio's words, saying what the shape keeps."""
+    low, high, _, _ = SLIDERS[op]
+    unit = "mm at the tip" if op in ("shear", "bend") else "a factor"
+    keeps = f"the shape keeps {op} {number_text(accepted)}"
+    if not text.strip():
+        raise StudioError(f"{op}: type a number from {number_text(low)} to "
+                          f"{number_text(high)}; {keeps}")  # fmt: skip
+    try:
+        value = float(text.strip())
+    except ValueError:
+        raise StudioError(f"{op}: “{text.strip()}” is not a number; {keeps}") from None
+    if not math.isfinite(value) or not low <= value <= high:
+        raise StudioError(
+            f"{op} takes {unit} from {number_text(low)} to {number_text(high)}: "
+            f"{text.strip()} is outside that; {keeps}"
+        )
+    return value
 
 
 def finger_of(studio: PanelHost, node: str) -> int | None:
@@ -50,6 +89,7 @@ class ShapePanel:
         gui = studio.server.gui
         self.studio = studio
         self.handles: dict[int, Any] = {}  # control point → its transform control
+        self.sizes: dict[int, float] = {}  # control point → its handle's size
         self.lines: Any = None
         self.quiet = False  # set while the panel itself moves a slider
         self.editing = False  # set while a slider's or handle's edit is being made
@@ -60,13 +100,32 @@ class ShapePanel:
         self.direction = gui.add_dropdown("Shear and bend", ["across", "through"])
         # a new direction is a new edit: the shear or bend made so far is kept
         self.direction.on_update(studio.handler(self._end_slider_edits))
+        self.show_handles = gui.add_checkbox("Show the cage's handles", False)
+        self.show_handles.on_update(
+            studio.handler(lambda: self.selected(studio.selected, keep_live=True))
+        )
+        gui.add_html(HIDE_SLIDER_BOXES)
         self.sliders = {}
-        for op, (low, high, step, neutral) in SLIDERS.items():
-            label = f"{op} (mm)" if op in ("shear", "bend") else f"{op} (×)"
-            slider = gui.add_slider(label, min=low, max=high, step=step, initial_value=neutral)
-            slider.on_update(self._slider_handler(op))
-            self.sliders[op] = slider
+        self.boxes: dict[str, Any] = {}  # op → its box for a typed value
+        self.typed: dict[str, str] = {}  # op → text typed and not applied yet
+        with gui.add_form(None) as form:  # Enter in a box submits the form
+            for op, (low, high, step, neutral) in SLIDERS.items():
+                label = f"{op} (mm)" if op in ("shear", "bend") else f"{op} (×)"
+                slider = gui.add_slider(label, min=low, max=high, step=step,
+                                        initial_value=neutral)  # fmt: skip
+                slider.on_update(self._slider_handler(op))
+                self.sliders[op] = slider
+                box = gui.add_text(f"{op} =", number_text(neutral),
+                                   hint=f"type a value from {number_text(low)} to "
+                                        f"{number_text(high)}, then Enter")  # fmt: skip
+                box.on_update(self._box_handler(op))
+                self.boxes[op] = box
+        form.on_submit(studio.handler(self.apply_typed))
         self.accepted = {op: spec[3] for op, spec in SLIDERS.items()}
+        self._gestures = threading.Lock()  # the poses that came in, and the worker on them
+        self._poses: dict[int, np.ndarray] = {}  # vertex → its newest pose (mm), not yet made
+        self._ended: set[int] = set()  # vertices let go, whose drag is still to finish
+        self._working = False
 
     # -- the cage and its handles -------------------------------------------------------------
 
@@ -114,7 +173,10 @@ class ShapePanel:
                 colors=(60, 110, 240), thickness=0.0008,
             )  # fmt: skip
         wanted = sorted({int(v) for n in ids for v in assembly.cage.index[n]})
-        for vertex in [v for v in self.handles if v not in wanted]:
+        if not self.show_handles.value:
+            wanted = []
+        size = HANDLE_SIZE * SCALE * self._part_size(ids)
+        for vertex in [v for v in self.handles if v not in wanted or self.sizes[v] != size]:
             self.handles.pop(vertex).remove()
         for vertex in wanted:
             x, y, z = (float(c) * SCALE for c in points[vertex])
@@ -122,10 +184,11 @@ class ShapePanel:
             handle = self.handles.get(vertex)
             if handle is None:
                 handle = self.studio.server.scene.add_transform_controls(
-                    f"/cage/v{vertex}", scale=0.02, disable_rotations=True, position=at
+                    f"/cage/v{vertex}", scale=size, disable_rotations=True, position=at
                 )
                 handle.on_update(self._drag_handler(vertex))
                 self.handles[vertex] = handle
+                self.sizes[vertex] = size
             elif vertex != self.dragging and not np.allclose(handle.position, at, atol=1e-9):
                 handle.position = at
 
@@ -134,42 +197,79 @@ class ShapePanel:
     # callbacks may run late or out of order: each reads the handle's latest pose, and the
     # panel never writes a pose back into a handle being dragged unless a move was refused.
 
+    def _part_size(self, ids: set[int]) -> float:
+        """The median size (mm) of the components shown: what a handle is sized to."""
+        if not ids:
+            return 20.0
+        assembly, points = self.studio.state.assembly, self.studio.state.shape.points
+        sizes = [float(np.ptp(points[assembly.cage.index[n]], axis=0).min()) for n in ids]
+        return max(float(np.median(sizes)), 2.0)
+
     def _drag_handler(self, vertex: int) -> Any:
-        def dragged(_event: Any) -> None:
-            # whatever the phase: even "end" may come before the last "update"
-            with self.studio.lock:
-                handle = self.handles.get(vertex)
-                if handle is None:
+        async def dragged(event: Any) -> None:
+            # on viser's event loop, so the phases come in order; the work is done on a thread,
+            # for the newest pose only: a slow check never queues up behind the hand
+            with self._gestures:
+                if event.phase == "start":
+                    self.dragging = vertex
+                self._poses[vertex] = np.array(event.target.position) / SCALE
+                if event.phase == "end":
+                    self._ended.add(vertex)
+                if self._working:
                     return
-                self.dragging = vertex
-                self.drag(vertex, np.array(handle.position) / SCALE)
-                self.studio.later(f"drag {vertex}", lambda: self._dropped(vertex))
+                self._working = True
+            asyncio.get_running_loop().run_in_executor(None, self._work_on_drags)
 
         return dragged
 
+    def _work_on_drags(self) -> None:
+        while True:
+            with self._gestures:
+                poses, ended = self._poses, self._ended
+                self._poses, self._ended = {}, set()
+                if not poses and not ended:
+                    self._working = False
+                    return
+            with self.studio.lock:
+                for vertex, to in poses.items():
+                    if vertex in self.handles:
+                        self.dragging = vertex
+                        self.drag(vertex, to)
+                for vertex in ended:
+                    self._dropped(vertex)
+
     def _dropped(self, vertex: int) -> None:
-        """A drag has paused: it is one edit, and the handles go where the points are."""
+        """The handle was let go: the drag is one edit, and the handles go where the points
+        are (back, if its last pose was refused)."""
         if self.dragging == vertex:
             self.dragging = None
-            self.studio.state.finish_live_edit()
-            self.selected(self.studio.selected, keep_live=True)
+        self.studio.state.finish_live_edit()
+        handle = self.handles.get(vertex)
+        if handle is not None:
+            handle.position = tuple(self.studio.state.shape.points[vertex] * SCALE)
+        self.selected(self.studio.selected, keep_live=True)
 
-    def drag(self, vertex: int, to: np.ndarray) -> None:
-        """Move a cage control point (mm) as part of one drag; a refused move puts the handle
-        back where the point is."""
+    def drag(self, vertex: int, to: np.ndarray) -> bool:
+        """Move a cage control point (mm) as part of one drag. A refused pose is said at once,
+        while the handle is still in hand; the point stays at its last good place."""
         state = self.studio.state
         if np.array_equal(state.shape.points[vertex], to):
-            return
+            return True
         self._end_slider_edits()
         edit = Edit(op="move", vertex=vertex, to=(float(to[0]), float(to[1]), float(to[2])))
+
+        def move() -> Any:
+            try:
+                return state.edit_shape(edit, live=f"move {vertex}")
+            except StudioError as error:
+                raise StudioError(f"{error}. The point stays at its last good place; let go "
+                                  "and the handle goes back there") from error  # fmt: skip
+
         self.editing = True
         try:
-            done = self.studio.do(lambda: state.edit_shape(edit, live=f"move {vertex}"))
+            return self.studio.do(move)
         finally:
             self.editing = False
-        handle = self.handles.get(vertex)
-        if not done and handle is not None and np.allclose(handle.position, to * SCALE):
-            handle.position = state.shape.points[vertex] * SCALE  # unless a newer pose came
 
     # -- the named edits as sliders -----------------------------------------------------------
 
@@ -213,6 +313,12 @@ class ShapePanel:
             self.editing = False
         if done:
             self.accepted[op] = value
+            if op not in self.typed and self.boxes[op].value != number_text(value):
+                self.quiet = True
+                try:
+                    self.boxes[op].value = number_text(value)
+                finally:
+                    self.quiet = False
         elif self.sliders[op].value == value:  # back, unless a newer value came meanwhile
             self._set_quietly(op, self.accepted[op])
 
@@ -221,8 +327,45 @@ class ShapePanel:
         self.quiet = True
         try:
             self.sliders[op].value = value  # type: ignore[misc]
+            self.typed.pop(op, None)
+            if self.boxes[op].value != number_text(value):
+                self.boxes[op].value = number_text(value)
         finally:
             self.quiet = False
+
+    # -- typed values -------------------------------------------------------------------------
+
+    def _box_handler(self, op: str) -> Any:
+        def typed(_event: object) -> None:
+            if self.quiet:
+                return
+            with self.studio.lock:
+                text = str(self.boxes[op].value)
+                if text == number_text(self.accepted[op]):
+                    self.typed.pop(op, None)
+                    return
+                self.typed[op] = text  # each keystroke: kept, not applied
+            self.studio.later(f"typed {op}", lambda: self.apply_typed(only=op), TYPED_PAUSE)
+
+        return typed
+
+    def apply_typed(self, only: str | None = None) -> None:
+        """Apply the values typed and not applied yet (Enter, or a pause in typing). A value
+        that is not a number in the slider's range is refused, its box shows the value the
+        shape keeps, and the edit before it stays."""
+        for op in [o for o in list(self.typed) if only is None or o == only]:
+            text = self.typed.pop(op)
+            try:
+                value = typed_value(op, text, self.accepted[op])
+            except StudioError:
+                self._set_quietly(op, self.accepted[op])
+                raise
+            if value != self.accepted[op]:
+                self.slide(op, value)
+            if self.accepted[op] == value:
+                self._set_quietly(op, value)
+            else:  # the library refused it: the box says what the shape keeps
+                self._set_quietly(op, self.accepted[op])
 
     def _edit(self, op: str, value: float) -> Edit:
         node = self.studio.selected
