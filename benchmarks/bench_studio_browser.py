@@ -91,9 +91,7 @@ def _settle(page: Any, quiet: float = 1.5, timeout: float = 60.0) -> None:
     """Wait until no frame has changed for ``quiet`` seconds."""
     deadline = time.time() + timeout
     while time.time() < deadline:
-        since = page.evaluate(
-            "() => performance.now() - (window.__frames.changes.at(-1) ?? 0)"
-        )
+        since = page.evaluate("() => performance.now() - (window.__frames.changes.at(-1) ?? 0)")
         if since > quiet * 1000:
             return
         time.sleep(0.1)
@@ -219,8 +217,13 @@ def main() -> None:
             for i in range(events):
                 x = box["x"] + box["width"] * (0.62 if i % 2 else 0.7)
                 y = box["y"] + box["height"] / 2
-                slides.append(_click_to_picture(page, lambda x=x, y=y: page.mouse.click(x, y),
-                                                lambda x=x, y=y: page.mouse.move(x, y)))
+                slides.append(
+                    _click_to_picture(
+                        page,
+                        lambda x=x, y=y: page.mouse.click(x, y),
+                        lambda x=x, y=y: page.mouse.move(x, y),
+                    )
+                )
             out["slider"] = _percentiles(slides)
 
             # number box, where there is one
@@ -262,8 +265,11 @@ def main() -> None:
             stitches = []
             for _ in range(events):
                 count = len(studio.state.undo_stack)
-                stitches.append(_click_to_picture(page, lambda: page.mouse.click(*target),
-                                                  lambda: page.mouse.move(*target)))
+                stitches.append(
+                    _click_to_picture(
+                        page, lambda: page.mouse.click(*target), lambda: page.mouse.move(*target)
+                    )
+                )
                 _wait(lambda c=count: len(studio.state.undo_stack) > c, "the toggle")
             out["stitch"] = _percentiles(stitches)
             browser.close()

@@ -213,6 +213,8 @@ def test_reshape_sense_undo_save_and_export_a_paper_hand(browser, tmp_path):
         state = studio.state
         page.get_by_role("tab", name="Shape").click()
         _click_part(page, studio, "t12")  # a fingertip without its cover drawn
+        page.get_by_text("Show the cage's handles").click()
+        _wait(lambda: len(studio.shape.handles) == 8, "the handles")
         _not_blank(page, tmp_path / "shape.png", "studio-shape.png")
         # drag the handle nearest the camera along its x arrow
         camera = _camera(studio)
@@ -224,7 +226,8 @@ def test_reshape_sense_undo_save_and_export_a_paper_hand(browser, tmp_path):
             state.shape.points[v] * SCALE - camera.position))  # fmt: skip
         start = state.shape.points[vertex].copy()
         outward = 1.0 if start[0] > state.shape.points[:, 0].mean() else -1.0  # from the others
-        grip = np.array(_on_screen(studio, start + np.array([14.0, 0.0, 0.0])))
+        size = studio.shape.sizes[vertex] / SCALE  # mm: the handle's arrow length
+        grip = np.array(_on_screen(studio, start + np.array([0.7 * size, 0.0, 0.0])))
         along = grip - np.array(_on_screen(studio, start))
         along *= outward / np.linalg.norm(along)
         page.mouse.move(*grip)
@@ -265,7 +268,7 @@ def test_reshape_sense_undo_save_and_export_a_paper_hand(browser, tmp_path):
         page.get_by_role("tab", name="Make").click()
         folder = tmp_path / "package"
         # viser's text inputs carry no label the browser ties to them: find it by its value
-        field = page.locator('input[value="build/studio"]').element_handle()
+        field = page.locator(f'input[value="{studio.make.folder.value}"]').element_handle()
         assert field is not None
         field.fill(str(folder))
         field.press("Enter")
@@ -279,6 +282,9 @@ def test_reshape_sense_undo_save_and_export_a_paper_hand(browser, tmp_path):
         assert (folder / "sensor_map.json").exists() and (folder / "bom.csv").exists()
         assert len(list((folder / "knit").glob("*.dat"))) == 8
         assert len(list((folder / "parts").glob("*.stl"))) == 7
+        import mujoco  # the simulation model, as `handloom build` writes it, loads in MuJoCo
+
+        assert mujoco.MjModel.from_xml_path(str(folder / "sim" / "hand.xml")).nbody > 1
 
 
 def test_the_command_serves_a_new_design_grown_undone_and_saved(browser, tmp_path):

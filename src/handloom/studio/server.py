@@ -28,6 +28,7 @@ from handloom.studio.scene import SCALE, ComponentMesh, SceneCache
 from handloom.studio.state import StudioError, StudioState, Update
 
 LATER = 0.3  # s: how long a drag pauses before the slow views follow it
+PANEL_FREE = 0.5  # of the view's half width, each side of its centre, that the panel leaves
 
 
 class Studio:
@@ -249,28 +250,75 @@ class Studio:
             opacity=opacity,
         )
 
-    def _frame_camera(self) -> None:
-        """Start every new tab looking at the whole hand, from the palmar side and below."""
-        meshes = self.cache.meshes(self.state.assembly, self.state.shape.points)
-        points = np.vstack([m.vertices for m in meshes]) * SCALE
-        lo, hi = points.min(axis=0), points.max(axis=0)
-        centre, distance = (lo + hi) / 2, 0.8 * float(np.linalg.norm(hi - lo)) + 0.02
+    def _hand_box(self) -> tuple[np.ndarray, np.ndarray]:
+        """The hand's bounds (m): its cage, which holds every part."""
+        points = self.state.shape.points * SCALE
+        return points.min(axis=0), points.max(axis=0)
+
+    def framing(self, direction: np.ndarray, fov: float, aspect: float = 1.6) -> tuple[
+        np.ndarray, np.ndarray
+    ]:  # fmt: skip
+        """Where a camera looking along ``-direction`` with the vertical field of view
+        ``fov`` (radians) sees the whole hand, with a margin: (look at, position)."""
+        lo, hi = self._hand_box()
+        centre, radius = (lo + hi) / 2, 0.5 * float(np.linalg.norm(hi - lo)) + 0.005
+        # the panel covers the right quarter of the page: fit the narrower of the two angles
+        half = min(fov / 2, np.arctan(np.tan(fov / 2) * aspect * PANEL_FREE))
+        distance = 1.1 * radius / np.sin(half)
+        direction = direction / np.linalg.norm(direction)
+        return centre, centre + direction * distance
+
+    def _frame_camera(self, tabs: bool = False) -> None:
+        """Every new tab, and Reset View, look at the whole hand from the palmar side and below;
+        with ``tabs``, each open tab whose view no longer holds the hand is framed anew, from
+        the side it looks from."""
         camera = self.server.initial_camera
-        camera.look_at = tuple(centre)
-        camera.position = tuple(centre + np.array([0.0, -0.35, 0.94]) * distance)
+        look_at, position = self.framing(np.array([0.0, -0.35, 0.94]), float(camera.fov))
+        camera.position = tuple(position)
+        camera.look_at = tuple(look_at)
         camera.up = (0.0, 1.0, 0.0)
+        if not tabs:
+            return
+        for client in list(self.server.get_clients().values()):
+            seen = client.camera
+            if seen.image_height <= 0 or self._holds_hand(seen):
+                continue
+            direction = np.asarray(seen.position) - np.asarray(seen.look_at)
+            aspect = seen.image_width / seen.image_height
+            look_at, position = self.framing(direction, float(seen.fov), aspect)
+            with client.atomic():  # the position moves the look-at point with it: first
+                seen.position = tuple(position)
+                seen.look_at = tuple(look_at)
+
+    def _holds_hand(self, camera: Any) -> bool:
+        """Whether every corner of the hand's bounds is in a tab's view (with a margin)."""
+        import viser.transforms as tf
+
+        lo, hi = self._hand_box()
+        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                            for z in (lo[2], hi[2])])  # fmt: skip
+        local = (corners - np.asarray(camera.position)) @ tf.SO3(camera.wxyz).as_matrix()
+        if (local[:, 2] <= 0).any():
+            return False
+        half_y = np.tan(camera.fov / 2) * 0.95
+        half_x = np.tan(camera.fov / 2) * camera.image_width / camera.image_height * PANEL_FREE
+        return bool((np.abs(local[:, 0] / local[:, 2]) < half_x).all()
+                    and (np.abs(local[:, 1] / local[:, 2]) < half_y).all())  # fmt: skip
 
     def _on_update(self, update: Update) -> None:
         if update.all:
             self.redraw()  # only meshes whose version changed are sent
         elif update.nodes:
             self.redraw(update.nodes)  # a rule or a shape edit: just the parts it touched
+        if update.all or (update.nodes and not update.shape):  # the hand grew or shrank
+            self._frame_camera(tabs=True)
         if self.selected is not None:  # a rule may relabel it, an undo may take it away
             node = self.state.current.design.node_now(self.selected)
             self.selected = node.name if node is not None else None
         try:
             self.grammar.updated(update)
-            self.shape.selected(self.selected, keep_live=True)  # joints settle: handles follow
+            if update.all or update.nodes or update.shape:  # not a save: sliders stay put
+                self.shape.selected(self.selected, keep_live=True)  # joints settle: handles follow
             self.touch.updated(update)
         except HandloomError as error:  # the edit went through: a view could not follow it
             self.note(str(error))

@@ -34,7 +34,7 @@ SLIDERS: dict[str, tuple[float, float, float, float]] = {
 }
 PART, FINGER = "the selected part", "its whole finger"
 TYPED_PAUSE = 1.5  # s: a typed value not yet applied applies once typing pauses this long
-HANDLE_SIZE = 0.3  # of the part's size: a handle big enough to grab, small beside the part
+HANDLE_SIZE = 0.5  # of the part's size: a handle big enough to grab, small beside the part
 # viser draws a number box beside each slider that sends every keystroke as a value (typing
 # "100" moves the slider to 1, then 10…): the Studio hides it and gives each slider a box of
 # its own, below it, that applies on Enter.
@@ -198,11 +198,12 @@ class ShapePanel:
     # panel never writes a pose back into a handle being dragged unless a move was refused.
 
     def _part_size(self, ids: set[int]) -> float:
-        """The median size (mm) of the components shown: what a handle is sized to."""
+        """The size (mm) of the components shown, the median of their middle extents: what
+        a handle is sized to."""
         if not ids:
             return 20.0
         assembly, points = self.studio.state.assembly, self.studio.state.shape.points
-        sizes = [float(np.ptp(points[assembly.cage.index[n]], axis=0).min()) for n in ids]
+        sizes = [float(np.median(np.ptp(points[assembly.cage.index[n]], axis=0))) for n in ids]
         return max(float(np.median(sizes)), 2.0)
 
     def _drag_handler(self, vertex: int) -> Any:
