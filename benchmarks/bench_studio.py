@@ -75,11 +75,10 @@ def main() -> None:
 
         select_times = _timed(click)
         studio.do(lambda: studio.select(last.at))
-        options = list(grammar.rule_choice.options)
-        other = next(o for o in options if o != last.describe())
+        other = next(step for step in grammar.steps.values() if step != last)
 
         def choose(i: int) -> None:
-            grammar.rule_choice.value = other if i % 2 else last.describe()  # type: ignore[misc]
+            grammar.choose(other if i % 2 else last)
 
         preview_times = _timed(choose)
 
@@ -87,7 +86,7 @@ def main() -> None:
             assert studio.do(grammar.apply), studio.message.content
 
         def prepare() -> None:
-            grammar.rule_choice.value = last.describe()  # type: ignore[misc]
+            grammar.choose(last)
 
         def undo_and_prepare() -> None:
             state.undo()

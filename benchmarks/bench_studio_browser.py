@@ -197,7 +197,10 @@ def main() -> None:
             apply_button = page.get_by_role("button", name="Apply rule")
             applies = []
             for _ in range(events):
-                studio.do(lambda: setattr(grammar.rule_choice, "value", last.describe()))
+                if hasattr(grammar, "choose"):  # the rules listed in words, options apart
+                    studio.do(lambda: grammar.choose(last))
+                else:  # the Studio before: one entry per application
+                    studio.do(lambda: setattr(grammar.rule_choice, "value", last.describe()))
                 _wait(lambda: bool(grammar.preview_handles), "the preview")
                 applies.append(_click_to_picture(page, apply_button.click, apply_button.hover))
                 _wait(lambda: "applied" in studio.message.content, "the rule")

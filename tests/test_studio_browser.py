@@ -156,10 +156,14 @@ def _click_part(page, studio: Studio, node: str) -> None:
     page.get_by_text(f"Selected {node}").wait_for(timeout=20_000)
 
 
-def _choose_rule(page, rule: str, preview: str) -> None:
-    """Choose a rule application from the list, and wait for its preview to say ``preview``."""
+def _choose_rule(page, rule: str, preview: str, option: str | None = None) -> None:
+    """Choose a rule from the list (by its name and part, "Rf15 at S4"), and one of its
+    options if given, and wait for its preview to say ``preview``."""
     page.get_by_label("Rule").click()
     page.get_by_role("option", name=re.compile(f"^{re.escape(rule)}")).click()
+    if option is not None:
+        page.get_by_label("Options").click()
+        page.get_by_role("option", name=re.compile(f"^{re.escape(option)}")).click()
     page.get_by_text(re.compile(f"Preview: .*{preview}")).wait_for(timeout=20_000)
 
 
@@ -304,7 +308,7 @@ def test_the_command_serves_a_new_design_grown_undone_and_saved(browser, tmp_pat
         page = _open(browser, url)
         page.mouse.click(640, 400)  # the wrist, in the middle of the view
         page.get_by_text("Selected W0").wait_for(timeout=20_000)
-        _choose_rule(page, "Rp1 at W0 side up", "adds C1")
+        _choose_rule(page, "Rp1 at W0", "adds C1", option="side up")
         page.get_by_role("button", name="Apply rule").click()
         page.get_by_text(re.compile("applied Rp1")).wait_for(timeout=20_000)
         assert [s["rule"] for s in _save(page, design)["derivation"]] == ["Rp1"]

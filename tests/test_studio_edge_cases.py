@@ -69,6 +69,7 @@ def test_a_handle_ends_where_the_browser_last_put_it(tmp_path):
 
     with _studio(_egg(tmp_path)) as studio:
         studio.select("t9")
+        studio.shape.show_handles.value = True
         vertex = sorted(studio.shape.handles)[-1]
         start = studio.state.shape.points[vertex].copy()
         name = studio.shape.handles[vertex].name
@@ -179,8 +180,9 @@ def test_errors_that_are_not_refusals_are_shown_too(tmp_path):
     with _studio(_egg(tmp_path)) as studio:
         (tmp_path / "a-file").write_text("")
         studio.make.folder.value = str(tmp_path / "a-file" / "out")
-        studio.do(studio.make.export, locked=False)
-        assert studio.message.content.startswith("**Failed:**")
+        studio.do(studio.make.export, locked=False)  # checked before anything is built
+        assert studio.message.content.startswith("**Refused:**")
+        assert "a-file is a file, not a folder" in studio.message.content
         assert not studio.make.progress.visible
         studio.path_text.value = str(tmp_path / "bad\0name.json")
         studio.do(studio._save)
@@ -195,6 +197,7 @@ def test_a_preview_that_draws_nothing_is_worked_out_again_after_a_shape_edit():
         grammar = studio.grammar
         assert grammar.preview_text.content == "Preview: closes the palm."
         assert not grammar.preview_handles
+        studio.shape.show_handles.value = True
         vertex = max(studio.shape.handles)
         studio.shape.drag(vertex, studio.state.shape.points[vertex] * 1.002)
         assert "shape move" in studio.message.content, studio.message.content
@@ -272,24 +275,44 @@ def test_a_refusal_mid_gesture_keeps_the_value_sent_after_it(tmp_path):
         assert slider.value == 9.0
 
 
-def test_a_drag_whose_end_comes_before_its_last_move_still_settles(tmp_path):
+def test_a_drag_is_one_step_however_long_it_pauses(tmp_path):
+    """The phases come in order on viser's event loop; a drag ends when the handle is let
+    go, not when it pauses, and only the newest pose is worked out."""
     from types import SimpleNamespace
 
     with _studio(_egg(tmp_path)) as studio:
         studio.select("t9")
         shape = studio.shape
+        shape.show_handles.value = True
         vertex = sorted(shape.handles)[-1]
         handle = shape.handles[vertex]
         start = studio.state.shape.points[vertex].copy()
         callback = handle._impl_aux.update_cb[0]
-        handle._impl.position = (start + np.array([1.0, 0, 0])) * SCALE  # as viser stores it
-        callback(SimpleNamespace(phase="update"))
-        handle._impl.position = (start + np.array([2.0, 0, 0])) * SCALE  # as viser stores it
-        callback(SimpleNamespace(phase="end"))  # ahead of the last move's callback
-        callback(SimpleNamespace(phase="update"))
-        time.sleep(1.0)  # the drag has paused
-        assert shape.dragging is None
+        loop = studio.server.get_event_loop()
+
+        def browser(phase: str, dx: float) -> None:
+            handle._impl.position = (start + np.array([dx, 0, 0])) * SCALE  # as viser stores it
+            event = SimpleNamespace(phase=phase, target=handle)
+            asyncio.run_coroutine_threadsafe(callback(event), loop).result()
+
+        browser("start", 0.0)
+        for k in range(1, 4):
+            browser("update", 0.5 * k)
+            deadline = time.time() + 20
+            while not np.allclose(studio.state.shape.points[vertex][0], start[0] + 0.5 * k):
+                assert time.time() < deadline
+                time.sleep(0.05)
+            time.sleep(0.6)  # a pause longer than the one that used to end a drag
+        browser("end", 1.5)
+        deadline = time.time() + 20
+        while shape.dragging is not None or studio.state._live is not None:
+            assert time.time() < deadline
+            time.sleep(0.05)
         assert len(studio.state.undo_stack) == 1, "one drag, one step"
+        moves = [e for e in studio.state.current.shape.edits if e.op == "move"]
+        base = [e for e in StudioState.open(ROOT / "examples" / "egg.json").current.shape.edits
+                if e.op == "move"]  # fmt: skip
+        assert len(moves) == len(base) + 1, "one move edit in the file"
         studio.do(studio.state.undo)
         assert np.allclose(np.array(shape.handles[vertex].position) / SCALE, start)
 

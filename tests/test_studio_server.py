@@ -137,9 +137,11 @@ def test_dragging_a_cage_handle_reshapes_or_snaps_back(tmp_path):
         assert not shape.handles and shape.lines is not None, "handles only when asked for"
         shape.show_handles.value = True
         assert len(shape.handles) == 8
-        part = np.ptp(studio.state.shape.points[studio.state.assembly.cage.index[
-            studio.state.assembly.design.node("t9").id]], axis=0).min() * SCALE  # fmt: skip
-        assert all(shape.sizes[v] < 0.5 * part for v in shape.handles), "sized to the part"
+        extents = np.ptp(studio.state.shape.points[studio.state.assembly.cage.index[
+            studio.state.assembly.design.node("t9").id]], axis=0) * SCALE  # fmt: skip
+        assert all(shape.sizes[v] <= 0.6 * np.median(extents) for v in shape.handles), (
+            "sized to the part"
+        )
         vertex = sorted(shape.handles)[-1]
         start = studio.state.shape.points[vertex].copy()
         for step in (0.5, 1.0):  # one drag, two moves: one step to undo

@@ -1,9 +1,11 @@
-"""The Studio's Grammar mode: the rule applications at the selected part, each with its options
-(side, turn, branches) and a preview of what it adds, drawn see-through on the hand; applying
-one; and the design graph beside the model."""
+"""The Studio's Grammar mode: the rules at the selected part in words, each with its options
+(side, turn, branches) listed under it, and a preview of what it adds, drawn see-through in a
+colour of its own; applying one; and the design graph beside the model (its selected part ringed,
+and a list to select a part by name)."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 from handloom.errors import HandloomError
@@ -12,49 +14,125 @@ from handloom.studio.panel_host import PanelHost, panel_svg
 from handloom.studio.state import Snapshot, StudioError, Update
 
 NO_RULE = "(select a green part)"
+NO_PART = "(none)"
 CHOOSE = "(choose the next rule)"
+NO_OPTIONS = "(no options)"
 PREVIEW_OPACITY = 0.45
+PREVIEW_COLOUR = (70, 130, 235)  # blue: what a rule would make, apart from green open parts
+FINISHING = ("cap", "end", "finish", "close")  # rules that stop growth: listed after the rest
+HINTS = (
+    "Green parts are open: a rule grows the hand from one. *P* is the palm as a whole (at a "
+    "palm part, *Rf2 at P* closes it); in the graph, *k* is how many palm cells are still free "
+    "and *open* lists the symbols a rule must still replace."
+)
 
 
 class GrammarPanel:
     def __init__(self, studio: PanelHost) -> None:
         gui = studio.server.gui
         self.studio = studio
-        self.steps: dict[str, Step] = {}
+        self.steps: dict[str, Step] = {}  # "rule label · option label" → its step
+        self.groups: dict[str, dict[str, Step]] = {}  # rule label → option label → step
         self.preview_handles: list[Any] = []
         self.drawn: tuple[Snapshot, Step | None] | None = None
         self.selected_text = gui.add_markdown("Nothing selected.")
         self.rule_choice = gui.add_dropdown("Rule", [NO_RULE])
-        self.rule_choice.on_update(studio.handler(self.show_preview))
+        self.rule_choice.on_update(studio.handler(self._rule_chosen))
+        self.option_choice = gui.add_dropdown("Options", [NO_OPTIONS])
+        self.option_choice.on_update(studio.handler(self.show_preview))
+        gui.add_markdown(HINTS)
         self.preview_text = gui.add_markdown("")
         gui.add_button("Apply rule").on_click(studio.handler(self.apply))
+        self.part_choice = gui.add_dropdown("Part", self._part_names(), hint="select a part "
+                                            "by its name in the design graph below")  # fmt: skip
+        self.part_choice.on_update(studio.handler(self._part_chosen))
         self.graph = gui.add_html(self._graph_html())
 
+    def _part_names(self) -> list[str]:
+        return [NO_PART, *(n.name for n in self.studio.state.current.design.nodes.values())]
+
+    def _part_chosen(self) -> None:
+        chosen = str(self.part_choice.value)
+        if chosen != NO_PART and chosen != self.studio.selected:
+            self.studio.select(chosen)
+
     def _graph_html(self) -> str:
-        """The design graph, drawn as `handloom graph` draws it, scaled to the panel."""
+        """The design graph, drawn as `handloom graph` draws it, at its own size; the selected
+        part ringed in blue."""
         from handloom.grammar.graph_svg import render_svg
 
-        return panel_svg(render_svg(self.studio.state.current.design), "handloom-graph")
+        node = self.studio.selected
+        ring = (f'.handloom-graph g.node[data-node="{node}"] circle '
+                "{ stroke: #1f5eea; stroke-width: 5; }") if node else ""  # fmt: skip
+        return panel_svg(render_svg(self.studio.state.current.design), "handloom-graph", ring)
 
     def selected(self, node: str | None, choose_first: bool = True) -> None:
-        """List the rule applications at ``node``; the first is previewed, or (after a rule,
-        so that a second click on Apply applies nothing unchosen) none is chosen."""
+        """List the rules at ``node`` in words; the first is previewed, or (after a rule, so
+        that a second click on Apply applies nothing unchosen) none is chosen."""
+        design = self.studio.state.current.design
         here = self.studio.state.rules_at(node) if node is not None else []
-        self.steps = {a.step.describe(): a.step for a in here}
-        options = list(self.steps) or [NO_RULE if node is None else "(no rule applies here)"]
-        if self.steps and not choose_first:
+        self.groups = {}
+        for application in here:
+            step = application.step
+            base, _, detail = application.description.partition(":")
+            words = base if step.options() else application.description
+            label = f"{step.rule} at {step.at}: {words}"
+            option = ", ".join(f"{k} {v}" for k, v in step.options().items()) or NO_OPTIONS
+            if detail.strip() and step.options():
+                option += f" ({detail.strip()})"
+            self.groups.setdefault(label, {})[option] = step
+        order = sorted(self.groups, key=lambda g: g.split(": ", 1)[1].startswith(FINISHING))
+        self.groups = {g: self.groups[g] for g in order}
+        self.steps = {f"{g} · {o}": st for g, options in self.groups.items()
+                      for o, st in options.items()}  # fmt: skip
+        options = list(self.groups) or [NO_RULE if node is None else "(no rule applies here)"]
+        if self.groups and not choose_first:
             options = [CHOOSE, *options]
         self.rule_choice.options = options
         if self.rule_choice.value != options[0]:
-            self.rule_choice.value = options[0]  # type: ignore[misc]  # previews it
-        self.show_preview()
+            self.rule_choice.value = options[0]  # type: ignore[misc]
+        self._rule_chosen()
+        names = self._part_names()
+        if list(self.part_choice.options) != names:
+            self.part_choice.options = names
+        if self.part_choice.value != (node or NO_PART):
+            self.part_choice.value = node or NO_PART  # type: ignore[misc]
+        self.graph.content = self._graph_html()
         if node is None:
             self.selected_text.content = "Nothing selected."
         else:
-            self.selected_text.content = f"{len(here)} rule application(s) at {node}"
+            what = design.grammar.component_of(design.node(node).symbol).name.lower()
+            self.selected_text.content = (
+                f"**{node}**, a {what}: {len(self.groups)} rule(s), {len(here)} way(s) to "
+                "apply them"
+            )
+
+    def _rule_chosen(self) -> None:
+        """List the chosen rule's options (the first chosen) and preview it."""
+        options = list(self.groups.get(str(self.rule_choice.value), {})) or [NO_OPTIONS]
+        if list(self.option_choice.options) != options:
+            self.option_choice.options = options
+        if self.option_choice.value != options[0]:
+            self.option_choice.value = options[0]  # type: ignore[misc]
+        self.show_preview()
+
+    def choose(self, step: Step) -> None:
+        """Choose ``step`` in the lists (and preview it), as a designer would."""
+        for group, options in self.groups.items():
+            for option, candidate in options.items():
+                if candidate == step:
+                    self.rule_choice.value = group  # type: ignore[misc]
+                    self.option_choice.value = option  # type: ignore[misc]
+                    self.show_preview()
+                    return
+        raise StudioError(f"{step.describe()} does not apply at the selected part")
+
+    def current_step(self) -> Step | None:
+        options = self.groups.get(str(self.rule_choice.value), {})
+        return options.get(str(self.option_choice.value))
 
     def chosen(self) -> Step:
-        step = self.steps.get(self.rule_choice.value)
+        step = self.current_step()
         if step is None:
             raise StudioError("select a green part, then a rule that applies there")
         return step
@@ -62,7 +140,7 @@ class GrammarPanel:
     def show_preview(self) -> None:
         """Draw what the chosen rule would add, see-through, and say what it does, or why it
         would be refused."""
-        step = self.steps.get(self.rule_choice.value)
+        step = self.current_step()
         drawn = self.drawn
         if drawn is not None and drawn[0] is self.studio.state.current and drawn[1] == step:
             return  # already shown (choosing an option and listing them both ask)
@@ -85,14 +163,20 @@ class GrammarPanel:
             now = self.studio.parts.get(mesh.node)
             if now is None or now[1] != mesh.version:
                 name = f"/preview/{mesh.node.replace(' ', '_')}"
-                self.preview_handles.append(self.studio.add_mesh(name, mesh, PREVIEW_OPACITY))
+                tinted = replace(mesh, colour=PREVIEW_COLOUR)
+                self.preview_handles.append(self.studio.add_mesh(name, tinted, PREVIEW_OPACITY))
         design = made.snapshot.design
-        added = ", ".join(f"{n} ({design.node(n).symbol})" for n in made.added)
+
+        def named(n: str) -> str:
+            part = design.grammar.component_of(design.node(n).symbol).name.lower()
+            return f"{n}, a {part}"
+
+        added = "; ".join(named(n) for n in made.added)
         said = [f"adds {added}"] if made.added else []
         said += [f"turns {old} into {new}" for old, new in made.relabelled]
         said += ["closes the palm"] if made.palm_closed else []
         said += [f"remakes cover {name}" for name in sorted(made.covers)]
-        shown = " (drawn see-through)" if self.preview_handles else ""
+        shown = " (drawn see-through in blue)" if self.preview_handles else ""
         notes = "".join(f"\n\n- {note}" for note in made.notes)
         self.preview_text.content = (
             f"Preview: {', '.join(said) or 'changes no part'}{shown}.{notes}"
@@ -103,7 +187,6 @@ class GrammarPanel:
 
     def updated(self, update: Update) -> None:
         if update.all or (update.nodes and not update.shape):  # the derivation changed
-            self.graph.content = self._graph_html()
-            self.selected(self.studio.selected, choose_first=False)
+            self.selected(self.studio.selected, choose_first=False)  # redraws the graph
         elif (update.shape or update.sensors) and self.steps:  # the preview follows, once a
             self.studio.later("preview", self.show_preview)  # drag pauses

@@ -4,7 +4,6 @@ import nothing from the server that builds them (the server imports the panels).
 
 from __future__ import annotations
 
-import re
 import threading
 from collections.abc import Callable, Hashable
 from pathlib import Path
@@ -51,8 +50,11 @@ class PanelHost(Protocol):
     def add_mesh(self, name: str, mesh: ComponentMesh, opacity: float | None = None) -> Any: ...
 
 
-def panel_svg(svg: str, css_class: str) -> str:
-    """An SVG drawing as panel HTML, scaled to the panel's width."""
-    svg = re.sub(r'<svg([^>]*?) width="[^"]*" height="[^"]*"', r'<svg\1 width="100%"', svg,
-                 count=1)  # fmt: skip
-    return f'<div class="{css_class}">{svg}</div>'
+def panel_svg(svg: str, css_class: str, extra_css: str = "") -> str:
+    """An SVG drawing as panel HTML at its own size (labels stay readable), in a box that
+    scrolls both ways when the drawing is bigger than the panel."""
+    style = f"<style>{extra_css}</style>" if extra_css else ""
+    return (
+        f'{style}<div class="{css_class}" style="overflow:auto; max-height:45vh; '
+        f'border:1px solid #dddddd; border-radius:4px">{svg}</div>'
+    )
