@@ -26,6 +26,7 @@ import socket
 import statistics
 import time
 from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -45,7 +46,7 @@ FLAGS = [
     "--disable-background-networking", "--disable-component-update", "--disable-sync",
     "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
 ]  # fmt: skip
-VIEW = {"width": 1280, "height": 800}
+VIEW: Any = {"width": 1280, "height": 800}
 
 # After every animation frame, the canvas drawn small and hashed; each change is time-stamped.
 WATCH = """() => {
@@ -220,13 +221,9 @@ def main() -> None:
             for i in range(events):
                 x = box["x"] + box["width"] * (0.62 if i % 2 else 0.7)
                 y = box["y"] + box["height"] / 2
-                slides.append(
-                    _click_to_picture(
-                        page,
-                        lambda x=x, y=y: page.mouse.click(x, y),
-                        lambda x=x, y=y: page.mouse.move(x, y),
-                    )
-                )
+                at = (x, y)
+                slides.append(_click_to_picture(page, partial(page.mouse.click, *at),
+                                                partial(page.mouse.move, *at)))  # fmt: skip
             out["slider"] = _percentiles(slides)
 
             # number box, where there is one
@@ -273,7 +270,7 @@ def main() -> None:
                         page, lambda: page.mouse.click(*target), lambda: page.mouse.move(*target)
                     )
                 )
-                _wait(lambda c=count: len(studio.state.undo_stack) > c, "the toggle")
+                _wait(partial(lambda c: len(studio.state.undo_stack) > c, count), "the toggle")
             out["stitch"] = _percentiles(stitches)
             browser.close()
     finally:
