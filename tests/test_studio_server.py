@@ -200,3 +200,59 @@ def test_the_design_graph_beside_the_model_stays_in_step(studio):
     assert studio.grammar.graph.content != before and "C1" in studio.grammar.graph.content
     studio.state.undo()
     assert studio.grammar.graph.content == before
+
+
+def test_rules_are_listed_in_words_with_their_options_under_them(studio):
+    from handloom.studio.grammar_panel import PREVIEW_COLOUR
+
+    studio.select("W0")
+    grammar = studio.grammar
+    rules = list(grammar.rule_choice.options)
+    assert "Rp1 at W0: add a palm connector beside the wrist" in rules
+    assert len(rules) == len(set(rules)), "one entry per rule, not per option"
+    grammar.rule_choice.value = "Rp1 at W0: add a palm connector beside the wrist"
+    options = list(grammar.option_choice.options)
+    assert any(o.startswith("side up (C on cell (0, 1))") for o in options), options
+    assert "adds C1, a palm connector" in grammar.preview_text.content
+    assert "blue" in grammar.preview_text.content
+    preview = studio.cache.meshes(studio.state.preview(grammar.chosen()).assembly,
+                                  studio.state.preview(grammar.chosen()).shape.points,
+                                  frozenset({"C1"}), forget=False)  # fmt: skip
+    assert preview and all(mesh.colour != PREVIEW_COLOUR for mesh in preview), (
+        "the open parts keep their green: the preview's blue is its own"
+    )
+
+
+def test_at_a_knuckle_growing_a_finger_comes_before_capping_it():
+    from handloom.design_file import load_design
+    from handloom.grammar.derivation import derive
+    from handloom.studio.state import Snapshot
+
+    wing, _ = load_design(ROOT / "examples" / "wing_screw.json")
+    for count in range(1, len(wing.steps)):
+        state = StudioState(Snapshot(derive(wing.grammar, wing.steps[:count])))
+        knuckles = [n.name for n in state.current.design.nodes.values()
+                    if {"Rf1", "Rf3"} <= {a.step.rule for a in state.rules_at(n.name)}]  # fmt: skip
+        if knuckles:
+            break
+    made = Studio(state, port=18490)
+    try:
+        made.select(knuckles[0])
+        rules = list(made.grammar.rule_choice.options)
+        assert rules[0].startswith("Rf3") and "start a finger" in rules[0], rules
+        cap = next(r for r in rules if r.startswith("Rf1"))
+        assert rules.index(cap) > rules.index(rules[0]) and "cap this knuckle" in cap
+        assert "Preview: adds" in made.grammar.preview_text.content, "the finger previewed"
+    finally:
+        made.stop()
+
+
+def test_the_graph_shows_the_selection_at_a_readable_size_and_the_part_list_sets_it(studio):
+    studio.state.apply(Step(rule="Rp1", at="W0", side="up"))
+    graph = studio.grammar.graph.content
+    assert 'width="100%"' not in graph and "overflow:auto" in graph, "its own size, scrolling"
+    studio.grammar.part_choice.value = "C1"  # chosen by name
+    assert studio.selected == "C1"
+    assert 'data-node="C1"] circle' in studio.grammar.graph.content, "ringed in the graph"
+    studio.select("W0")
+    assert studio.grammar.part_choice.value == "W0"
