@@ -16,6 +16,8 @@ drawn small onto a 2D canvas and hashed; a frame "differs" when its hash does. I
 how many frames changed during 3 s with nothing happening (none is the aim).
 
     PYTHONPATH=src .venv/bin/python benchmarks/bench_studio_browser.py [--events N]
+
+A click whose picture never changed within 30 s is counted apart (``no_change``).
 """
 
 from __future__ import annotations
@@ -74,10 +76,14 @@ def _free_port() -> int:
         return int(s.getsockname()[1])
 
 
-def _percentiles(ms: list[float]) -> dict[str, Any]:
-    ms = sorted(ms)
-    return {"p50_ms": round(statistics.median(ms), 1), "p95_ms": round(ms[int(0.95 * len(ms))], 1),
-            "raw_ms": [round(m, 1) for m in ms]}  # fmt: skip
+def _percentiles(times: list[float | None]) -> dict[str, Any]:
+    ms = sorted(t for t in times if t is not None)
+    out: dict[str, Any] = {"no_change": len(times) - len(ms)}
+    if ms:
+        out["p50_ms"] = round(statistics.median(ms), 1)
+        out["p95_ms"] = round(ms[int(0.95 * len(ms))], 1)
+        out["raw_ms"] = [round(m, 1) for m in ms]
+    return out
 
 
 def _wait(condition: Callable[[], bool], what: str, timeout: float = 120.0) -> None:
@@ -100,8 +106,8 @@ def _settle(page: Any, quiet: float = 1.5, timeout: float = 60.0) -> None:
 
 def _click_to_picture(
     page: Any, act: Callable[[], None], hover: Callable[[], None] | None = None,
-    timeout: float = 60.0,
-) -> float:  # fmt: skip
+    timeout: float = 30.0,
+) -> float | None:  # fmt: skip
     """ms from ``act`` (a click in the page) to the first changed frame. The pointer is moved
     to the target first (``hover``) and the picture left to settle: viser highlights a
     clickable mesh under the pointer, which is not the click's answer."""
@@ -116,7 +122,7 @@ def _click_to_picture(
         if first is not None:
             return float(first - start)
         time.sleep(0.02)
-    raise TimeoutError("the picture never changed")
+    return None  # the picture never changed (counted apart)
 
 
 def _client(studio: Studio) -> Any:
@@ -218,8 +224,10 @@ def main() -> None:
             box = track.bounding_box()
             assert box is not None
             slides = []
-            for i in range(events):
-                x = box["x"] + box["width"] * (0.62 if i % 2 else 0.7)
+            low, high = slider.min, slider.max
+            for i in range(events):  # lengthen 1.1, then 1.2: the same values in any layout
+                value = 1.2 if i % 2 else 1.1
+                x = box["x"] + box["width"] * (value - low) / (high - low)
                 y = box["y"] + box["height"] / 2
                 at = (x, y)
                 slides.append(_click_to_picture(page, partial(page.mouse.click, *at),
@@ -229,13 +237,15 @@ def main() -> None:
             # number box, where there is one
             boxes = getattr(studio.shape, "boxes", None)
             if boxes is not None:
-                field = page.locator(f'[id="{boxes["lengthen"]._impl.uuid}"]')
+                # viser ties the box's label to no input: the input in the label's row
+                label = page.locator(f'label[for="{boxes["lengthen"]._impl.uuid}"]')
+                field = label.locator("xpath=ancestor::*[.//input][1]").locator("input").first
                 typed = []
                 for i in range(events):
-                    value = "1.3" if i % 2 else "1.4"
+                    text = "1.2" if i % 2 else "1.1"
 
-                    def type_value(value: str = value) -> None:
-                        field.fill(value)
+                    def type_value(text: str = text) -> None:
+                        field.fill(text)
                         field.press("Enter")
 
                     typed.append(_click_to_picture(page, type_value, field.hover))
@@ -275,10 +285,10 @@ def main() -> None:
             browser.close()
     finally:
         studio.stop()
-    floor95 = out["floor"]["p95_ms"]
+    floor95 = out["floor"].get("p95_ms")
     out["ratios_to_floor_p95"] = {k: round(out[k]["p95_ms"] / floor95, 2)
                                   for k in ("apply", "slider", "stitch", "number_box")
-                                  if k in out}  # fmt: skip
+                                  if k in out and "p95_ms" in out[k] and floor95}  # fmt: skip
     print(json.dumps(out, indent=2))
 
 
