@@ -107,10 +107,11 @@ def _settle(page: Any, quiet: float = 1.5, timeout: float = 60.0) -> None:
 def _click_to_picture(
     page: Any, act: Callable[[], None], hover: Callable[[], None] | None = None,
     timeout: float = 30.0,
-) -> float | None:  # fmt: skip
-    """ms from ``act`` (a click in the page) to the first changed frame. The pointer is moved
-    to the target first (``hover``) and the picture left to settle: viser highlights a
-    clickable mesh under the pointer, which is not the click's answer."""
+) -> tuple[float | None, float | None]:  # fmt: skip
+    """ms from ``act`` (a click in the page) to the first changed frame, and to the last one
+    before the picture settles (no change for 1.5 s). The pointer is moved to the target
+    first (``hover``) and the picture left to settle: viser highlights a clickable mesh under
+    the pointer, which is not the click's answer."""
     if hover is not None:
         hover()
     _settle(page)
@@ -120,9 +121,16 @@ def _click_to_picture(
     while time.time() < deadline:
         first = page.evaluate(f"() => window.__frames.changes.find(t => t > {start}) ?? null")
         if first is not None:
-            return float(first - start)
+            _settle(page)
+            last = page.evaluate("() => window.__frames.changes.at(-1)")
+            return float(first - start), float(last - start)
         time.sleep(0.02)
-    return None  # the picture never changed (counted apart)
+    return None, None  # the picture never changed (counted apart)
+
+
+def _both(times: list[tuple[float | None, float | None]]) -> dict[str, Any]:
+    return {"first_change": _percentiles([t[0] for t in times]),
+            "settled": _percentiles([t[1] for t in times])}  # fmt: skip
 
 
 def _client(studio: Studio) -> Any:
@@ -187,7 +195,7 @@ def main() -> None:
 
                 return act
 
-            floor = [_click_to_picture(page, orbit(i), lambda: page.mouse.move(700, 500))
+            floor = [_click_to_picture(page, orbit(i), partial(page.mouse.move, 700, 500))
                      for i in range(events)]  # fmt: skip
             _frame_whole_hand(studio)
 
@@ -212,8 +220,8 @@ def main() -> None:
                 applies.append(_click_to_picture(page, apply_button.click, apply_button.hover))
                 _wait(lambda: "applied" in studio.message.content, "the rule")
                 studio.do(studio.state.undo)
-            out["floor"] = _percentiles(floor)
-            out["apply"] = _percentiles(applies)
+            out["floor"] = _both(floor)
+            out["apply"] = _both(applies)
 
             # slider: lengthen the fingertip by clicking its track
             page.get_by_role("tab", name="Shape").click()
@@ -221,18 +229,24 @@ def main() -> None:
             slider = studio.shape.sliders["lengthen"]
             track = page.locator(f'[id="{slider._impl.uuid}"]')
             track.wait_for(timeout=60_000)
-            box = track.bounding_box()
-            assert box is not None
             slides = []
             low, high = slider.min, slider.max
             for i in range(events):  # lengthen 1.1, then 1.2: the same values in any layout
                 value = 1.2 if i % 2 else 1.1
-                x = box["x"] + box["width"] * (value - low) / (high - low)
-                y = box["y"] + box["height"] / 2
-                at = (x, y)
-                slides.append(_click_to_picture(page, partial(page.mouse.click, *at),
-                                                partial(page.mouse.move, *at)))  # fmt: skip
-            out["slider"] = _percentiles(slides)
+                at: list[float] = []
+
+                def aim(value: float = value, at: list[float] = at) -> None:
+                    box = track.bounding_box()  # now: the panel above may have grown
+                    assert box is not None
+                    at[:] = [box["x"] + box["width"] * (value - low) / (high - low),
+                             box["y"] + box["height"] / 2]  # fmt: skip
+                    page.mouse.move(*at)
+
+                def click(at: list[float] = at) -> None:
+                    page.mouse.click(*at)
+
+                slides.append(_click_to_picture(page, click, aim))
+            out["slider"] = _both(slides)
 
             # number box, where there is one
             boxes = getattr(studio.shape, "boxes", None)
@@ -249,7 +263,7 @@ def main() -> None:
                         field.press("Enter")
 
                     typed.append(_click_to_picture(page, type_value, field.hover))
-                out["number_box"] = _percentiles(typed)
+                out["number_box"] = _both(typed)
 
             # stitch: on the shown cover, one facing the camera, on and off
             page.get_by_role("tab", name="Touch").click()
@@ -281,14 +295,17 @@ def main() -> None:
                     )
                 )
                 _wait(partial(lambda c: len(studio.state.undo_stack) > c, count), "the toggle")
-            out["stitch"] = _percentiles(stitches)
+            out["stitch"] = _both(stitches)
             browser.close()
     finally:
         studio.stop()
-    floor95 = out["floor"].get("p95_ms")
-    out["ratios_to_floor_p95"] = {k: round(out[k]["p95_ms"] / floor95, 2)
-                                  for k in ("apply", "slider", "stitch", "number_box")
-                                  if k in out and "p95_ms" in out[k] and floor95}  # fmt: skip
+    for kind in ("first_change", "settled"):
+        floor95 = out["floor"][kind].get("p95_ms")
+        out[f"ratios_to_floor_p95_{kind}"] = {
+            k: round(out[k][kind]["p95_ms"] / floor95, 2)
+            for k in ("apply", "slider", "stitch", "number_box")
+            if k in out and "p95_ms" in out[k][kind] and floor95
+        }
     print(json.dumps(out, indent=2))
 
 
