@@ -101,7 +101,7 @@ def test_a_typed_value_applies_on_enter_and_a_bad_one_keeps_the_last_good(browse
         box.press("Enter")
         page.get_by_text(re.compile("shape lengthen")).first.wait_for(timeout=30_000)
         assert _save(page, path) and _lengthen_edits(path)[-1] == 0.92
-        box.fill("")
+        box.select_text()  # the first keystroke replaces the 0.92
         box.press_sequentially("100", delay=50)  # each keystroke reaches the server
         box.press("Enter")
         refusal = "100 is outside that; the shape keeps lengthen 0.92"

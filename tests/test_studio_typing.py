@@ -91,3 +91,18 @@ def test_a_value_typed_and_left_applies_after_a_pause(egg):
         assert time.time() < deadline, "the typed value was never applied"
         time.sleep(0.1)
     assert "lengthen" in egg.state.undo_stack[-1][1]
+
+
+def test_a_pause_in_typing_never_takes_the_box_away(egg):
+    shape = egg.shape
+    egg.select("t16")
+    shape.sliders["lengthen"].value = 0.92
+    shape.boxes["lengthen"].value = ""  # emptied, and a pause
+    egg.do(lambda: shape.apply_typed("lengthen", paused=True))
+    assert shape.boxes["lengthen"].value == "", "an emptied box waits for the value"
+    shape.boxes["lengthen"].value = "10"  # on the way to 1.05? a pause: refused, kept
+    assert not egg.do(lambda: shape.apply_typed("lengthen", paused=True))
+    assert shape.boxes["lengthen"].value == "10" and shape.sliders["lengthen"].value == 0.92
+    shape.boxes["lengthen"].value = "1.05"
+    egg.do(shape.apply_typed)  # Enter
+    assert shape.sliders["lengthen"].value == 1.05

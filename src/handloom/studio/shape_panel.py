@@ -346,20 +346,27 @@ class ShapePanel:
                     self.typed.pop(op, None)
                     return
                 self.typed[op] = text  # each keystroke: kept, not applied
-            self.studio.later(f"typed {op}", lambda: self.apply_typed(only=op), TYPED_PAUSE)
+            self.studio.later(f"typed {op}", lambda: self.apply_typed(op, paused=True),
+                              TYPED_PAUSE)  # fmt: skip
 
         return typed
 
-    def apply_typed(self, only: str | None = None) -> None:
+    def apply_typed(self, only: str | None = None, paused: bool = False) -> None:
         """Apply the values typed and not applied yet (Enter, or a pause in typing). A value
-        that is not a number in the slider's range is refused, its box shows the value the
-        shape keeps, and the edit before it stays."""
+        that is not a number in the slider's range is refused and the edit before it stays;
+        on Enter its box shows the value the shape keeps. After a pause the box keeps what
+        was typed (the designer may be typing still), and an emptied box waits for more."""
         for op in [o for o in list(self.typed) if only is None or o == only]:
+            if paused and not self.typed[op].strip():
+                continue
             text = self.typed.pop(op)
             try:
                 value = typed_value(op, text, self.accepted[op])
             except StudioError:
-                self._set_quietly(op, self.accepted[op])
+                if paused:
+                    self.typed[op] = text  # Enter checks it again
+                else:
+                    self._set_quietly(op, self.accepted[op])
                 raise
             if value != self.accepted[op]:
                 self.slide(op, value)
