@@ -47,6 +47,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_shape.py
 	$(BIN)/python benchmarks/bench_knit.py
 	$(BIN)/python benchmarks/bench_studio.py
+	$(BIN)/python benchmarks/bench_studio_browser.py
 	$(BIN)/python benchmarks/bench_sim.py
 
 # Rewrite the shipped examples and the pictures in docs/ from the code that makes them.
