@@ -150,6 +150,9 @@ def _frame_whole_hand(studio: Studio) -> None:
     camera.look_at = tuple(centre)
     camera.position = tuple(centre + np.array([0.0, -0.35, 0.94]) * 1.2 * size)
     camera.up_direction = (0.0, 1.0, 0.0)
+    target = camera.position.copy()
+    # the tab reports its camera back: clicks are aimed with the camera it really has
+    _wait(lambda: np.allclose(_client(studio).camera.position, target, atol=1e-4), "the view")
 
 
 def _on_screen(studio: Studio, point_mm: np.ndarray) -> tuple[float, float]:
