@@ -47,8 +47,9 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_shape.py
 	$(BIN)/python benchmarks/bench_knit.py
 	$(BIN)/python benchmarks/bench_studio.py
-	$(BIN)/python benchmarks/bench_tasks.py
+	$(BIN)/python benchmarks/bench_studio_browser.py
 	$(BIN)/python benchmarks/bench_sim.py
+	$(BIN)/python benchmarks/bench_tasks.py
 
 # Rewrite the shipped examples and the pictures in docs/ from the code that makes them.
 examples: $(STAMP)

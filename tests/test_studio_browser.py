@@ -156,10 +156,14 @@ def _click_part(page, studio: Studio, node: str) -> None:
     page.get_by_text(f"Selected {node}").wait_for(timeout=20_000)
 
 
-def _choose_rule(page, rule: str, preview: str) -> None:
-    """Choose a rule application from the list, and wait for its preview to say ``preview``."""
+def _choose_rule(page, rule: str, preview: str, option: str | None = None) -> None:
+    """Choose a rule from the list (by its name and part, "Rf15 at S4"), and one of its
+    options if given, and wait for its preview to say ``preview``."""
     page.get_by_label("Rule").click()
     page.get_by_role("option", name=re.compile(f"^{re.escape(rule)}")).click()
+    if option is not None:
+        page.get_by_label("Options").click()
+        page.get_by_role("option", name=re.compile(f"^{re.escape(option)}")).click()
     page.get_by_text(re.compile(f"Preview: .*{preview}")).wait_for(timeout=20_000)
 
 
@@ -213,6 +217,8 @@ def test_reshape_sense_undo_save_and_export_a_paper_hand(browser, tmp_path):
         state = studio.state
         page.get_by_role("tab", name="Shape").click()
         _click_part(page, studio, "t12")  # a fingertip without its cover drawn
+        page.get_by_text("Show the cage's handles").click()
+        _wait(lambda: len(studio.shape.handles) == 8, "the handles")
         _not_blank(page, tmp_path / "shape.png", "studio-shape.png")
         # drag the handle nearest the camera along its x arrow
         camera = _camera(studio)
@@ -224,7 +230,8 @@ def test_reshape_sense_undo_save_and_export_a_paper_hand(browser, tmp_path):
             state.shape.points[v] * SCALE - camera.position))  # fmt: skip
         start = state.shape.points[vertex].copy()
         outward = 1.0 if start[0] > state.shape.points[:, 0].mean() else -1.0  # from the others
-        grip = np.array(_on_screen(studio, start + np.array([14.0, 0.0, 0.0])))
+        size = studio.shape.sizes[vertex] / SCALE  # mm: the handle's arrow length
+        grip = np.array(_on_screen(studio, start + np.array([0.7 * size, 0.0, 0.0])))
         along = grip - np.array(_on_screen(studio, start))
         along *= outward / np.linalg.norm(along)
         page.mouse.move(*grip)
@@ -265,7 +272,7 @@ def test_reshape_sense_undo_save_and_export_a_paper_hand(browser, tmp_path):
         page.get_by_role("tab", name="Make").click()
         folder = tmp_path / "package"
         # viser's text inputs carry no label the browser ties to them: find it by its value
-        field = page.locator('input[value="build/studio"]').element_handle()
+        field = page.locator(f'input[value="{studio.make.folder.value}"]').element_handle()
         assert field is not None
         field.fill(str(folder))
         field.press("Enter")
@@ -279,6 +286,9 @@ def test_reshape_sense_undo_save_and_export_a_paper_hand(browser, tmp_path):
         assert (folder / "sensor_map.json").exists() and (folder / "bom.csv").exists()
         assert len(list((folder / "knit").glob("*.dat"))) == 8
         assert len(list((folder / "parts").glob("*.stl"))) == 7
+        import mujoco  # the simulation model, as `handloom build` writes it, loads in MuJoCo
+
+        assert mujoco.MjModel.from_xml_path(str(folder / "sim" / "hand.xml")).nbody > 1
 
 
 def test_the_command_serves_a_new_design_grown_undone_and_saved(browser, tmp_path):
@@ -298,7 +308,7 @@ def test_the_command_serves_a_new_design_grown_undone_and_saved(browser, tmp_pat
         page = _open(browser, url)
         page.mouse.click(640, 400)  # the wrist, in the middle of the view
         page.get_by_text("Selected W0").wait_for(timeout=20_000)
-        _choose_rule(page, "Rp1 at W0 side up", "adds C1")
+        _choose_rule(page, "Rp1 at W0", "adds C1", option="side up")
         page.get_by_role("button", name="Apply rule").click()
         page.get_by_text(re.compile("applied Rp1")).wait_for(timeout=20_000)
         assert [s["rule"] for s in _save(page, design)["derivation"]] == ["Rp1"]

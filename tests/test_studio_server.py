@@ -134,7 +134,14 @@ def test_dragging_a_cage_handle_reshapes_or_snaps_back(tmp_path):
     with _paper_studio(tmp_path, "egg", 18460) as studio:
         studio.select("t9")
         shape = studio.shape
-        assert len(shape.handles) == 8 and shape.lines is not None
+        assert not shape.handles and shape.lines is not None, "handles only when asked for"
+        shape.show_handles.value = True
+        assert len(shape.handles) == 8
+        extents = np.ptp(studio.state.shape.points[studio.state.assembly.cage.index[
+            studio.state.assembly.design.node("t9").id]], axis=0) * SCALE  # fmt: skip
+        assert all(shape.sizes[v] <= 0.6 * np.median(extents) for v in shape.handles), (
+            "sized to the part"
+        )
         vertex = sorted(shape.handles)[-1]
         start = studio.state.shape.points[vertex].copy()
         for step in (0.5, 1.0):  # one drag, two moves: one step to undo
@@ -145,10 +152,10 @@ def test_dragging_a_cage_handle_reshapes_or_snaps_back(tmp_path):
         assert len(studio.state.undo_stack) == 1
         assert "t9" in studio.state.current.shape.cage
         shape.drag(vertex, start + np.array([0.0, -60.0, 0.0]))  # through the part: refused
-        assert "Refused" in studio.message.content
+        assert "Refused" in studio.message.content and "let go" in studio.message.content
         assert np.allclose(studio.state.shape.points[vertex], moved)
+        shape._dropped(vertex)  # let go: the handle goes back where the point is
         assert np.allclose(np.array(shape.handles[vertex].position) / SCALE, moved)
-        studio.state.finish_live_edit()  # the drag ends
         studio.do(studio.state.undo)
         assert np.allclose(studio.state.shape.points[vertex], start)
 
@@ -172,6 +179,7 @@ def test_sliders_edit_live_and_a_gesture_is_one_undo(tmp_path):
         assert shape.sliders["widen"].value == 1.1
         assert len(state.undo_stack) == 2
         shape.target.value = "its whole finger"
+        shape.show_handles.value = True
         assert len(shape.handles) > 8, "the whole finger's cage"
         studio.do(state.undo)
         studio.do(state.undo)
@@ -192,3 +200,59 @@ def test_the_design_graph_beside_the_model_stays_in_step(studio):
     assert studio.grammar.graph.content != before and "C1" in studio.grammar.graph.content
     studio.state.undo()
     assert studio.grammar.graph.content == before
+
+
+def test_rules_are_listed_in_words_with_their_options_under_them(studio):
+    from handloom.studio.grammar_panel import PREVIEW_COLOUR
+
+    studio.select("W0")
+    grammar = studio.grammar
+    rules = list(grammar.rule_choice.options)
+    assert "Rp1 at W0: add a palm connector beside the wrist" in rules
+    assert len(rules) == len(set(rules)), "one entry per rule, not per option"
+    grammar.rule_choice.value = "Rp1 at W0: add a palm connector beside the wrist"
+    options = list(grammar.option_choice.options)
+    assert any(o.startswith("side up (C on cell (0, 1))") for o in options), options
+    assert "adds C1, a palm connector" in grammar.preview_text.content
+    assert "blue" in grammar.preview_text.content
+    preview = studio.cache.meshes(studio.state.preview(grammar.chosen()).assembly,
+                                  studio.state.preview(grammar.chosen()).shape.points,
+                                  frozenset({"C1"}), forget=False)  # fmt: skip
+    assert preview and all(mesh.colour != PREVIEW_COLOUR for mesh in preview), (
+        "the open parts keep their green: the preview's blue is its own"
+    )
+
+
+def test_at_a_knuckle_growing_a_finger_comes_before_capping_it():
+    from handloom.design_file import load_design
+    from handloom.grammar.derivation import derive
+    from handloom.studio.state import Snapshot
+
+    wing, _ = load_design(ROOT / "examples" / "wing_screw.json")
+    for count in range(1, len(wing.steps)):
+        state = StudioState(Snapshot(derive(wing.grammar, wing.steps[:count])))
+        knuckles = [n.name for n in state.current.design.nodes.values()
+                    if {"Rf1", "Rf3"} <= {a.step.rule for a in state.rules_at(n.name)}]  # fmt: skip
+        if knuckles:
+            break
+    made = Studio(state, port=18490)
+    try:
+        made.select(knuckles[0])
+        rules = list(made.grammar.rule_choice.options)
+        assert rules[0].startswith("Rf3") and "start a finger" in rules[0], rules
+        cap = next(r for r in rules if r.startswith("Rf1"))
+        assert rules.index(cap) > rules.index(rules[0]) and "cap this knuckle" in cap
+        assert "Preview: adds" in made.grammar.preview_text.content, "the finger previewed"
+    finally:
+        made.stop()
+
+
+def test_the_graph_shows_the_selection_at_a_readable_size_and_the_part_list_sets_it(studio):
+    studio.state.apply(Step(rule="Rp1", at="W0", side="up"))
+    graph = studio.grammar.graph.content
+    assert 'width="100%"' not in graph and "overflow:auto" in graph, "its own size, scrolling"
+    studio.grammar.part_choice.value = "C1"  # chosen by name
+    assert studio.selected == "C1"
+    assert 'data-node="C1"] circle' in studio.grammar.graph.content, "ringed in the graph"
+    studio.select("W0")
+    assert studio.grammar.part_choice.value == "W0"
