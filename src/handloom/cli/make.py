@@ -22,6 +22,7 @@ from handloom.cli.app import consoles, fail
 from handloom.design_file import load_design
 from handloom.errors import HandloomError
 from handloom.parts.dimensions import DEFAULT_PRINTER, PRINTERS
+from handloom.parts.motor_specs import DEFAULT_FLANGE, FLANGES
 
 
 def register(app: typer.Typer) -> None:
@@ -52,6 +53,13 @@ def register(app: typer.Typer) -> None:
                 help="Run every knitting program on the virtual knitting machine.",
             ),
         ] = True,
+        flange: Annotated[
+            str,
+            typer.Option(
+                help="The arm flange the motor box mounts on: "
+                f"{', '.join(FLANGES)}; 'none' builds no motor box."
+            ),
+        ] = DEFAULT_FLANGE,
         sim: Annotated[
             bool,
             typer.Option("--sim/--no-sim", help="Write the simulation model into sim/."),
@@ -66,6 +74,8 @@ def register(app: typer.Typer) -> None:
             fail(f"{output}: exists and is not a folder")
         if printer not in PRINTERS:
             fail(f"unknown printer '{printer}': choose one of {', '.join(PRINTERS)}")
+        if flange != "none" and flange not in FLANGES:
+            fail(f"unknown flange '{flange}': choose one of {', '.join(FLANGES)} or none")
         try:
             design, record = load_design(path)
             from handloom.parts.assembly import assemble
@@ -104,6 +114,7 @@ def register(app: typer.Typer) -> None:
                     shape=shape,
                     sensors=record.sensors,
                     check_knitting=check_knitting,
+                    flange=None if flange == "none" else flange,
                 )
                 model = None
                 if sim:

@@ -7,6 +7,7 @@ import trimesh
 
 from handloom.files import write_text_atomic
 from handloom.make.hand_model import hand_meshes
+from handloom.make.motor_box import box_meshes, box_steps
 from handloom.make.package import BuildResult, Progress
 from handloom.make.palm_splits import exploded, piece_holding, split_steps
 from handloom.make.render import GREY, YELLOW, Colour, render_png
@@ -17,7 +18,7 @@ def write_assembly_sheet(
 ) -> None:
     directory = result.directory
     images = directory / "images"
-    parts = result.parts.parts
+    parts = result.parts.parts + (result.box.parts if result.box else ())
     if pictures:
         images.mkdir(exist_ok=True)
         covers = result.knitting
@@ -25,13 +26,17 @@ def write_assembly_sheet(
         wanted |= {f"cover-{k.record.name}.png" for k in covers}
         wanted |= {"sensors.png"} if covers else set()
         wanted |= {f"split-{s.part}.png" for s in result.splits}
+        wanted |= {"motor-box.png"} if result.box else set()
         for stale in images.glob("*.png"):
             if stale.name not in wanted:
                 stale.unlink()
         total = len(parts) + 1 + (len(covers) + 1 if covers else 0)
         progress("rendering pictures", 0, total)
         meshes = [(m, c) for _, m, c in hand_meshes(result.assembly, result.parts)]
-        render_png(meshes, images / "hand.png")
+        with_box = meshes + [(m, c) for _, m, c in box_meshes(result.box)]
+        render_png(with_box, images / "hand.png")
+        if result.box:  # the box from above, the palm's wrist cell on it
+            render_png(with_box, images / "motor-box.png", view=(60.0, -90.0))
         for i, part in enumerate(parts):
             progress("rendering pictures", i + 1, total)
             render_png([(part.mesh(), YELLOW)], images / f"{part.name}.png", size=(480, 360))
@@ -124,7 +129,9 @@ def _sheet(result: BuildResult, title: str, pictures: bool) -> str:
         "| part | file | made of | volume (cm³) | mass (g) | on the bed (mm) |",
         "|---|---|---|---|---|---|",
     ]
-    for part, report in zip(result.parts.parts, result.reports, strict=True):
+    box_parts = result.box.parts if result.box else ()
+    for part, report in zip(result.parts.parts + box_parts, result.reports + result.box_reports,
+                            strict=True):  # fmt: skip
         size = (
             " × ".join(f"{v:.0f}" for v in report.orientation.size)
             + ("" if report.orientation.on_largest_face else ", on its side")
@@ -137,7 +144,7 @@ def _sheet(result: BuildResult, title: str, pictures: bool) -> str:
         )
     if pictures:
         lines += [""]
-        lines += [f"![{p.name}](images/{p.name}.png)" for p in result.parts.parts]
+        lines += [f"![{p.name}](images/{p.name}.png)" for p in result.parts.parts + box_parts]
     for split in result.splits:
         lines += [
             "",
@@ -179,7 +186,6 @@ def _sheet(result: BuildResult, title: str, pictures: bool) -> str:
             f"Join {parent} and {joint.child} at {joint.node}: slide the tongue between "
             "the plates and press a dowel pin through."
         )
-    steps.append("Screw the palm's mounting face to the motor box (4 × M3 × 12).")
     for joint in result.assembly.joints:
         if not joint.driven:
             continue
@@ -189,10 +195,13 @@ def _sheet(result: BuildResult, title: str, pictures: bool) -> str:
             f"Thread the cable loop of {joint.node} from its motor's spool through {route}, "
             "both ends in their own channels, and knot each end in its anchor hole."
         )
-    steps.append(
-        "Slide each motor down its track until its cable is tight (about 20-30 N), then "
-        "tighten the motor."
-    )
+    if result.box is not None:
+        steps += box_steps(result.box, pictures)
+    else:
+        steps.append(
+            "Slide each motor down its track until its cable is tight (about 20-30 N), then "
+            "tighten the motor."
+        )
     if result.knitting:
         steps.append(
             "Knit both layers of each cover (`knit/*.dat` on the SWG091N2, or `knit/*.k` through "

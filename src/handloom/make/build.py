@@ -20,6 +20,7 @@ from handloom.make.assembly_sheet import write_assembly_sheet
 from handloom.make.bom import BomRow, cable_rows, to_csv
 from handloom.make.hand_model import hand_scene
 from handloom.make.identical_parts import group_identical
+from handloom.make.motor_box import box_meshes, box_problems, box_report, box_rows, motor_box
 from handloom.make.package import BuildResult, Progress
 from handloom.make.palm_splits import piece_holding, split_oversized, split_report, split_rows
 from handloom.make.slicer import SliceEstimate, slice_part
@@ -29,7 +30,8 @@ from handloom.parts.checks import PartReport, check_part, intersections
 from handloom.parts.collisions import cage_collisions
 from handloom.parts.dimensions import DEFAULT_PRINTER, DIMENSIONS, PRINTERS, Printer
 from handloom.parts.joint_ranges import free_ranges
-from handloom.parts.print_parts import PartsResult, StockPin, print_parts, to_trimesh
+from handloom.parts.motor_specs import DEFAULT_FLANGE, SERVO, flange_named
+from handloom.parts.print_parts import PartsResult, PrintPart, StockPin, print_parts, to_trimesh
 from handloom.shape.control_points import Shape
 from handloom.shape.deformed_parts import deform_parts
 
@@ -80,11 +82,13 @@ def build(
     shape: Shape | None = None,
     sensors: SensorsRecord | None = None,
     check_knitting: bool = True,
+    flange: str | None = DEFAULT_FLANGE,
 ) -> BuildResult:
     """Build the fabrication package of a complete design into ``directory``; with ``shape``,
     every part, pin, cable and joint goes through the cage map first; with ``sensors``, each
     cover's knitting programs (run on the virtual machine unless ``check_knitting`` is off), its
-    pattern and the sensor map are written too."""
+    pattern and the sensor map are written too. ``flange`` names the arm flange the motor box
+    mounts on (``parts/motor_specs.FLANGES``); None builds the hand without its motor box."""
     require_complete(design)
     printer = printer or PRINTERS[DEFAULT_PRINTER]
     tell = progress or (lambda what, done, total: None)
@@ -93,6 +97,7 @@ def build(
     split = split_oversized(assembly, rest, parts, printer, shape)  # what does not fit
     parts = split.parts
     covers = knit_covers(assembly, shape, sensors, title=title)  # bad covers fail before writing
+    box = motor_box(assembly, parts, flange_named(flange)) if flange is not None else None
 
     reports = []
     for i, part in enumerate(parts.parts):
@@ -111,24 +116,32 @@ def build(
     blocked = tuple(blocked_cables(parts.routing.cables, solids))
     collisions = tuple(cage_collisions(assembly, points=shape.points if shape else None))
     ranges = free_ranges(assembly, parts)
+    box_reports = []
+    box_found: list[str] = []
+    if box is not None:
+        for part in box.parts:
+            box_reports.append(check_part(part.name, part.solid, part.mesh(), printer))
+        box_found = box_problems(box, {p.name: p.solid for p in parts.parts})
     tell("checking fit", 1, 1)
+    written = list(parts.parts) + (list(box.parts) if box else [])
+    written_reports = reports + box_reports
 
     parts_dir = directory / "parts"
     parts_dir.mkdir(parents=True, exist_ok=True)
     for stale in parts_dir.glob("*.stl"):
-        if stale.stem not in {p.name for p in parts.parts}:
+        if stale.stem not in {p.name for p in written}:
             stale.unlink()
-    for i, (part, report) in enumerate(zip(parts.parts, reports, strict=True)):
-        tell("writing parts", i, len(parts.parts))
+    for i, (part, report) in enumerate(zip(written, written_reports, strict=True)):
+        tell("writing parts", i, len(written))
         mesh = part.mesh()
         if report.orientation is not None:
             mesh.apply_transform(report.orientation.transform)
         stl = mesh.export(file_type="stl")
         assert isinstance(stl, bytes)
         write_bytes_atomic(parts_dir / f"{part.name}.stl", stl)
-    tell("writing parts", len(parts.parts), len(parts.parts))
+    tell("writing parts", len(written), len(written))
     joining = [q.solid for s in split.splits for q in s.pins]
-    glb = hand_scene(assembly, parts, stock=joining).export(file_type="glb")
+    glb = hand_scene(assembly, parts, stock=joining, extra=box_meshes(box)).export(file_type="glb")
     assert isinstance(glb, bytes)
     write_bytes_atomic(directory / "hand.glb", glb)
 
@@ -136,19 +149,21 @@ def build(
     if slice_parts:
         gcode_dir = directory / "gcode"
         gcode_dir.mkdir(exist_ok=True)
-        for i, part in enumerate(parts.parts):
-            tell("slicing", i, len(parts.parts))
+        for i, part in enumerate(written):
+            tell("slicing", i, len(written))
             slices[part.name] = slice_part(
                 parts_dir / f"{part.name}.stl",
                 gcode_dir / f"{part.name}.gcode",
                 bed=printer.build_volume,
             )
-        tell("slicing", len(parts.parts), len(parts.parts))
+        tell("slicing", len(written), len(written))
 
     knit_problems, runs = _write_knitting(
         directory, assembly, covers, sensors, check_knitting, tell, shape
     )
     bom = tuple(_bom(parts, reports, slices, design)) + tuple(split_rows(split.splits))
+    if box is not None:
+        bom += tuple(printed_rows(list(box.parts), box_reports, slices)) + tuple(box_rows(box))
     bom += tuple(_cover_rows(covers))
     write_text_atomic(directory / "bom.csv", to_csv(list(bom)))
     result = BuildResult(
@@ -167,6 +182,9 @@ def build(
         runs,
         split.splits,
         split.problems,
+        box,
+        tuple(box_reports),
+        tuple(box_found),
     )
     write_text_atomic(
         directory / "report.json", json.dumps(_report(result, printer), indent=2) + "\n"
@@ -244,13 +262,14 @@ def _cover_rows(covers: list[CoverKnit]) -> list[BomRow]:
     ]
 
 
-def _bom(
-    parts: PartsResult, reports: list[PartReport], slices: dict[str, SliceEstimate], design: Design
+def printed_rows(
+    parts: list[PrintPart], reports: list[PartReport], slices: dict[str, SliceEstimate]
 ) -> list[BomRow]:
+    """One row per distinct printed shape, counted."""
     density = DIMENSIONS.onyx_density / 1000.0  # g/mm³
     rows = []
-    for group in group_identical([p.mesh() for p in parts.parts]):
-        part, report = parts.parts[group[0]], reports[group[0]]
+    for group in group_identical([p.mesh() for p in parts]):
+        part, report = parts[group[0]], reports[group[0]]
         sliced = slices.get(part.name)
         size = report.orientation.size if report.orientation else None
         by_slicer = sliced is not None and sliced.filament_g is not None
@@ -262,7 +281,7 @@ def _bom(
         notes = [f"{pose} {size[0]:.0f} × {size[1]:.0f} × {size[2]:.0f} mm" if size else ""]
         notes.append("mass from the slicer" if by_slicer else "mass from volume, Onyx 1.2 g/cm³")
         if len(group) > 1:
-            same = ", ".join(parts.parts[i].name for i in group)
+            same = ", ".join(parts[i].name for i in group)
             notes.append(f"one shape for {same}: print this file {len(group)} times")
         notes.append("components: " + " ".join(part.nodes))
         rows.append(
@@ -279,6 +298,13 @@ def _bom(
                 notes="; ".join(n for n in notes if n),
             )
         )
+    return rows
+
+
+def _bom(
+    parts: PartsResult, reports: list[PartReport], slices: dict[str, SliceEstimate], design: Design
+) -> list[BomRow]:
+    rows = printed_rows(list(parts.parts), reports, slices)
     by_size: dict[tuple[float, float], list[str]] = {}
     for pin in parts.pins:
         by_size.setdefault(_pin_size(pin), []).append(pin.joint)
@@ -308,22 +334,16 @@ def _bom(
                 notes="one in each palm wall hole a cable passes",
             )
         )
-    rows.append(
-        BomRow(
-            item="socket head screw M3 × 12",
-            kind="screw",
-            quantity=4,
-            notes="wrist to motor box, through the mounting face",
-        )
-    )
     driven = [j for j in design.joints() if j.driven]
     if driven:
         rows.append(
             BomRow(
-                item="Dynamixel XM430-W350 servo with a 20 mm spool",
+                item=f"{SERVO.name} servo",
                 kind="motor",
                 quantity=len(driven),
-                notes="one per driven joint: " + " ".join(j.node for j in driven),
+                mass_g=SERVO.mass_g,
+                notes="one per driven joint, each on a printed 20 mm spool in the motor box: "
+                + " ".join(j.node for j in driven),
             )
         )
     rows.extend(cable_rows(parts.routing.cables))
@@ -353,10 +373,11 @@ def _report(result: BuildResult, printer: Printer) -> dict[str, object]:
                 else None,
                 "problems": r.problems,
             }
-            for r in result.reports
+            for r in (*result.reports, *result.box_reports)
         ],
         # Only a build that split a part says so: the report of one that did not stays as it was.
         **({"splits": split_report(result.splits)} if result.splits else {}),
+        **({"motor_box": box_report(result.box)} if result.box is not None else {}),
         "joints": [
             {
                 "node": j.node,

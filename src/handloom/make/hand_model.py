@@ -61,9 +61,11 @@ def hand_scene(
     knit: bool = False,
     shape: Shape | None = None,
     stock: Sequence[Solid] = (),
+    extra: Sequence[tuple[str, trimesh.Trimesh, Colour]] = (),
 ) -> trimesh.Scene:
     """The hand as a scene; with ``cage`` and ``knit``, also its cage (translucent blue) and its
-    knitting mesh (translucent red)."""
+    knitting mesh (translucent red); ``extra`` adds more named, coloured meshes (the motor
+    box)."""
     scene = trimesh.Scene()
     overlays = []
     if cage:
@@ -74,7 +76,7 @@ def hand_scene(
         colours = np.tile((np.array(overlay_rgba) * 255).astype(np.uint8), (len(mesh.faces), 1))
         mesh.visual = trimesh.visual.ColorVisuals(mesh, face_colors=colours)
         scene.add_geometry(mesh, node_name=name, geom_name=name)
-    for name, mesh, colour in hand_meshes(assembly, parts, shape, stock):
+    for name, mesh, colour in [*hand_meshes(assembly, parts, shape, stock), *extra]:
         mesh = mesh.copy()
         rgba = np.array([*colour, 1.0]) * 255
         mesh.visual = trimesh.visual.ColorVisuals(

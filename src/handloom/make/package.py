@@ -10,6 +10,7 @@ from pathlib import Path
 from handloom.knit.programs import CoverKnit
 from handloom.knit.virtual_machine import MachineRun
 from handloom.make.bom import BomRow
+from handloom.make.motor_box import MotorBox
 from handloom.make.slicer import SliceEstimate
 from handloom.parts.assembly import Assembly
 from handloom.parts.checks import PartReport
@@ -36,6 +37,9 @@ class BuildResult:
     machine_runs: dict[str, dict[str, MachineRun]] = field(default_factory=dict)
     splits: tuple[PartSplit, ...] = ()  # parts too large for the printer, printed in pieces
     split_problems: tuple[str, ...] = ()  # parts too large that no split makes fit
+    box: MotorBox | None = None  # the motor box, unless the build left it out
+    box_reports: tuple[PartReport, ...] = ()  # the box's printed parts' checks
+    box_problems: tuple[str, ...] = ()  # servos that hit, cables bent or blocked in the box
 
     def design_counts(self) -> str:
         counts = self.assembly.design.counts()
@@ -61,6 +65,8 @@ class BuildResult:
             for a, b, v in self.collisions
         ]
         found += [f"part {r.name}: {p}" for r in self.reports for p in r.problems]
+        found += [f"motor box part {r.name}: {p}" for r in self.box_reports for p in r.problems]
+        found += list(self.box_problems)
         found += list(self.split_problems)
         found += [f"parts {a} and {b} overlap by {v:.3g} mm³" for a, b, v in self.overlaps]
         found += [

@@ -35,7 +35,7 @@ class Dimensions:
     palm_skin: float = 3.0  # top and bottom walls
     bushing_hole: float = 6.0  # for a PTFE bushing 6 mm outside, 4 mm inside
     mount_wall: float = 5.0  # the wrist's mounting face
-    mount_hole: float = 3.4  # M3 clearance, four of them, for the motor box
+    mount_hole: float = 4.0  # for an M3 heat-set insert, four of them: the motor box screws in
     mount_hole_spacing: tuple[float, float] = (28.0, 10.0)  # across, through the thickness
     mount_cable_hole: float = 10.0
     knuckle_wall: float = 6.0  # the knuckle's finger-side wall, where cable lanes start

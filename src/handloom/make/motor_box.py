@@ -1,0 +1,312 @@
+"""The motor box in the fabrication package: its printed parts, its checks (the servos on their
+tracks, the cables' bends and clear ways), its bill of materials and its assembly steps.
+
+The geometry is ``parts/box_layout.py`` (where the servos and cables go) and
+``parts/box_solids.py`` (the solids); ``docs/motor-box.md`` explains the design."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import combinations
+
+import numpy as np
+import trimesh
+
+from handloom.make.bom import BomRow
+from handloom.make.render import GREY, YELLOW, Colour
+from handloom.parts.assembly import Assembly
+from handloom.parts.box_layout import BoxCable, BoxLayout, bend_radii, cable_path, layout_box
+from handloom.parts.box_solids import box_solids, servo_envelope, swept_envelope
+from handloom.parts.cable_checks import blocked_cables
+from handloom.parts.cables import Cable
+from handloom.parts.checks import INTERSECTION_TOLERANCE, intersections
+from handloom.parts.frames import apply
+from handloom.parts.motor_specs import (
+    BOX,
+    HORN_SCREW,
+    PALM_INSERT,
+    PALM_SCREW,
+    SERVO,
+    STRAP_SCREW,
+    Flange,
+)
+from handloom.parts.print_parts import PartsResult, PrintPart, to_trimesh
+from handloom.parts.solids import Solid
+
+BOX_PART = "motor-box"
+
+
+@dataclass(frozen=True)
+class MotorBox:
+    flange: Flange
+    layout: BoxLayout
+    parts: tuple[PrintPart, ...]  # the box, then a strap and a spool per servo
+    cables: tuple[BoxCable, ...]  # at rest, in the layout's order (flexor, extensor)
+    servos: dict[str, Solid]  # each servo with its spool at rest, by joint
+    swept: dict[str, Solid]  # each servo over its whole travel
+    turns: tuple[float, ...]  # each spool's horn screws, turned
+
+
+def _moved(solid: Solid, placement: np.ndarray) -> Solid:
+    return solid.transform(np.asarray(placement)[:3, :].tolist())
+
+
+def motor_box(assembly: Assembly, parts: PartsResult, flange: Flange) -> MotorBox:
+    """The box for the design: one servo per driven joint, in the wrist's frame moved to where
+    the wrist is."""
+    wrist = next(p for p in assembly.placed.values() if p.node.parent is None)
+    to_hand = np.asarray(wrist.placement, dtype=np.float64)
+    from_hand = np.asarray(np.linalg.inv(to_hand), dtype=np.float64)
+    local = tuple(
+        Cable(c.joint, c.side, apply(from_hand, c.path), c.nodes) for c in parts.routing.cables
+    )
+    joints = [j.node for j in assembly.joints if j.driven]
+    layout = layout_box(joints, local)
+    made = box_solids(layout, flange)
+    named = [PrintPart(BOX_PART, _moved(made.box, to_hand), (BOX_PART,))]
+    for motor, strap, spool in zip(layout.motors, made.straps, made.spools, strict=True):
+        named.append(PrintPart(f"strap-{motor.joint}", _moved(strap, to_hand), ("strap",)))
+        named.append(PrintPart(f"spool-{motor.joint}", _moved(spool, to_hand), ("spool",)))
+    cables = []
+    for motor in layout.motors:
+        for side in ("flexor", "extensor"):
+            c = cable_path(motor, side)
+            cables.append(BoxCable(c.joint, c.side, apply(to_hand, c.path), c.anchor_points))
+    return MotorBox(
+        flange,
+        layout,
+        tuple(named),
+        tuple(cables),
+        {m.joint: _moved(servo_envelope(m, layout, 0.0), to_hand) for m in layout.motors},
+        {m.joint: _moved(swept_envelope(m, layout), to_hand) for m in layout.motors},
+        made.screw_circle_turns,
+    )
+
+
+def box_problems(box: MotorBox, hand: dict[str, Solid]) -> list[str]:
+    """Every way the box falls short: a servo that hits another, a wall or a hand part
+    anywhere on its track; a cable bent tighter than the minimum or running through material
+    at either end of its servo's travel."""
+    found = []
+    printed = {p.name: p.solid for p in box.parts}
+    for a, b, v in intersections(box.swept):
+        found.append(f"the servos of {a} and {b} meet on their tracks ({v:.3g} mm³)")
+    for joint, swept in box.swept.items():
+        others = printed | hand
+        for name, v in _overlaps(swept, others, exclude=f"spool-{joint}"):
+            found.append(f"the servo of {joint} runs into {name} on its track ({v:.3g} mm³)")
+    motors = {m.joint: m for m in box.layout.motors}
+    for cable in box.cables:
+        least = float(bend_radii(cable.path).min()) if len(cable.path) > 2 else np.inf
+        if least < BOX.min_bend_radius - 1e-6:
+            found.append(
+                f"the {cable.side} cable of {cable.joint} bends at {least:.2f} mm radius in the "
+                f"motor box (minimum {BOX.min_bend_radius:g} mm)"
+            )
+        solids = {n: s for n, s in printed.items() if n != f"spool-{cable.joint}"}
+        solids |= {f"servo {j}": s for j, s in box.servos.items() if j != cable.joint}
+        solids |= hand
+        probe = Cable(cable.joint, cable.side, cable.path, ("motor box",))
+        for _, _, part, v in blocked_cables((probe,), solids):
+            found.append(
+                f"the {cable.side} cable of {cable.joint} runs through {part} ({v:.3g} mm³)"
+            )
+        # Slid back to the end of its track, the servo's cable must still run clear.
+        motor = motors[cable.joint]
+        far = cable_path(motor, cable.side, motor.travel)
+        probe = Cable(cable.joint, cable.side, _hand_from_box(box, cable, far), ("motor box",))
+        rest = {n: s for n, s in printed.items() if not n.startswith("spool-")}
+        for _, _, part, v in blocked_cables((probe,), rest):
+            found.append(
+                f"the {cable.side} cable of {cable.joint}, its servo slid back "
+                f"{motor.travel:g} mm, runs through {part} ({v:.3g} mm³)"
+            )
+    return found
+
+
+def _hand_from_box(box: MotorBox, rest: BoxCable, far: BoxCable) -> np.ndarray:
+    """``far``'s path (wrist frame) in the hand's frame, the same move as ``rest``'s."""
+    local_rest = cable_path(next(m for m in box.layout.motors if m.joint == rest.joint), rest.side)
+    shift = rest.path[-1] - local_rest.path[-1]
+    return np.asarray(far.path[far.anchor_points :] + shift, dtype=np.float64)
+
+
+def _overlaps(solid: Solid, others: dict[str, Solid], exclude: str) -> list[tuple[str, float]]:
+    box = np.array(solid.bounding_box())
+    found = []
+    for name, other in others.items():
+        if name == exclude:
+            continue
+        ob = np.array(other.bounding_box())
+        if np.any(np.maximum(box[:3], ob[:3]) >= np.minimum(box[3:], ob[3:])):
+            continue
+        v = float((solid ^ other).volume())
+        if v > INTERSECTION_TOLERANCE:
+            found.append((name, v))
+    return found
+
+
+def box_rows(box: MotorBox) -> list[BomRow]:
+    """The box's stock parts: screws, inserts, pins. (Its printed parts are listed with the
+    hand's; the servos are the hand's motor row.)"""
+    f, n = box.flange, len(box.layout.motors)
+    rows = [
+        BomRow(PALM_SCREW, "screw", 4, notes="palm's wrist face to the motor box's wrist plate"),
+        BomRow(
+            PALM_INSERT,
+            "insert",
+            4 + 2 * n,
+            notes="4 pressed into the palm's wrist face (its 4.0 mm holes)"
+            + (f", 2 into each strap's posts ({2 * n})" if n else ""),
+        ),
+        BomRow(
+            f"socket head screw ISO 4762 {f.thread} × {f.screw_length:g}",
+            "screw",
+            f.screws,
+            notes=f"the box's back plate to the arm: {f.name}",
+        ),
+    ]
+    if f.pin:
+        rows.append(
+            BomRow(
+                f"dowel pin ISO 2338 {f.pin:g} m6 × 10 mm, steel",
+                "pin",
+                1,
+                length_mm=10.0,
+                notes="locates the back plate on the flange's pin hole",
+            )
+        )
+    if n:
+        rows.append(BomRow(STRAP_SCREW, "screw", 2 * n, notes="one strap across each servo"))
+        by_length: dict[float, list[str]] = {}
+        for m in box.layout.motors:
+            height = box.layout.spool_top(m) - box.layout.spool_bottom
+            length = float(_stock_length(height + 2.5))
+            by_length.setdefault(length, []).append(m.joint)
+        for length, joints in sorted(by_length.items()):
+            rows.append(
+                BomRow(
+                    HORN_SCREW.replace("× 6", f"× {length:g}"),
+                    "screw",
+                    BOX.spool_screws * len(joints),
+                    length_mm=length,
+                    notes=f"{BOX.spool_screws} through each spool into its horn: "
+                    + " ".join(joints),
+                )
+            )
+    return rows
+
+
+def _stock_length(needed: float) -> int:
+    return next(n for n in (6, 8, 10, 12, 16, 20, 25) if n >= needed)
+
+
+def box_steps(box: MotorBox, picture: bool) -> list[str]:
+    f = box.flange
+    steps = [
+        "Press the 4 M3 heat-set inserts into the palm's wrist face with a soldering iron "
+        "(about 230 °C for Onyx), flush with the face."
+    ]
+    if box.layout.motors:
+        steps.append(
+            "Press 2 M3 heat-set inserts into the top of each pair of posts in the motor box."
+        )
+        for m, turn in zip(box.layout.motors, box.turns, strict=True):
+            steps.append(
+                f"Servo of {m.joint}: set it to its middle position, screw spool-{m.joint} on "
+                f"its horn ({BOX.spool_screws} M2 screws, the two horn holes "
+                f"{turn:.0f}° from the spool's anchors as printed) and lay it in its track, "
+                "horn up and toward the palm, pushed right to the front."
+            )
+        steps.append(
+            "Screw the palm's wrist face to the box's wrist plate: 4 × M3 × 12 from inside the "
+            "box into the inserts."
+        )
+        steps.append(
+            "For each loop: lay one end in its spool's anchor slot from the groove, knot it in "
+            "the knot pocket, wind it "
+            f"{BOX.wrap_degrees:.0f}° round its groove, run it straight to the slot under the "
+            "palm (it wraps the slot's rounded edge, never a corner) and on through the hand as "
+            "the steps above say; the other end the same in the spool's other groove."
+        )
+        steps.append(
+            "Tension each loop: with its strap loose, pull the servo back along its track with "
+            "a luggage scale hooked round the case until it reads 4-6 kg (40-60 N: 20-30 N in "
+            f"each of its two cables), then screw the strap down (2 × M3 × 10). Each track "
+            f"allows {min(m.travel for m in box.layout.motors):g} mm or more of travel; retension "
+            "after the first hour of use, when the knots have settled."
+        )
+    else:
+        steps.append(
+            "Screw the palm's wrist face to the box's wrist plate: 4 × M3 × 12 from inside the "
+            "box into the inserts."
+        )
+    steps.append(
+        f"Mount the box on the arm: its back plate on the {f.name} flange"
+        + (", centred by its spigot" if f.spigot else "")
+        + (f" and the {f.pin:g} mm dowel pin" if f.pin else "")
+        + f", {f.screws} × {f.thread} × {f.screw_length:g} from inside the box."
+        + (" ![the motor box](images/motor-box.png)" if picture else "")
+    )
+    return steps
+
+
+def box_report(box: MotorBox) -> dict[str, object]:
+    return {
+        "flange": box.flange.key,
+        "servo": SERVO.name,
+        "min_bend_radius_mm": BOX.min_bend_radius,
+        "motors": [
+            {
+                "joint": m.joint,
+                "side": "left" if m.side < 0 else "right",
+                "track_angle_deg": round(m.angle, 2),
+                "travel_mm": m.travel,
+                "cable_planes_mm": [round(z, 3) for z in m.planes],
+            }
+            for m in box.layout.motors
+        ],
+        "cables": [
+            {
+                "joint": c.joint,
+                "side": c.side,
+                "length_mm": round(c.length, 1),
+                "min_bend_radius_mm": round(float(bend_radii(c.path).min()), 3),
+            }
+            for c in box.cables
+        ],
+        "parts": [p.name for p in box.parts],
+    }
+
+
+def servo_pairs_clear(box: MotorBox) -> bool:
+    return all(
+        float((box.swept[a] ^ box.swept[b]).volume()) <= INTERSECTION_TOLERANCE
+        for a, b in combinations(box.swept, 2)
+    )
+
+
+SERVO_COLOUR: Colour = (0.15, 0.15, 0.17)
+CABLE_COLOUR: Colour = (0.85, 0.2, 0.15)
+
+
+def box_meshes(box: MotorBox | None) -> list[tuple[str, trimesh.Trimesh, Colour]]:
+    """The box's printed parts (yellow), its servos (black) and its cables (red), named, for
+    hand.glb and the pictures."""
+    if box is None:
+        return []
+    out: list[tuple[str, trimesh.Trimesh, Colour]] = [(p.name, p.mesh(), YELLOW) for p in box.parts]
+    out += [(f"servo {j}", to_trimesh(s), SERVO_COLOUR) for j, s in box.servos.items()]
+    for c in box.cables:
+        pieces = [
+            trimesh.creation.cylinder(radius=0.5, segment=(a, b), sections=8)
+            for a, b in zip(c.path[:-1], c.path[1:], strict=True)
+            if np.linalg.norm(b - a) > 1e-6
+        ]
+        tube = trimesh.util.concatenate(pieces)
+        assert isinstance(tube, trimesh.Trimesh)
+        out.append((f"box cable {c.joint} {c.side}", tube, CABLE_COLOUR))
+    return out
+
+
+__all__ = ["GREY", "MotorBox", "box_meshes", "motor_box"]
