@@ -14,7 +14,7 @@ the servos fan out round the guide, the fan as tight as their tracks and cables 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -52,6 +52,7 @@ class MotorPlace:
     toward: Vec
     travel: float
     planes: tuple[float, float]  # z of the flexor's groove, of the extensor's
+    wraps: tuple[float, float] = (BOX.wrap_degrees, BOX.wrap_degrees)  # each cable's, degrees
 
     def spool_at(self, slid: float) -> Vec:
         """The spool's centre with the servo slid back ``slid`` mm along its track."""
@@ -170,7 +171,7 @@ def cable_path(motor: MotorPlace, side: str, slid: float = 0.0) -> BoxCable:
     lip_spin = -motor.side
     p1, p2 = tangent(centre, WRAP_RADIUS, spin, lip, LIP_WRAP, lip_spin)
     leave = math.atan2(*(p1 - centre)[::-1])
-    wrap = math.radians(BOX.wrap_degrees)
+    wrap = math.radians(motor.wraps[0 if side == "flexor" else 1])
     start = leave - spin * wrap
     # The anchor: from the groove the channel carries on bending the same way, tighter but
     # never under the minimum radius, then runs straight into the knot pocket.
@@ -285,6 +286,60 @@ def _longest_straight(path: Vec) -> tuple[Vec, Vec]:
     return path[k, :2], path[k + 1, :2]
 
 
+M2_CLEARANCE = 2.4
+
+
+def screw_points(turn: float) -> Vec:
+    """The spool's horn screws (x, y) about its centre, turned ``turn`` degrees."""
+    r = SERVO.horn_screw_circle / 2
+    count = BOX.spool_screws
+    angles = np.radians(turn + 360.0 * np.arange(count) / count)
+    return np.column_stack([r * np.cos(angles), r * np.sin(angles)])
+
+
+def _screw_room(motor: MotorPlace, turn: float) -> float:
+    """How much more than a printable wall stands between the horn screws and the anchors."""
+    centre = motor.spool_at(0.0)
+    cables = [cable_path(motor, side) for side in ("flexor", "extensor")]
+    pockets = np.array([c.path[0, :2] for c in cables]) - centre
+    channels = np.vstack([c.path[1 : c.anchor_points + 2, :2] for c in cables]) - centre
+    tips = channels * (GROOVE_RADIUS / np.linalg.norm(channels, axis=1))[:, None]
+    leads = np.vstack([np.linspace(c.path[0, :2], c.path[1, :2], 6) for c in cables]) - centre
+    slot = np.vstack([channels, tips, (channels + tips) / 2, leads])
+    holes = screw_points(turn)
+    hole = M2_CLEARANCE / 2 + D.min_wall + 0.2
+    near_pocket = np.linalg.norm(pockets[:, None] - holes[None], axis=2).min()
+    near_slot = np.linalg.norm(slot[:, None] - holes[None], axis=2).min()
+    return float(
+        min(near_pocket - hole - BOX.knot_pocket / 2, near_slot - hole - BOX.anchor_channel / 2)
+    )
+
+
+def screw_turn(motor: MotorPlace) -> float:
+    """The horn screws' turn (degrees) that keeps them furthest from the anchors."""
+    return max(np.arange(0.0, 180.0, 2.0), key=lambda t: _screw_room(motor, float(t)))
+
+
+def _apart(motor: MotorPlace) -> MotorPlace:
+    """The servo with its extensor wound more or less far round (never under the joint's
+    travel), if need be, so that its two knot pockets stand apart."""
+    room = BOX.knot_pocket / 2 + BOX.anchor_channel / 2 + D.min_wall + 0.5
+    for extra in sorted(range(-60, 135, 15), key=abs):
+        wraps = (BOX.wrap_degrees, BOX.wrap_degrees + extra)
+        trial = replace(motor, wraps=wraps)
+        a, b = (cable_path(trial, side) for side in ("flexor", "extensor"))
+        gaps = [
+            np.linalg.norm(other.path[: other.anchor_points + 1, :2] - one.path[0, :2], axis=1)
+            for one, other in ((a, b), (b, a))
+        ]
+        apart = (
+            min(float(g.min()) for g in gaps) >= room + BOX.knot_pocket / 2 - BOX.anchor_channel / 2
+        )
+        if apart and _screw_room(trial, screw_turn(trial)) >= 0:
+            return trial
+    return motor
+
+
 def layout_box(
     joints: list[str], cables: tuple[Cable, ...], max_radius: float = 400.0
 ) -> BoxLayout:
@@ -335,7 +390,7 @@ def layout_box(
         for joint, side in zip(joints, sides, strict=True):
             k = rank[side]
             rank[side] += 1
-            motors.append(place(joint, side, first + k * step, k, radius))
+            motors.append(_apart(place(joint, side, first + k * step, k, radius)))
         if max(m.angle for m in motors) <= BOX.max_angle and _fits(motors):
             return BoxLayout(tuple(motors), radius, pitch)
         radius += 2.0

@@ -17,12 +17,14 @@ from handloom.parts.box_layout import (
     FLOOR_TOP,
     GROOVE_RADIUS,
     HORN_FACE,
+    M2_CLEARANCE,
     PLATE_BOTTOM,
-    BoxCable,
     BoxLayout,
     MotorPlace,
     cable_path,
     footprint,
+    screw_points,
+    screw_turn,
     strap_span,
 )
 from handloom.parts.component_geometry import PALM_Z
@@ -35,7 +37,6 @@ RIM_TOP = PALM_Z
 PLATE_HALF = 26.0  # the wrist plate's half width, past the palm's 40 mm face
 SLOT_HALF_Z = D.mount_cable_hole / 2 - 0.4
 M3_CLEARANCE = 3.4
-M2_CLEARANCE = 2.4
 
 
 @dataclass(frozen=True)
@@ -213,39 +214,11 @@ def strap_solid(m: MotorPlace) -> Solid:
     return _placed(solids.subtract(bar, holes), m.frame())
 
 
-def _spool_turn(cables: list[BoxCable], m: MotorPlace) -> float:
-    """The horn screws' turn (degrees) that keeps every screw hole clear of the anchors."""
-    centre = m.spool_at(0.0)
-    pockets = np.array([c.path[0, :2] for c in cables]) - centre
-    channels = np.vstack([c.path[1 : c.anchor_points + 2, :2] for c in cables]) - centre
-    tips = channels * (GROOVE_RADIUS / np.linalg.norm(channels, axis=1))[:, None]
-    slot = np.vstack([channels, tips, (channels + tips) / 2])
-    hole = M2_CLEARANCE / 2 + D.min_wall
-    best, best_room = 0.0, -np.inf
-    for turn in np.arange(0.0, 180.0, 2.0):
-        holes = _screw_points(turn)
-        near_pocket = np.linalg.norm(pockets[:, None] - holes[None], axis=2).min()
-        near_slot = np.linalg.norm(slot[:, None] - holes[None], axis=2).min()
-        room = min(
-            near_pocket - hole - BOX.knot_pocket / 2, near_slot - hole - BOX.anchor_channel / 2
-        )
-        if room > best_room:
-            best, best_room = float(turn), room
-    return best  # the part checks report a wall left too thin
-
-
-def _screw_points(turn: float) -> np.ndarray:
-    r = SERVO.horn_screw_circle / 2
-    count = BOX.spool_screws
-    angles = np.radians(turn + 360.0 * np.arange(count) / count)
-    return np.column_stack([r * np.cos(angles), r * np.sin(angles)])
-
-
 def spool_solid(m: MotorPlace, layout: BoxLayout) -> tuple[Solid, float]:
     """The spool on the servo's horn, in the wrist frame at rest: a groove per cable, each
     with its anchor channel and knot pocket, and the horn's screw holes."""
     cables = [cable_path(m, side) for side in ("flexor", "extensor")]
-    turn = _spool_turn(cables, m)
+    turn = screw_turn(m)
     centre = m.spool_at(0.0)
     top = layout.spool_top(m)
     body = solids.cylinder((*centre, HORN_FACE), (*centre, top), BOX.spool_flange, 96)
@@ -258,7 +231,9 @@ def spool_solid(m: MotorPlace, layout: BoxLayout) -> tuple[Solid, float]:
             [solids.cylinder((*centre, z - 1.0), (*centre, z + 1.0), GROOVE_RADIUS, 96)],
         )  # fmt: skip
         cuts.append(ring)
-        channel = cable.path[: cable.anchor_points + 2]
+        pocket_lead = cable.path[:2]
+        cuts.append(solids.cylinder(pocket_lead[0], pocket_lead[1], BOX.anchor_channel / 2, 16))
+        channel = cable.path[1 : cable.anchor_points + 2]
         # An open slot from the groove down to the channel: the cable is laid in from the
         # groove, and no knife edge is left where the channel leaves the groove.
         reach = GROOVE_RADIUS + 0.5
@@ -272,7 +247,7 @@ def spool_solid(m: MotorPlace, layout: BoxLayout) -> tuple[Solid, float]:
         knot = cable.path[0]
         cuts.append(solids.cylinder((knot[0], knot[1], z - 1.0), (knot[0], knot[1], top + 1.0),
                                     BOX.knot_pocket / 2, 24))  # fmt: skip
-    for x, y in _screw_points(turn) + centre:
+    for x, y in screw_points(turn) + centre:
         cuts.append(
             solids.cylinder((x, y, HORN_FACE - 1.0), (x, y, top + 1.0), M2_CLEARANCE / 2, 16)
         )

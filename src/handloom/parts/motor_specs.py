@@ -140,7 +140,7 @@ class BoxSpec:
     groove_width: float = 1.2
     anchor_channel: float = 1.2  # diameter
     knot_pocket: float = 4.0  # diameter of the hole the knot sits in
-    anchor_turn: float = 60.0  # degrees the anchor channel bends in from the groove
+    anchor_turn: float = 90.0  # degrees the anchor channel bends in from the groove
     spool_screws: int = 2  # of the horn's holes, two opposite ones: clear of both anchors
     wrap_degrees: float = 200.0  # the cable's wrap on its spool at rest: the joint's whole
     # travel (90° of flexion on an 8 mm lane is 12.6 mm of cable, 72° of spool) and more
