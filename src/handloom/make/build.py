@@ -97,7 +97,7 @@ def build(
     split = split_oversized(assembly, rest, parts, printer, shape)  # what does not fit
     parts = split.parts
     covers = knit_covers(assembly, shape, sensors, title=title)  # bad covers fail before writing
-    box = motor_box(assembly, parts, flange_named(flange)) if flange is not None else None
+    box = motor_box(assembly, parts, flange_named(flange), printer) if flange is not None else None
 
     reports = []
     for i, part in enumerate(parts.parts):

@@ -16,10 +16,11 @@ from handloom.make.bom import BomRow
 from handloom.make.render import GREY, YELLOW, Colour
 from handloom.parts.assembly import Assembly
 from handloom.parts.box_layout import BoxCable, BoxLayout, bend_radii, cable_path, layout_box
-from handloom.parts.box_solids import box_solids, servo_envelope, swept_envelope
+from handloom.parts.box_solids import box_solids, servo_envelope, split_box, swept_envelope
 from handloom.parts.cable_checks import blocked_cables
 from handloom.parts.cables import Cable
-from handloom.parts.checks import INTERSECTION_TOLERANCE, intersections
+from handloom.parts.checks import INTERSECTION_TOLERANCE, intersections, lay_flat
+from handloom.parts.dimensions import DIMENSIONS, Printer
 from handloom.parts.frames import apply
 from handloom.parts.motor_specs import (
     BOX,
@@ -42,6 +43,7 @@ class MotorBox:
     layout: BoxLayout
     parts: tuple[PrintPart, ...]  # the box, then a strap and a spool per servo
     cables: tuple[BoxCable, ...]  # at rest, in the layout's order (flexor, extensor)
+    pins: tuple[Solid, ...]  # the dowel pins across a split box's cut (none if it fits whole)
     servos: dict[str, Solid]  # each servo with its spool at rest, by joint
     swept: dict[str, Solid]  # each servo over its whole travel
     turns: tuple[float, ...]  # each spool's horn screws, turned
@@ -51,9 +53,9 @@ def _moved(solid: Solid, placement: np.ndarray) -> Solid:
     return solid.transform(np.asarray(placement)[:3, :].tolist())
 
 
-def motor_box(assembly: Assembly, parts: PartsResult, flange: Flange) -> MotorBox:
+def motor_box(assembly: Assembly, parts: PartsResult, flange: Flange, printer: Printer) -> MotorBox:
     """The box for the design: one servo per driven joint, in the wrist's frame moved to where
-    the wrist is."""
+    the wrist is; cut in two halves pinned together if it does not fit ``printer`` whole."""
     wrist = next(p for p in assembly.placed.values() if p.node.parent is None)
     to_hand = np.asarray(wrist.placement, dtype=np.float64)
     from_hand = np.asarray(np.linalg.inv(to_hand), dtype=np.float64)
@@ -64,6 +66,14 @@ def motor_box(assembly: Assembly, parts: PartsResult, flange: Flange) -> MotorBo
     layout = layout_box(joints, local)
     made = box_solids(layout, flange)
     named = [PrintPart(BOX_PART, _moved(made.box, to_hand), (BOX_PART,))]
+    pins: list[Solid] = []
+    if lay_flat(to_trimesh(made.box), printer) is None:
+        left, right, local_pins = split_box(made.box, layout, flange)
+        named = [
+            PrintPart(f"{BOX_PART}-left", _moved(left, to_hand), (BOX_PART,)),
+            PrintPart(f"{BOX_PART}-right", _moved(right, to_hand), (BOX_PART,)),
+        ]
+        pins = [_moved(p, to_hand) for p in local_pins]
     for motor, strap, spool in zip(layout.motors, made.straps, made.spools, strict=True):
         named.append(PrintPart(f"strap-{motor.joint}", _moved(strap, to_hand), ("strap",)))
         named.append(PrintPart(f"spool-{motor.joint}", _moved(spool, to_hand), ("spool",)))
@@ -77,6 +87,7 @@ def motor_box(assembly: Assembly, parts: PartsResult, flange: Flange) -> MotorBo
         layout,
         tuple(named),
         tuple(cables),
+        tuple(pins),
         {m.joint: _moved(servo_envelope(m, layout, 0.0), to_hand) for m in layout.motors},
         {m.joint: _moved(swept_envelope(m, layout), to_hand) for m in layout.motors},
         made.screw_circle_turns,
@@ -91,8 +102,11 @@ def box_problems(box: MotorBox, hand: dict[str, Solid]) -> list[str]:
     printed = {p.name: p.solid for p in box.parts}
     for a, b, v in intersections(box.swept):
         found.append(f"the servos of {a} and {b} meet on their tracks ({v:.3g} mm³)")
+    pinned = printed | {f"box pin {i}": p for i, p in enumerate(box.pins, 1)}
+    for a, b, v in intersections(pinned):
+        found.append(f"motor box parts {a} and {b} overlap by {v:.3g} mm³")
     for joint, swept in box.swept.items():
-        others = printed | hand
+        others = pinned | hand
         for name, v in _overlaps(swept, others, exclude=f"spool-{joint}"):
             found.append(f"the servo of {joint} runs into {name} on its track ({v:.3g} mm³)")
     motors = {m.joint: m for m in box.layout.motors}
@@ -166,6 +180,17 @@ def box_rows(box: MotorBox) -> list[BomRow]:
             notes=f"the box's back plate to the arm: {f.name}",
         ),
     ]
+    if box.pins:
+        rows.append(
+            BomRow(
+                f"dowel pin ISO 2338 {DIMENSIONS.split_pin_diameter:g} m6 × "
+                f"{DIMENSIONS.split_pin_length:g} mm, steel",
+                "pin",
+                len(box.pins),
+                length_mm=DIMENSIONS.split_pin_length,
+                notes="line up the two halves of the motor box (too large to print whole)",
+            )
+        )
     if f.pin:
         rows.append(
             BomRow(
@@ -207,6 +232,12 @@ def box_steps(box: MotorBox, picture: bool) -> list[str]:
         "Press the 4 M3 heat-set inserts into the palm's wrist face with a soldering iron "
         "(about 230 °C for Onyx), flush with the face."
     ]
+    if box.pins:
+        steps.append(
+            f"Join the motor box's two halves: press the {len(box.pins)} dowel pins halfway into "
+            "the left half's holes on the cut face and push the right half on (a drop of epoxy "
+            "in each hole holds them; the palm's and the flange's screws hold the halves)."
+        )
     if box.layout.motors:
         steps.append(
             "Press 2 M3 heat-set inserts into the top of each pair of posts in the motor box."
@@ -297,6 +328,7 @@ def box_meshes(box: MotorBox | None) -> list[tuple[str, trimesh.Trimesh, Colour]
         return []
     out: list[tuple[str, trimesh.Trimesh, Colour]] = [(p.name, p.mesh(), YELLOW) for p in box.parts]
     out += [(f"servo {j}", to_trimesh(s), SERVO_COLOUR) for j, s in box.servos.items()]
+    out += [(f"box pin {i}", to_trimesh(p), GREY) for i, p in enumerate(box.pins, 1)]
     for c in box.cables:
         pieces = [
             trimesh.creation.cylinder(radius=0.5, segment=(a, b), sections=8)
