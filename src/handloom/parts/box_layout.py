@@ -115,7 +115,9 @@ def _planes(per_side: int) -> tuple[list[float], float]:
     count = 2 * per_side
     exit_x = BOX.guide_slot - BOX.cable_radius
     reach = math.sqrt((HOLE_RADIUS - BOX.cable_radius - 0.2) ** 2 - exit_x**2)
-    pitch = BOX.cable_pitch if count < 2 else min(BOX.cable_pitch, 2 * reach / (count - 1))
+    # A servo's two grooves are ``per_side`` planes apart: far enough for a printable flange.
+    spread = (BOX.groove_width + D.min_wall + 0.2) / per_side
+    pitch = min(max(BOX.cable_pitch, spread), 2 * reach / (count - 1))
     if pitch < BOX.cable_pitch_min:
         most = 2 * (int(2 * reach / BOX.cable_pitch_min) + 1) // 2
         raise BoxLayoutError(
@@ -297,27 +299,38 @@ def screw_points(turn: float) -> Vec:
     return np.column_stack([r * np.cos(angles), r * np.sin(angles)])
 
 
-def _screw_room(motor: MotorPlace, turn: float) -> float:
-    """How much more than a printable wall stands between the horn screws and the anchors."""
+def _anchors(motor: MotorPlace) -> tuple[Vec, Vec]:
+    """The knot pockets' centres, and points all over the anchor slots, about the spool."""
     centre = motor.spool_at(0.0)
     cables = [cable_path(motor, side) for side in ("flexor", "extensor")]
     pockets = np.array([c.path[0, :2] for c in cables]) - centre
     channels = np.vstack([c.path[1 : c.anchor_points + 2, :2] for c in cables]) - centre
     tips = channels * (GROOVE_RADIUS / np.linalg.norm(channels, axis=1))[:, None]
     leads = np.vstack([np.linspace(c.path[0, :2], c.path[1, :2], 6) for c in cables]) - centre
-    slot = np.vstack([channels, tips, (channels + tips) / 2, leads])
-    holes = screw_points(turn)
+    return pockets, np.vstack([channels, tips, (channels + tips) / 2, leads])
+
+
+def _screw_rooms(motor: MotorPlace, turns: Vec) -> Vec:
+    """For each turn of the horn screws, how much more than a printable wall stands between
+    them and the anchors."""
+    pockets, slot = _anchors(motor)
     hole = M2_CLEARANCE / 2 + D.min_wall + 0.2
-    near_pocket = np.linalg.norm(pockets[:, None] - holes[None], axis=2).min()
-    near_slot = np.linalg.norm(slot[:, None] - holes[None], axis=2).min()
-    return float(
-        min(near_pocket - hole - BOX.knot_pocket / 2, near_slot - hole - BOX.anchor_channel / 2)
-    )
+    rooms = []
+    for turn in turns:
+        holes = screw_points(float(turn))
+        near_pocket = np.linalg.norm(pockets[:, None] - holes[None], axis=2).min()
+        near_slot = np.linalg.norm(slot[:, None] - holes[None], axis=2).min()
+        rooms.append(min(near_pocket - hole - BOX.knot_pocket / 2,
+                         near_slot - hole - BOX.anchor_channel / 2))  # fmt: skip
+    return np.array(rooms)
+
+
+SCREW_TURNS = np.arange(0.0, 180.0, 2.0)
 
 
 def screw_turn(motor: MotorPlace) -> float:
     """The horn screws' turn (degrees) that keeps them furthest from the anchors."""
-    return max(np.arange(0.0, 180.0, 2.0), key=lambda t: _screw_room(motor, float(t)))
+    return float(SCREW_TURNS[int(np.argmax(_screw_rooms(motor, SCREW_TURNS)))])
 
 
 def _apart(motor: MotorPlace) -> MotorPlace:
@@ -335,7 +348,7 @@ def _apart(motor: MotorPlace) -> MotorPlace:
         apart = (
             min(float(g.min()) for g in gaps) >= room + BOX.knot_pocket / 2 - BOX.anchor_channel / 2
         )
-        if apart and _screw_room(trial, screw_turn(trial)) >= 0:
+        if apart and _screw_rooms(trial, SCREW_TURNS).max() >= 0:
             return trial
     return motor
 
