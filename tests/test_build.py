@@ -35,7 +35,10 @@ def test_building_a_paper_hand_writes_the_whole_package(hand: str, tmp_path: Pat
     design = PAPER_HANDS[hand].design()
     result = build(design, tmp_path, title=hand, pictures=(hand == "egg"))
     assert result.problems == []
-    names = [p.name for p in result.parts.parts]
+    assert result.box is not None
+    hand_names = [p.name for p in result.parts.parts]
+    box_names = [p.name for p in result.box.parts]
+    names = hand_names + box_names
     assert sorted(p.stem for p in (tmp_path / "parts").glob("*.stl")) == sorted(names)
     volume = np.array(PRINTERS["markforged-mark-two"].build_volume)
     for name in names:
@@ -44,7 +47,14 @@ def test_building_a_paper_hand_writes_the_whole_package(hand: str, tmp_path: Pat
         assert mesh.bounds[0][2] == pytest.approx(0.0, abs=1e-6), "laid on the bed"
         assert np.all(mesh.extents <= volume + 1e-6), "within the printer"
     scene = trimesh.load(tmp_path / "hand.glb")
-    assert len(scene.geometry) == len(names) + len(result.parts.pins)
+    assert (
+        ("motor-box" in "".join(scene.geometry)
+        and "servo" in "".join(scene.geometry))
+        or (not result.box.layout.motors)
+    )
+    drawn = len(hand_names) + len(result.parts.pins) + len(box_names)
+    drawn += len(result.box.servos) + len(result.box.cables) + len(result.box.pins)
+    assert len(scene.geometry) == drawn
     rows = list(csv.DictReader((tmp_path / "bom.csv").open()))
     kinds = [r["kind"] for r in rows]
     assert sum(int(r["quantity"]) for r in rows if r["kind"] == "printed") == len(names)
@@ -52,6 +62,11 @@ def test_building_a_paper_hand_writes_the_whole_package(hand: str, tmp_path: Pat
     motors = [r for r in rows if r["kind"] == "motor"]
     assert (int(motors[0]["quantity"]) if motors else 0) == len(driven)
     assert kinds.count("cable") == len(driven)
+    screws = {r["item"]: int(r["quantity"]) for r in rows if r["kind"] == "screw"}
+    assert screws["socket head screw ISO 4762 M3 × 12"] == 4  # palm to box
+    assert screws["socket head screw ISO 4762 M6 × 14"] == 4  # box to the UR5's flange
+    if driven:
+        assert screws["socket head screw ISO 4762 M3 × 10"] == 2 * len(driven)  # the straps
     for row in rows:
         if row["kind"] == "printed":
             assert float(row["mass_g"]) == pytest.approx(
@@ -61,10 +76,12 @@ def test_building_a_paper_hand_writes_the_whole_package(hand: str, tmp_path: Pat
             assert float(row["length_mm"]) > 2 * DIMENSIONS.motor_spool_offset
     report = json.loads((tmp_path / "report.json").read_text())
     assert report["problems"] == [] and len(report["parts"]) == len(names)
+    assert [m["joint"] for m in report["motor_box"]["motors"]] == [j.node for j in driven]
     sheet = (tmp_path / "assembly.md").read_text()
     assert sheet.startswith(f"# Assembly sheet: {hand}")
     for name in names:
         assert f"parts/{name}.stl" in sheet
+    assert "Mount the box on the arm" in sheet
 
 
 def test_the_assembly_sheet_pictures_exist_and_show_something(tmp_path: Path) -> None:

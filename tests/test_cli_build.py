@@ -31,7 +31,9 @@ def test_build_writes_the_package_and_reports_progress(tmp_path: Path) -> None:
     assert "checking parts" in output and "rendering pictures" in output  # progress on stderr
     for name in ("hand.glb", "bom.csv", "assembly.md", "report.json", "images/hand.png"):
         assert (out / name).exists(), name
-    assert len(list((out / "parts").glob("*.stl"))) == 7
+    # 7 hand parts; the motor box in two halves, a strap and a spool per servo.
+    assert "motor box: 14 parts" in output
+    assert len(list((out / "parts").glob("*.stl"))) == 7 + 2 + 2 * 6
 
 
 def test_build_json_and_no_pictures(tmp_path: Path) -> None:
@@ -39,8 +41,26 @@ def test_build_json_and_no_pictures(tmp_path: Path) -> None:
         "build", ROOT / "examples" / "wing_screw.json", "-o", tmp_path, "--json", "--no-pictures"
     )
     report = json.loads(output)
-    assert report["problems"] == [] and [p["name"] for p in report["parts"]] == ["palm"]
+    assert report["problems"] == [] and [p["name"] for p in report["parts"]] == [
+        "palm",
+        "motor-box",
+    ]
     assert not (tmp_path / "images").exists()
+
+
+def test_build_flange_option_and_no_motor_box(tmp_path: Path) -> None:
+    design = ROOT / "examples" / "wing_screw.json"
+    run("build", design, "-o", tmp_path / "plate", "--flange", "plate", "--no-pictures", "--no-sim")
+    report = json.loads((tmp_path / "plate" / "report.json").read_text())
+    assert report["motor_box"]["flange"] == "plate"
+    rows = list(csv.DictReader((tmp_path / "plate" / "bom.csv").open()))
+    assert any(r["item"] == "socket head screw ISO 4762 M6 × 14" for r in rows)
+    assert not any(r["item"].startswith("dowel pin ISO 2338 6") for r in rows)  # no pin hole
+    run("build", design, "-o", tmp_path / "none", "--flange", "none", "--no-pictures", "--no-sim")
+    assert not (tmp_path / "none" / "parts" / "motor-box.stl").exists()
+    assert "motor_box" not in json.loads((tmp_path / "none" / "report.json").read_text())
+    output = run("build", design, "-o", tmp_path / "x", "--flange", "kuka", code=1)
+    assert "unknown flange 'kuka'" in output and "iso-9409-1-50-4-M6" in output
 
 
 def test_build_refuses_an_incomplete_design(tmp_path: Path) -> None:

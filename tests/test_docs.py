@@ -173,3 +173,22 @@ def test_every_picture_the_docs_show_is_shipped():
     for page in pages:
         for link in re.findall(r"!\[[^\]]*\]\(([^)\s]+)\)", page.read_text()):
             assert (page.parent / link).exists(), f"{page.name} shows {link}, which is missing"
+
+
+def test_the_motor_box_picture_is_what_the_build_renders(tmp_path):
+    """docs/motor-box.md shows the egg's box from above, with its hand."""
+    from handloom.make.hand_model import hand_meshes
+    from handloom.make.motor_box import box_meshes, motor_box
+    from handloom.make.render import render_png
+    from handloom.parts.assembly import assemble
+    from handloom.parts.dimensions import DEFAULT_PRINTER, PRINTERS
+    from handloom.parts.motor_specs import DEFAULT_FLANGE, flange_named
+    from handloom.parts.print_parts import print_parts
+
+    assembly = assemble(PAPER_HANDS["egg"].design())
+    parts = print_parts(assembly)
+    box = motor_box(assembly, parts, flange_named(DEFAULT_FLANGE), PRINTERS[DEFAULT_PRINTER])
+    meshes = [(m, c) for _, m, c in [*hand_meshes(assembly, parts), *box_meshes(box)]]
+    made = tmp_path / "motor-box.png"
+    render_png(meshes, made, view=(60.0, -90.0), size=(720, 560))
+    _check_rendered(made)

@@ -140,6 +140,11 @@ def register(app: typer.Typer) -> None:
                 f"{sum(1 for j in result.assembly.joints if j.driven)} motors → {output}/"
             )
             out.print("  parts/*.stl  hand.glb  bom.csv  assembly.md  report.json")
+            if result.box is not None:
+                out.print(
+                    f"motor box: {len(result.box.parts)} parts, "
+                    f"for the {result.box.flange.name} flange"
+                )
             if result.knitting:
                 points = sum(len(k.matrix.points) for k in result.knitting)
                 checked = "run on the virtual machine" if check_knitting else "not run"
