@@ -47,10 +47,8 @@ def test_building_a_paper_hand_writes_the_whole_package(hand: str, tmp_path: Pat
         assert mesh.bounds[0][2] == pytest.approx(0.0, abs=1e-6), "laid on the bed"
         assert np.all(mesh.extents <= volume + 1e-6), "within the printer"
     scene = trimesh.load(tmp_path / "hand.glb")
-    assert (
-        ("motor-box" in "".join(scene.geometry)
-        and "servo" in "".join(scene.geometry))
-        or (not result.box.layout.motors)
+    assert ("motor-box" in "".join(scene.geometry) and "servo" in "".join(scene.geometry)) or (
+        not result.box.layout.motors
     )
     drawn = len(hand_names) + len(result.parts.pins) + len(box_names)
     drawn += len(result.box.servos) + len(result.box.cables) + len(result.box.pins)

@@ -191,10 +191,17 @@ def _sheet(result: BuildResult, title: str, pictures: bool) -> str:
             continue
         cables = [c for c in result.parts.routing.cables if c.joint == joint.node]
         route = " → ".join(cables[0].nodes) if cables else ""
-        steps.append(
-            f"Thread the cable loop of {joint.node} from its motor's spool through {route}, "
-            "both ends in their own channels, and knot each end in its anchor hole."
-        )
+        if result.box is None:
+            steps.append(
+                f"Thread the cable loop of {joint.node} from its motor's spool through {route}, "
+                "both ends in their own channels, and knot each end in its anchor hole."
+            )
+        else:
+            steps.append(
+                f"Thread the two cables of {joint.node} (bom.csv gives their lengths) from the "
+                f"wrist's cable hole through {route}, each in its own channel, and knot each in "
+                "its anchor hole at the joint; their other ends go to the motor box's spool."
+            )
     if result.box is not None:
         steps += box_steps(result.box, pictures)
     else:

@@ -45,22 +45,34 @@ def cable_loop_length(flexor: Cable, extensor: Cable) -> float:
     return flexor.length + extensor.length + spool + 2 * D.cable_tie_allowance
 
 
-def cable_rows(cables: tuple[Cable, ...]) -> list[BomRow]:
+def cable_rows(
+    cables: tuple[Cable, ...], in_box: dict[tuple[str, str], float] | None = None
+) -> list[BomRow]:
+    """One row per driven joint's loop. With ``in_box`` (each cable's way through the motor box,
+    by joint and side), the loop is two cables, each knotted at its joint and in its spool."""
     by_joint: dict[str, dict[str, Cable]] = {}
     for cable in cables:
         by_joint.setdefault(cable.joint, {})[cable.side] = cable
     rows = []
     for joint, sides in sorted(by_joint.items(), key=lambda item: _node_number(item[0])):
         a, b = sorted(sides.values(), key=lambda c: c.side)
-        length = cable_loop_length(a, b)
+        if in_box is None:
+            length = cable_loop_length(a, b)
+            how = f"routed {a.side} {a.length:.1f} mm, {b.side} {b.length:.1f} mm"
+        else:
+            cut = [c.length + in_box[(joint, c.side)] + 2 * D.cable_tie_allowance for c in (a, b)]
+            length = sum(cut)
+            how = (
+                f"cut in two: {a.side} {cut[0]:.0f} mm, {b.side} {cut[1]:.0f} mm, each knotted at "
+                "its joint and in its spool's knot pocket"
+            )
         rows.append(
             BomRow(
                 item=f"cable loop for {joint}",
                 kind="cable",
                 quantity=1,
                 length_mm=round(length, 1),
-                notes=f"{D.cable_diameter:.1f} mm Spectra; routed {a.side} {a.length:.1f} mm, "
-                f"{b.side} {b.length:.1f} mm",
+                notes=f"{D.cable_diameter:.1f} mm Spectra; {how}",
             )
         )
     return rows

@@ -161,7 +161,8 @@ def build(
     knit_problems, runs = _write_knitting(
         directory, assembly, covers, sensors, check_knitting, tell, shape
     )
-    bom = tuple(_bom(parts, reports, slices, design)) + tuple(split_rows(split.splits))
+    in_box = {(c.joint, c.side): c.length for c in box.cables} if box is not None else None
+    bom = tuple(_bom(parts, reports, slices, design, in_box)) + tuple(split_rows(split.splits))
     if box is not None:
         bom += tuple(printed_rows(list(box.parts), box_reports, slices)) + tuple(box_rows(box))
     bom += tuple(_cover_rows(covers))
@@ -302,7 +303,11 @@ def printed_rows(
 
 
 def _bom(
-    parts: PartsResult, reports: list[PartReport], slices: dict[str, SliceEstimate], design: Design
+    parts: PartsResult,
+    reports: list[PartReport],
+    slices: dict[str, SliceEstimate],
+    design: Design,
+    in_box: dict[tuple[str, str], float] | None = None,
 ) -> list[BomRow]:
     rows = printed_rows(list(parts.parts), reports, slices)
     by_size: dict[tuple[float, float], list[str]] = {}
@@ -346,7 +351,7 @@ def _bom(
                 + " ".join(j.node for j in driven),
             )
         )
-    rows.extend(cable_rows(parts.routing.cables))
+    rows.extend(cable_rows(parts.routing.cables, in_box))
     return rows
 
 

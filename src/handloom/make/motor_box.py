@@ -7,7 +7,6 @@ The geometry is ``parts/box_layout.py`` (where the servos and cables go) and
 from __future__ import annotations
 
 from dataclasses import dataclass
-from itertools import combinations
 
 import numpy as np
 import trimesh
@@ -47,6 +46,7 @@ class MotorBox:
     servos: dict[str, Solid]  # each servo with its spool at rest, by joint
     swept: dict[str, Solid]  # each servo over its whole travel
     turns: tuple[float, ...]  # each spool's horn screws, turned
+    placement: np.ndarray  # the wrist's frame → the hand's
 
 
 def _moved(solid: Solid, placement: np.ndarray) -> Solid:
@@ -91,6 +91,7 @@ def motor_box(assembly: Assembly, parts: PartsResult, flange: Flange, printer: P
         {m.joint: _moved(servo_envelope(m, layout, 0.0), to_hand) for m in layout.motors},
         {m.joint: _moved(swept_envelope(m, layout), to_hand) for m in layout.motors},
         made.screw_circle_turns,
+        to_hand,
     )
 
 
@@ -128,7 +129,7 @@ def box_problems(box: MotorBox, hand: dict[str, Solid]) -> list[str]:
         # Slid back to the end of its track, the servo's cable must still run clear.
         motor = motors[cable.joint]
         far = cable_path(motor, cable.side, motor.travel)
-        probe = Cable(cable.joint, cable.side, _hand_from_box(box, cable, far), ("motor box",))
+        probe = Cable(cable.joint, cable.side, _hand_from_box(box, far), ("motor box",))
         rest = {n: s for n, s in printed.items() if not n.startswith("spool-")}
         for _, _, part, v in blocked_cables((probe,), rest):
             found.append(
@@ -138,11 +139,9 @@ def box_problems(box: MotorBox, hand: dict[str, Solid]) -> list[str]:
     return found
 
 
-def _hand_from_box(box: MotorBox, rest: BoxCable, far: BoxCable) -> np.ndarray:
-    """``far``'s path (wrist frame) in the hand's frame, the same move as ``rest``'s."""
-    local_rest = cable_path(next(m for m in box.layout.motors if m.joint == rest.joint), rest.side)
-    shift = rest.path[-1] - local_rest.path[-1]
-    return np.asarray(far.path[far.anchor_points :] + shift, dtype=np.float64)
+def _hand_from_box(box: MotorBox, far: BoxCable) -> np.ndarray:
+    """``far``'s path past its anchor, from the wrist's frame into the hand's."""
+    return apply(box.placement, far.path[far.anchor_points :])
 
 
 def _overlaps(solid: Solid, others: dict[str, Solid], exclude: str) -> list[tuple[str, float]]:
@@ -244,21 +243,22 @@ def box_steps(box: MotorBox, picture: bool) -> list[str]:
         )
         for m, turn in zip(box.layout.motors, box.turns, strict=True):
             steps.append(
-                f"Servo of {m.joint}: set it to its middle position, screw spool-{m.joint} on "
-                f"its horn ({BOX.spool_screws} M2 screws, the two horn holes "
-                f"{turn:.0f}° from the spool's anchors as printed) and lay it in its track, "
-                "horn up and toward the palm, pushed right to the front."
+                f"Servo of {m.joint}: set it to its middle position (2048), screw spool-{m.joint} "
+                f"on its horn ({BOX.spool_screws} M2 screws through the spool's two holes into "
+                f"two opposite horn holes, {turn:.0f}° round from the layout's zero) and lay it "
+                "in its track, horn up and toward the palm, pushed right to the front."
             )
         steps.append(
-            "Screw the palm's wrist face to the box's wrist plate: 4 × M3 × 12 from inside the "
-            "box into the inserts."
+            "Pass each joint's two cables down through the wrist's cable hole and the slot in "
+            "the box's wrist plate, then screw the palm's wrist face to the wrist plate: "
+            "4 × M3 × 12 from inside the box into the inserts."
         )
         steps.append(
-            "For each loop: lay one end in its spool's anchor slot from the groove, knot it in "
+            "For each cable: lay its end in its spool's anchor slot from the groove, knot it in "
             "the knot pocket, wind it "
-            f"{BOX.wrap_degrees:.0f}° round its groove, run it straight to the slot under the "
-            "palm (it wraps the slot's rounded edge, never a corner) and on through the hand as "
-            "the steps above say; the other end the same in the spool's other groove."
+            f"{_wraps(box)} round its groove (the joint straight) and on straight to the slot "
+            "under the palm, where it wraps the slot's rounded edge (never a corner): the "
+            "flexor in the lower groove, the extensor in the upper."
         )
         steps.append(
             "Tension each loop: with its strap loose, pull the servo back along its track with "
@@ -282,6 +282,13 @@ def box_steps(box: MotorBox, picture: bool) -> list[str]:
     return steps
 
 
+def _wraps(box: MotorBox) -> str:
+    turns = sorted({w for m in box.layout.motors for w in m.wraps})
+    if len(turns) == 1:
+        return f"{turns[0]:.0f}°"
+    return f"{turns[0]:.0f}° to {turns[-1]:.0f}° (report.json gives each)"
+
+
 def box_report(box: MotorBox) -> dict[str, object]:
     return {
         "flange": box.flange.key,
@@ -294,6 +301,7 @@ def box_report(box: MotorBox) -> dict[str, object]:
                 "track_angle_deg": round(m.angle, 2),
                 "travel_mm": m.travel,
                 "cable_planes_mm": [round(z, 3) for z in m.planes],
+                "wraps_deg": list(m.wraps),
             }
             for m in box.layout.motors
         ],
@@ -308,13 +316,6 @@ def box_report(box: MotorBox) -> dict[str, object]:
         ],
         "parts": [p.name for p in box.parts],
     }
-
-
-def servo_pairs_clear(box: MotorBox) -> bool:
-    return all(
-        float((box.swept[a] ^ box.swept[b]).volume()) <= INTERSECTION_TOLERANCE
-        for a, b in combinations(box.swept, 2)
-    )
 
 
 SERVO_COLOUR: Colour = (0.15, 0.15, 0.17)
