@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from handloom.grammar.design import Design
 from handloom.grammar.random_derivation import random_design
 from handloom.grammar.rules import reference_grammar
-from handloom.make.motor_box import MotorBox, box_problems, motor_box
+from handloom.make.motor_box import MotorBox, box_mass_g, box_problems, motor_box
 from handloom.make.slicer import find_slicer, slice_part
 from handloom.paper.hands import PAPER_HANDS
 from handloom.parts import solids
@@ -140,6 +140,12 @@ def test_the_wrist_plates_screws_pass_into_the_palms_holes(hand: str) -> None:
         # ...and the palm's hole is no wider than the insert's: material all round it.
         wider = solids.cylinder((x, FACE_Y + 0.5, z), (x, FACE_Y + 3.0, z), 2.6)
         assert _overlap(wider, palm) > 1.0
+
+
+def test_the_box_mass_counts_its_servos_and_its_printed_parts() -> None:
+    _, _, box = _built("egg")
+    printed = sum(to_trimesh(p.solid).volume for p in box.parts) * 1.2e-3  # Onyx, g/mm³
+    assert box_mass_g(box) == pytest.approx(printed + 6 * 82.0, rel=1e-6)
 
 
 def test_a_box_with_no_servos_is_a_plain_adapter() -> None:

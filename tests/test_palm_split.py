@@ -89,7 +89,11 @@ def test_a_palm_too_large_for_the_printer_is_built_in_pieces_that_fit(tmp_path: 
     )
 
     rows = list(csv.DictReader((tmp_path / "bom.csv").open()))
-    pins = [r for r in rows if r["item"] == "dowel pin ISO 2338 3 m6 × 16 mm, steel"]
+    pins = [
+        r
+        for r in rows
+        if r["item"] == "dowel pin ISO 2338 3 m6 × 16 mm, steel" and "motor box" not in r["notes"]
+    ]  # the Mini prints the motor box in two pinned halves too: that is its own row
     faces = result.splits[0].faces
     assert len(pins) == 1 and int(pins[0]["quantity"]) == 2 * len(faces) == 2
     assert any(r["kind"] == "adhesive" and int(r["quantity"]) == 1 for r in rows)

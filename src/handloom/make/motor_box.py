@@ -289,9 +289,16 @@ def _wraps(box: MotorBox) -> str:
     return f"{turns[0]:.0f}° to {turns[-1]:.0f}° (report.json gives each)"
 
 
+def box_mass_g(box: MotorBox) -> float:
+    """The box at the arm's wrist: its printed parts (Onyx, by volume) and its servos."""
+    printed = sum(float(p.solid.volume()) for p in box.parts) * DIMENSIONS.onyx_density / 1000
+    return printed + SERVO.mass_g * len(box.layout.motors)
+
+
 def box_report(box: MotorBox) -> dict[str, object]:
     return {
         "flange": box.flange.key,
+        "mass_g": round(box_mass_g(box), 1),
         "servo": SERVO.name,
         "min_bend_radius_mm": BOX.min_bend_radius,
         "motors": [
