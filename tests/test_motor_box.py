@@ -120,6 +120,16 @@ def test_every_cable_bends_gently_and_enters_the_palms_cable_hole(hand: str) -> 
         assert blocked_cables((probe,), {palm.name: palm.solid}) == []
 
 
+def test_each_box_cable_continues_a_cable_of_the_hand() -> None:
+    _, parts, box = _built("egg")  # its knuckles k3, k5 are driven: positive and negative
+    hand = {(c.joint, c.side): c.path[0] for c in parts.routing.cables}
+    assert sorted(hand) == sorted((c.joint, c.side) for c in box.cables)
+    for cable in box.cables:  # each ends where its hand cable starts, in the wrist's hole
+        start = hand[(cable.joint, cable.side)]
+        assert cable.path[-1][1] == pytest.approx(start[1])
+        assert np.linalg.norm((cable.path[-1] - start)[[0, 2]]) < HOLE_RADIUS
+
+
 def test_a_cable_through_material_is_caught() -> None:
     _, _, box = _built("water_bottle")
     cable = box.cables[0]

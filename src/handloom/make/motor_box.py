@@ -34,6 +34,13 @@ from handloom.parts.print_parts import PartsResult, PrintPart, to_trimesh
 from handloom.parts.solids import Solid
 
 BOX_PART = "motor-box"
+KNUCKLE_SIDES = {"flexor": "positive", "extensor": "negative", "positive": "flexor",
+                 "negative": "extensor"}  # fmt: skip
+
+
+def groove_of(side: str) -> str:
+    """The spool groove (``flexor``/``extensor``) a cable of this side runs in."""
+    return side if side in ("flexor", "extensor") else KNUCKLE_SIDES[side]
 
 
 @dataclass(frozen=True)
@@ -77,11 +84,15 @@ def motor_box(assembly: Assembly, parts: PartsResult, flange: Flange, printer: P
     for motor, strap, spool in zip(layout.motors, made.straps, made.spools, strict=True):
         named.append(PrintPart(f"strap-{motor.joint}", _moved(strap, to_hand), ("strap",)))
         named.append(PrintPart(f"spool-{motor.joint}", _moved(spool, to_hand), ("spool",)))
+    # A knuckle's cables are its positive and negative ones: they take the spool's flexor and
+    # extensor grooves.
+    named_as = {c.joint for c in parts.routing.cables if c.side in ("positive", "negative")}
     cables = []
     for motor in layout.motors:
         for side in ("flexor", "extensor"):
             c = cable_path(motor, side)
-            cables.append(BoxCable(c.joint, c.side, apply(to_hand, c.path), c.anchor_points))
+            name = KNUCKLE_SIDES[side] if motor.joint in named_as else side
+            cables.append(BoxCable(c.joint, name, apply(to_hand, c.path), c.anchor_points))
     return MotorBox(
         flange,
         layout,
@@ -128,7 +139,7 @@ def box_problems(box: MotorBox, hand: dict[str, Solid]) -> list[str]:
             )
         # Slid back to the end of its track, the servo's cable must still run clear.
         motor = motors[cable.joint]
-        far = cable_path(motor, cable.side, motor.travel)
+        far = cable_path(motor, groove_of(cable.side), motor.travel)
         probe = Cable(cable.joint, cable.side, _hand_from_box(box, far), ("motor box",))
         rest = {n: s for n, s in printed.items() if not n.startswith("spool-")}
         for _, _, part, v in blocked_cables((probe,), rest):
