@@ -72,10 +72,12 @@ def test_the_paper_hands_boxes_pass_every_check(hand: str) -> None:
     driven = [j.node for j in assembly.joints if j.driven]
     assert [m.joint for m in box.layout.motors] == driven  # one servo per cable loop
     assert box_problems(box, {p.name: p.solid for p in parts.parts}) == []
-    for part in box.parts:
+    # Every box part's part checks (watertight, one body, walls, fits): test_build.py builds
+    # the four hands, whose build fails on any of them.
+    spools = [p for p in box.parts if p.name.startswith("spool-")]
+    for part in spools[:2]:  # the part most likely to fail them: anchors, grooves, screws
         report = check_part(part.name, part.solid, part.mesh(), PRINTER)
-        assert report.problems == [], part.name
-        assert report.bodies == 1
+        assert report.problems == [] and report.bodies == 1, part.name
 
 
 @pytest.mark.parametrize("hand", ["egg", "water_bottle"])
