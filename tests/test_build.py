@@ -110,7 +110,8 @@ def test_a_rebuild_removes_parts_that_no_longer_exist(tmp_path: Path) -> None:
     (tmp_path / "parts" / "segment-j99.stl").write_text("stale")
     (tmp_path / "parts" / "notes.txt").write_text("mine")
     build(PAPER_HANDS["wing_screw"].design(), tmp_path, pictures=False)
-    assert sorted(p.name for p in (tmp_path / "parts").iterdir()) == ["notes.txt", "palm.stl"]
+    names = sorted(p.name for p in (tmp_path / "parts").iterdir())
+    assert names == ["motor-box.stl", "notes.txt", "palm.stl"]
 
 
 # -- the checks themselves: each one fails where it must ----------------------------------------

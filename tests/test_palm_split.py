@@ -70,7 +70,7 @@ def test_the_long_palm_does_not_fit_the_prusa_mini_whole(tmp_path: Path) -> None
 
 
 def test_a_palm_too_large_for_the_printer_is_built_in_pieces_that_fit(tmp_path: Path) -> None:
-    result = build(long_palm(), tmp_path, printer=MINI, title="long palm")
+    result = build(long_palm(), tmp_path, printer=MINI, title="long palm", flange=None)
     assert result.problems == []
     names = [p.name for p in result.parts.parts]
     assert "palm" not in names and names[:2] == ["palm-1", "palm-2"]  # fewest: two
@@ -89,11 +89,7 @@ def test_a_palm_too_large_for_the_printer_is_built_in_pieces_that_fit(tmp_path: 
     )
 
     rows = list(csv.DictReader((tmp_path / "bom.csv").open()))
-    pins = [
-        r
-        for r in rows
-        if r["item"] == "dowel pin ISO 2338 3 m6 × 16 mm, steel" and "motor box" not in r["notes"]
-    ]  # the Mini prints the motor box in two pinned halves too: that is its own row
+    pins = [r for r in rows if r["item"] == "dowel pin ISO 2338 3 m6 × 16 mm, steel"]
     faces = result.splits[0].faces
     assert len(pins) == 1 and int(pins[0]["quantity"]) == 2 * len(faces) == 2
     assert any(r["kind"] == "adhesive" and int(r["quantity"]) == 1 for r in rows)
@@ -119,7 +115,7 @@ def _inside(mesh: trimesh.Trimesh, points: np.ndarray) -> np.ndarray:
 
 
 def test_the_pin_holes_line_up_across_every_cut_face(tmp_path: Path) -> None:
-    result = build(long_palm(), tmp_path, printer=SMALL, pictures=False)
+    result = build(long_palm(), tmp_path, printer=SMALL, pictures=False, flange=None)
     assert result.problems == []
     (split,) = result.splits
     pieces = {p.name: p.mesh() for p in split.pieces}
@@ -154,7 +150,7 @@ def test_a_cell_too_large_alone_is_refused_naming_the_part_and_the_printer(
     tmp_path: Path,
 ) -> None:
     tiny = Printer("Tiny Test Printer", (50.0, 50.0, 50.0))
-    result = build(long_palm(), tmp_path, printer=tiny, pictures=False)
+    result = build(long_palm(), tmp_path, printer=tiny, pictures=False, flange=None)
     assert result.splits == ()
     problems = [p for p in result.problems if "cannot be split" in p]
     assert len(problems) == 1
@@ -164,7 +160,9 @@ def test_a_cell_too_large_alone_is_refused_naming_the_part_and_the_printer(
 
 
 def test_a_palm_that_fits_is_not_split(tmp_path: Path) -> None:
-    result = build(PAPER_HANDS["scissors"].design(), tmp_path, printer=MINI, pictures=False)
+    result = build(
+        PAPER_HANDS["scissors"].design(), tmp_path, printer=MINI, pictures=False, flange=None
+    )
     assert result.problems == [] and result.splits == ()
     assert "palm" in [p.name for p in result.parts.parts]
     assert "splits" not in json.loads((tmp_path / "report.json").read_text())
@@ -197,7 +195,7 @@ def test_a_shaped_palm_is_cut_at_rest_and_its_pieces_follow_the_shape(tmp_path: 
 
     assembly = assemble(long_palm())
     shape = apply_edit(assembly, rest_shape(assembly), Edit("widen", part="n5", by=1.3))
-    result = build(long_palm(), tmp_path, printer=MINI, pictures=False, shape=shape)
+    result = build(long_palm(), tmp_path, printer=MINI, pictures=False, shape=shape, flange=None)
     assert result.problems == []
     sizes = {r.name: r.orientation.size for r in result.reports if r.orientation}
     # palm-2 holds the widened knuckle: 40 mm across at rest, wider now, and still it fits.

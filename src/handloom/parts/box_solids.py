@@ -108,7 +108,10 @@ def _outline(layout: BoxLayout, flange: Flange) -> manifold3d.CrossSection:
     points += [(-wide, FACE_Y + 10.0), (wide, FACE_Y + 10.0)]
     points += [(-PLATE_HALF, PLATE_BOTTOM - 3.0), (PLATE_HALF, PLATE_BOTTOM - 3.0),
                (-plate_half, back), (plate_half, back)]  # fmt: skip
-    return manifold3d.CrossSection.hull_points(np.asarray(points, dtype=float))
+    hull = manifold3d.CrossSection.hull_points(np.asarray(points, dtype=float))
+    # A little outside every track and plate corner, so none touches the rim along an edge
+    # (a solid that touches itself along an edge does not survive an STL file whole).
+    return hull.offset(1.0, manifold3d.JoinType.Round)
 
 
 def _guide_cutter() -> Solid:
@@ -159,12 +162,11 @@ def _flange_features(flange: Flange, back: float) -> tuple[list[Solid], list[Sol
 
 def box_solid(layout: BoxLayout, flange: Flange) -> Solid:
     outline = _outline(layout, flange)
-    floor = outline.extrude(BOX.floor).translate([0.0, 0.0, FLOOR_BOTTOM])
-    ring = manifold3d.CrossSection.batch_boolean(
-        [outline.offset(BOX.wall, manifold3d.JoinType.Round), outline],
-        manifold3d.OpType.Subtract,
-    )
-    rim = ring.extrude(RIM_TOP - FLOOR_BOTTOM).translate([0.0, 0.0, FLOOR_BOTTOM])
+    # The floor and rim as one block with its inside cut out: no two faces that only touch.
+    outer = outline.offset(BOX.wall, manifold3d.JoinType.Round)
+    block = outer.extrude(RIM_TOP - FLOOR_BOTTOM).translate([0.0, 0.0, FLOOR_BOTTOM])
+    inside = outline.extrude(RIM_TOP - FLOOR_TOP + 1.0).translate([0.0, 0.0, FLOOR_TOP])
+    shell = block - inside
     back = back_plate_y(layout)
     zc = flange_centre_z(flange)
     half = max(flange.outer / 2 + 4.0, PLATE_HALF)
@@ -173,7 +175,7 @@ def box_solid(layout: BoxLayout, flange: Flange) -> Solid:
         (half, back + 0.01, max(RIM_TOP, zc + half)),
     )
     wrist = solids.box((-PLATE_HALF, PLATE_BOTTOM, FLOOR_BOTTOM), (PLATE_HALF, FACE_Y, RIM_TOP))
-    pieces = [floor, rim, back_plate, wrist]
+    pieces = [shell, back_plate, wrist]
     cuts = [_guide_cutter()]
     for x, z in wrist_holes():
         cuts.append(solids.cylinder((x, PLATE_BOTTOM - 1, z), (x, FACE_Y + 1, z), M3_CLEARANCE / 2))
@@ -256,7 +258,7 @@ def spool_solid(m: MotorPlace, layout: BoxLayout) -> tuple[Solid, float]:
 
 def _post(at: np.ndarray, z: float) -> np.ndarray:
     """The points of a short upright cylinder as wide and tall as a cable's groove."""
-    half = BOX.groove_width / 2
+    half = BOX.groove_width / 2 - 0.1  # inside the groove's faces, never flush with them
     x, y = float(at[0]), float(at[1])
     post = solids.cylinder((x, y, z - half), (x, y, z + half), BOX.anchor_channel / 2, 12)
     return _vertices(post)
