@@ -74,7 +74,8 @@ def test_building_a_paper_hand_writes_the_whole_package(hand: str, tmp_path: Pat
             assert float(row["length_mm"]) > 2 * DIMENSIONS.motor_spool_offset
     report = json.loads((tmp_path / "report.json").read_text())
     assert report["problems"] == [] and len(report["parts"]) == len(names)
-    assert [m["joint"] for m in report["motor_box"]["motors"]] == [j.node for j in driven]
+    servos = [m["joint"] for m in report["motor_box"]["motors"]]
+    assert servos == [j.node for j in result.assembly.joints if j.driven]
     sheet = (tmp_path / "assembly.md").read_text()
     assert sheet.startswith(f"# Assembly sheet: {hand}")
     for name in names:
@@ -85,12 +86,16 @@ def test_building_a_paper_hand_writes_the_whole_package(hand: str, tmp_path: Pat
 def test_the_assembly_sheet_pictures_exist_and_show_something(tmp_path: Path) -> None:
     from PIL import Image
 
-    build(PAPER_HANDS["egg"].design(), tmp_path, title="egg")
+    result = build(PAPER_HANDS["egg"].design(), tmp_path, title="egg")
+    assert result.box is not None
     sheet = (tmp_path / "assembly.md").read_text()
     pictures = [
         line.split("(")[1].rstrip(")") for line in sheet.splitlines() if line.startswith("![")
     ]
-    assert "images/hand.png" in pictures and len(pictures) == 1 + 7
+    # The hand, its 7 parts and the motor box's parts; the box's own picture is in its step.
+    assert "images/hand.png" in pictures and len(pictures) == 1 + 7 + len(result.box.parts)
+    assert "images/motor-box.png" in sheet
+    pictures.append("images/motor-box.png")
     for picture in pictures:
         pixels = np.asarray(Image.open(tmp_path / picture).convert("L"), dtype=float)
         assert pixels.std() > 10, f"{picture} is blank"
