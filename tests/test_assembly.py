@@ -59,8 +59,8 @@ def test_palm_cells_sit_on_their_grid_cells() -> None:
 
 def test_turns_rotate_a_joint_about_the_finger_axis() -> None:
     a = assemble(PAPER_HANDS["scissors"].design())
-    j6 = next(p for p in a.placed.values() if p.name == "j6")  # turn 90 on a knuckle facing left
-    axis = j6.placement[:3, :3] @ np.array([1.0, 0.0, 0.0])
+    j11 = next(p for p in a.placed.values() if p.name == "j11")  # the middle finger's, turn 90
+    axis = j11.placement[:3, :3] @ np.array([1.0, 0.0, 0.0])
     assert np.allclose(np.abs(axis), [0, 0, 1], atol=1e-9), (
         "turn 90: the pin stands up (ab/adduction)"
     )

@@ -215,7 +215,12 @@ def test_joints_report_how_far_they_really_turn() -> None:
 
 
 def test_a_part_that_fits_only_on_its_side_says_so(tmp_path: Path) -> None:
-    result = build(PAPER_HANDS["scissors"].design(), tmp_path, pictures=False)
+    # The scissors hand as it was before its fingers stood side by side: its palm, 3 × 2 cells
+    # with knuckles on three sides, fits the Mark Two's bed only stood on a smaller face.
+    from handloom.design_file import load_design
+
+    sideways, _ = load_design(Path(__file__).parent / "data" / "palm-fits-on-its-side.json")
+    result = build(sideways, tmp_path, pictures=False)
     palm = next(r for r in result.reports if r.name == "palm")
     assert palm.orientation is not None and not palm.orientation.on_largest_face
     assert "stood on a smaller face" in (tmp_path / "bom.csv").read_text()

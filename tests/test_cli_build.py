@@ -182,7 +182,7 @@ def test_build_into_a_file_fails_at_once(tmp_path: Path) -> None:
 def test_report_json_names_turned_joints_as_the_design_does(tmp_path: Path) -> None:
     run("build", ROOT / "examples" / "scissors.json", "-o", tmp_path, "--no-pictures")
     joints = {j["node"]: j for j in json.loads((tmp_path / "report.json").read_text())["joints"]}
-    assert joints["j6"]["type"] == "pin ab/adduction" and joints["j8"]["type"] == "pin flexion"
+    assert joints["j16"]["type"] == "pin ab/adduction" and joints["j18"]["type"] == "pin flexion"
 
 
 def test_model_can_show_the_cage_and_the_knitting_mesh(tmp_path: Path) -> None:

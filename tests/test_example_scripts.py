@@ -53,6 +53,7 @@ def test_design_space(tmp_path):
 
 def test_printable_parts(tmp_path):
     out = run_script("04_printable_parts.py", "parts", cwd=tmp_path)
-    assert "21 components" in out and "joint j6: pin ab/adduction, palm → segment-j6" in out
+    assert "21 components" in out and "joint j16: pin ab/adduction, palm → segment-j16" in out
     assert "palm:" in out and "problems: 0" in out
-    assert len(list((tmp_path / "parts" / "parts").glob("*.stl"))) == 7
+    # the hand's 7 parts and its motor box: two halves, a strap and a spool per servo
+    assert len(list((tmp_path / "parts" / "parts").glob("*.stl"))) == 7 + 2 + 2 * 6

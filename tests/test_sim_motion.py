@@ -32,15 +32,15 @@ def test_fingers_close_the_flexors_way_and_knuckles_toward_the_other_fingers():
 
 
 def test_closing_together_asks_for_what_the_other_joints_turns_change():
-    """The scissors' middle finger: j13's loop crosses j11's pin, so closing both asks j13's
-    motor for more than closing j13 alone; j11's own loop crosses no other pin."""
+    """The scissors' thumb: j8's loop crosses j6's pin, so closing both asks j8's motor for
+    more than closing j8 alone; j6's own loop crosses no other pin."""
     hand = _hand("scissors")
     rest = hand.data.qpos.copy()
-    targets = {j: closing_end(hand, j) for j in ("j11", "j13")}
+    targets = {j: closing_end(hand, j) for j in ("j6", "j8")}
     together = motor_goals(hand, targets, rest)
     alone = {j: motor_goal(hand, j, a, rest) for j, a in targets.items()}
-    assert together["j11"] == pytest.approx(alone["j11"], rel=1e-6)
-    assert together["j13"] > 2 * alone["j13"] > 0
+    assert together["j6"] == pytest.approx(alone["j6"], rel=1e-6)
+    assert together["j8"] > 2 * alone["j8"] > 0
     # a motor's goal is its pulling cable's loss over the spool's radius: for a small turn,
     # r·θ = the cable's moment arm × the turn (a bowstrung span's arm grows farther on)
     r = 1 / float(hand.model.actuator_gear[hand.model.actuator("motor-j13").id, 0])
