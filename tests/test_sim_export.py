@@ -4,6 +4,7 @@ no files; the convex pieces of an unchanged part are read back from the cache.""
 from __future__ import annotations
 
 import csv
+import json
 from pathlib import Path
 
 import mujoco
@@ -15,6 +16,7 @@ from handloom.cli import app
 from handloom.grammar.design import empty_design
 from handloom.grammar.rules import reference_grammar
 from handloom.make.build import IncompleteDesign
+from handloom.parts.motor_specs import SERVO
 from handloom.sim import collision
 from handloom.sim.export import write_sim
 from handloom.sim.from_design import design_sim_model
@@ -53,9 +55,13 @@ def test_build_writes_sim_with_the_boms_mass(tmp_path):
     assert "simulation: 1 bodies" in output and "sim/hand.xml" in output
     with (out / "bom.csv").open() as handle:
         rows = [r for r in csv.DictReader(handle) if r["kind"] == "printed"]
-    bom = sum(float(r["mass_g"]) * int(r["quantity"]) for r in rows)
+    printed = sum(float(r["mass_g"]) * int(r["quantity"]) for r in rows)
+    # The BOM's printed rows include the motor box's parts, which hang from the arm, not the
+    # hand: the report gives the box's mass (its printed parts and its servos).
+    box = json.loads((out / "report.json").read_text())["motor_box"]
+    hand = printed - (box["mass_g"] - SERVO.mass_g * len(box["motors"]))
     model = mujoco.MjModel.from_xml_path(str(out / "sim" / "hand.xml"))
-    assert mujoco.mj_getTotalmass(model) * 1000 == pytest.approx(bom, rel=0.01)
+    assert mujoco.mj_getTotalmass(model) * 1000 == pytest.approx(hand, rel=0.01)
     assert not list((out / "sim").glob("*.png"))  # --no-pictures draws nothing
     assert "## In simulation" in (out / "assembly.md").read_text()
     assert "sim/hand.xml" not in run("build", ROOT / "examples" / "wing_screw.json", "-o",

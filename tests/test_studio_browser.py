@@ -285,7 +285,8 @@ def test_reshape_sense_undo_save_and_export_a_paper_hand(browser, tmp_path):
         assert page.get_by_text("every check passed").count() == 1
         assert (folder / "sensor_map.json").exists() and (folder / "bom.csv").exists()
         assert len(list((folder / "knit").glob("*.dat"))) == 8
-        assert len(list((folder / "parts").glob("*.stl"))) == 7
+        # the hand's 7 parts and its motor box: two halves, a strap and a spool per servo
+        assert len(list((folder / "parts").glob("*.stl"))) == 7 + 2 + 2 * 6
         import mujoco  # the simulation model, as `handloom build` writes it, loads in MuJoCo
 
         assert mujoco.MjModel.from_xml_path(str(folder / "sim" / "hand.xml")).nbody > 1
