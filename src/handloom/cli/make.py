@@ -18,7 +18,7 @@ from rich.progress import (
 )
 from rich.text import Text
 
-from handloom.cli.app import consoles, fail
+from handloom.cli.app import consoles, counted, fail
 from handloom.design_file import load_design
 from handloom.errors import HandloomError
 from handloom.parts.dimensions import DEFAULT_PRINTER, PRINTERS
@@ -144,8 +144,8 @@ def register(app: typer.Typer) -> None:
             out.print("  parts/*.stl  hand.glb  bom.csv  assembly.md  report.json")
             if result.box is not None:
                 out.print(
-                    f"motor box: {len(result.box.parts)} parts, "
-                    f"for the {result.box.flange.name} flange"
+                    f"motor box: {counted(len(result.box.parts), 'part')}, "
+                    f"mounting on: {result.box.flange.name}"
                 )
             if result.knitting:
                 points = sum(len(k.matrix.points) for k in result.knitting)

@@ -284,7 +284,7 @@ def box_steps(box: MotorBox, picture: bool) -> list[str]:
             "box into the inserts."
         )
     steps.append(
-        f"Mount the box on the arm: its back plate on the {f.name} flange"
+        f"Mount the box on the arm: its back plate on the arm's flange ({f.name})"
         + (", centred by its spigot" if f.spigot else "")
         + (f" and the {f.pin:g} mm dowel pin" if f.pin else "")
         + f", {f.screws} × {f.thread} × {f.screw_length:g} from inside the box."
