@@ -11,7 +11,6 @@ import json
 import os
 import re
 import shutil
-import socket
 import subprocess
 import sys
 import time
@@ -28,6 +27,7 @@ from handloom.grammar.derivation import derive
 from handloom.studio.scene import SCALE
 from handloom.studio.server import Studio
 from handloom.studio.state import StudioState
+from studio_helpers import free_port
 
 CHROMIUM = Path("/usr/bin/chromium")
 FLAGS = [
@@ -39,12 +39,6 @@ VIEW = {"width": 1280, "height": 800}
 pytestmark = pytest.mark.skipif(
     not CHROMIUM.exists(), reason="needs Debian's chromium (.ci/run installs it)"
 )
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
 
 
 @pytest.fixture
@@ -60,7 +54,7 @@ def browser():
 @contextmanager
 def _studio(path: Path) -> Iterator[Studio]:
     """The Studio in this process, so a test can read each tab's camera."""
-    made = Studio(StudioState.open(path), port=_free_port())
+    made = Studio(StudioState.open(path), port=free_port())
     try:
         yield made
     finally:
@@ -296,7 +290,7 @@ def test_the_command_serves_a_new_design_grown_undone_and_saved(browser, tmp_pat
     design = tmp_path / "new.json"
     handloom = Path(sys.executable).parent / "handloom"
     proc = subprocess.Popen(
-        [str(handloom), "studio", str(design), "--port", str(_free_port())],
+        [str(handloom), "studio", str(design), "--port", str(free_port())],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
     )  # fmt: skip
     assert proc.stdout is not None

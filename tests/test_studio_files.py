@@ -5,33 +5,19 @@ starts as an absolute path beside the design."""
 from __future__ import annotations
 
 import json
-import shutil
-import socket
 
 import numpy as np
 import pytest
 
 from conftest import ROOT
 from handloom.shape.edits import Edit
-from handloom.studio.server import Studio
 from handloom.studio.state import StudioState
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
+from studio_helpers import egg_studio
 
 
 @pytest.fixture
 def egg(tmp_path):
-    path = tmp_path / "egg.json"
-    shutil.copy(ROOT / "examples" / "egg.json", path)
-    made = Studio(StudioState.open(path), port=_free_port())
-    try:
-        yield made
-    finally:
-        made.stop()
+    yield from egg_studio(tmp_path)
 
 
 def test_save_writes_only_the_cages_that_moved(egg, tmp_path):

@@ -16,12 +16,7 @@ import pytest
 from conftest import ROOT
 from handloom.studio.server import Studio
 from handloom.studio.state import StudioState
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
+from studio_helpers import free_port
 
 
 @pytest.fixture
@@ -31,7 +26,7 @@ def served(tmp_path):
     inside.mkdir()
     path = inside / "egg.json"
     shutil.copy(ROOT / "examples" / "egg.json", path)
-    made = Studio(StudioState.open(path), host="0.0.0.0", port=_free_port())
+    made = Studio(StudioState.open(path), host="0.0.0.0", port=free_port())
     try:
         yield made
     finally:
@@ -112,7 +107,7 @@ def test_a_root_given_on_loopback_confines_files_too(tmp_path):
     inside = tmp_path / "inside"
     inside.mkdir()
     state = StudioState.new()
-    made = Studio(state, port=_free_port(), root=inside)
+    made = Studio(state, port=free_port(), root=inside)
     try:
         assert made.token is None, "loopback: no token"
         made.path_text.value = str(tmp_path / "out.json")

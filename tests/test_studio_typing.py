@@ -5,31 +5,16 @@ refused value leaves the edit before it in place (in the document and in the sav
 from __future__ import annotations
 
 import json
-import shutil
-import socket
 
 import pytest
 
-from conftest import ROOT
 from handloom.studio.server import Studio
-from handloom.studio.state import StudioState
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
+from studio_helpers import egg_studio
 
 
 @pytest.fixture
 def egg(tmp_path):
-    path = tmp_path / "egg.json"
-    shutil.copy(ROOT / "examples" / "egg.json", path)
-    made = Studio(StudioState.open(path), port=_free_port())
-    try:
-        yield made
-    finally:
-        made.stop()
+    yield from egg_studio(tmp_path)
 
 
 def _type(studio: Studio, op: str, text: str) -> None:
