@@ -17,11 +17,11 @@ import pytest
 
 from conftest import ROOT
 from handloom.studio.scene import SCALE
+from studio_helpers import free_port
 from test_studio_browser import (
     CHROMIUM,
     _camera,
     _click_part,
-    _free_port,
     _on_screen,
     _open,
     _save,
@@ -39,7 +39,7 @@ def test_beyond_loopback_a_browser_without_the_link_gets_nothing(browser, tmp_pa
     design = tmp_path / "egg.json"
     shutil.copy(ROOT / "examples" / "egg.json", design)
     handloom = Path(sys.executable).parent / "handloom"
-    port = _free_port()
+    port = free_port()
     proc = subprocess.Popen(
         [str(handloom), "studio", str(design), "--host", "0.0.0.0", "--port", str(port)],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
