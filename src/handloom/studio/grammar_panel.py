@@ -29,7 +29,7 @@ HINTS = (
 
 class GrammarPanel:
     def __init__(self, studio: PanelHost) -> None:
-        gui = studio.server.gui
+        gui = studio.gui
         self.studio = studio
         self.steps: dict[str, Step] = {}  # "rule label · option label" → its step
         self.groups: dict[str, dict[str, Step]] = {}  # rule label → option label → step

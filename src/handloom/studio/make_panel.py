@@ -39,7 +39,7 @@ def check_folder(folder: Path) -> None:
 
 class MakePanel:
     def __init__(self, studio: PanelHost) -> None:
-        gui = studio.server.gui
+        gui = studio.gui
         self.studio = studio
         start = default_folder(studio.state.path, studio.root)
         self.folder = gui.add_text("Folder", str(start))

@@ -25,6 +25,16 @@ class PanelHost(Protocol):
     cache: SceneCache
     root: Path | None  # files are read and written only under it, when set
 
+    @property
+    def gui(self) -> viser.GuiApi:
+        """Where a panel adds its controls (viser's GUI API)."""
+        ...
+
+    @property
+    def scene(self) -> viser.SceneApi:
+        """Where a panel draws in the 3D view (viser's scene API)."""
+        ...
+
     def do(self, action: Callable[[], Any], locked: bool = True) -> bool:
         """Run one action as a panel's handler does; a refusal is shown, not raised."""
         ...

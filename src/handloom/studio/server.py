@@ -19,13 +19,16 @@ import threading
 import traceback
 from collections.abc import Callable, Hashable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from handloom.errors import HandloomError
 from handloom.studio.scene import SCALE, ComponentMesh, SceneCache
 from handloom.studio.state import StudioError, StudioState, Update
+
+if TYPE_CHECKING:
+    import viser
 
 LATER = 0.3  # s: how long a drag pauses before the slow views follow it
 PANEL_FREE = 0.5  # of the view's half width, each side of its centre, that the panel leaves
@@ -87,6 +90,16 @@ class Studio:
         self._frame_camera()
         self.touch.refresh()
         state.listeners.append(self._on_update)
+
+    @property
+    def gui(self) -> viser.GuiApi:
+        """Where a panel adds its controls."""
+        return self.server.gui
+
+    @property
+    def scene(self) -> viser.SceneApi:
+        """Where a panel draws in the 3D view."""
+        return self.server.scene
 
     @property
     def url(self) -> str:

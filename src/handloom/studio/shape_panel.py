@@ -86,7 +86,7 @@ def finger_of(studio: PanelHost, node: str) -> int | None:
 
 class ShapePanel:
     def __init__(self, studio: PanelHost) -> None:
-        gui = studio.server.gui
+        gui = studio.gui
         self.studio = studio
         self.handles: dict[int, Any] = {}  # control point → its transform control
         self.sizes: dict[int, float] = {}  # control point → its handle's size
@@ -168,7 +168,7 @@ class ShapePanel:
             self.lines.remove()
             self.lines = None
         if segments:
-            self.lines = self.studio.server.scene.add_line_segments(
+            self.lines = self.studio.scene.add_line_segments(
                 "/cage/lines", (np.array(segments) * SCALE).astype(np.float32),
                 colors=(60, 110, 240), thickness=0.0008,
             )  # fmt: skip
@@ -183,7 +183,7 @@ class ShapePanel:
             at = (x, y, z)
             handle = self.handles.get(vertex)
             if handle is None:
-                handle = self.studio.server.scene.add_transform_controls(
+                handle = self.studio.scene.add_transform_controls(
                     f"/cage/v{vertex}", scale=size, disable_rotations=True, position=at
                 )
                 handle.on_update(self._drag_handler(vertex))

@@ -22,7 +22,7 @@ NO_COVER = "(none)"
 
 class TouchPanel:
     def __init__(self, studio: PanelHost) -> None:
-        gui = studio.server.gui
+        gui = studio.gui
         self.studio = studio
         self.shown: tuple[CoverKnit, Any] | None = None  # the cover drawn, and its mesh
         self.handle: Any = None
@@ -104,7 +104,7 @@ class TouchPanel:
             self.studio.note(str(error))
             return
         mesh = cover_trimesh(knit)
-        self.handle = self.studio.server.scene.add_mesh_trimesh("/cover", mesh, scale=SCALE)
+        self.handle = self.studio.scene.add_mesh_trimesh("/cover", mesh, scale=SCALE)
         self.handle.on_click(self._clicked)
         self.shown = (knit, mesh)
         matrix = knit.matrix
