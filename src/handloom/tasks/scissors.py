@@ -23,6 +23,7 @@ import mujoco
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from handloom.tasks.arm_weld import hang_on_weld, start_on_arm
 from handloom.tasks.scene import HandInfo, Scene, TrialRecord, Verdict
 from handloom.tasks.scissors_cut import CutWatch, SheetState
 from handloom.tasks.scissors_model import (
@@ -39,7 +40,7 @@ from handloom.tasks.scissors_model import (
 # Where the pivot lies from the grasp point of the paper hand standing on the scissors: under
 # the thumb's first joint (its axis is the scissors' pivot axis), 10 cm below the thumb.
 PIVOT = np.array([0.0102, 0.0458, -0.100])
-PLACE_JITTER = 0.001  # m, each way in x and y
+PLACE_JITTER = (0.00025, 0.001)  # m, each way in x (less than the handles' play) and y
 # The sheets' stations: their edges 40 cm ahead of the stand (-x), the acrylic 20 cm aside.
 PAPER_EDGE = -0.40
 ACRYLIC_SIDE = -0.20
@@ -51,12 +52,40 @@ SLIP = 0.008  # m
 LIFT = 0.04  # m: the scissors must leave the stand by this much
 
 
+class _Watch:
+    """Called every physics step: puts the hand on the arm at the start, runs the cut, and keeps
+    how far the scissors have moved on the hand (in the palm's frame) since they were lifted."""
+
+    def __init__(self, cut: CutWatch, rest_z: float) -> None:
+        self.cut = cut
+        self.rest_z = rest_z
+        self.lifted_at: float | None = None  # when the scissors first rose LIFT off the stand
+        self.slip = 0.0  # the most they have moved on the hand since then (m)
+        self._held: np.ndarray | None = None
+        self._ids: tuple[int, int] | None = None
+
+    def __call__(self, data: mujoco.MjData) -> None:
+        if self._ids is None:
+            start_on_arm(data)
+            self._ids = (int(data.model.body("scissors").id), int(data.model.body("palm").id))
+        self.cut(data)
+        scissors, palm = self._ids
+        held = data.xmat[palm].reshape(3, 3).T @ (data.xpos[scissors] - data.xpos[palm])
+        if self._held is None:
+            if data.xpos[scissors][2] <= self.rest_z + LIFT:
+                return
+            self._held, self.lifted_at = held, float(data.time)
+        self.slip = max(self.slip, float(np.linalg.norm(held - self._held)))
+
+
 def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scene:
     mass = float(rng.uniform(*MASS))
-    dx, dy = (float(v) for v in rng.uniform(-PLACE_JITTER, PLACE_JITTER, 2))
+    jitter = np.array(PLACE_JITTER)
+    dx, dy = (float(v) for v in rng.uniform(-jitter, jitter))
     paper_dx, acrylic_dx = (float(v) for v in rng.uniform(-EDGE_JITTER, EDGE_JITTER, 2))
     paper_dy, acrylic_dy = (float(v) for v in rng.uniform(-FACE_JITTER, FACE_JITTER, 2))
     pivot = PIVOT + np.array([dx, dy, 0.0])
+    hang_on_weld(spec)
     add_stand(spec, PIVOT)
     add_scissors(spec, pivot, mass)
     blade_z = PIVOT[2] + CUT_HEIGHT
@@ -72,23 +101,17 @@ def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scen
     )
     add_sheet(spec, paper, [0.97, 0.97, 0.95, 1])
     add_sheet(spec, acrylic, [0.7, 0.85, 0.95, 0.6])
-    watch = CutWatch(SheetState(paper), SheetState(acrylic))
-    rest = pivot.copy()
+    watch = _Watch(CutWatch(SheetState(paper), SheetState(acrylic)), float(pivot[2]))
 
     def judge(record: TrialRecord) -> Verdict:
-        z = record.object_pose[:, 2]
-        up = z > rest[2] + LIFT
-        if not up.any():
+        if watch.lifted_at is None:
             return Verdict(False, f"the scissors never left the stand (highest "
-                                  f"{(z.max() - rest[2]) * 1000:.0f} mm up)")  # fmt: skip
-        first = int(np.argmax(up))
-        flange = record.flange[first:]
-        turn = Rotation.from_quat(flange[:, [4, 5, 6, 3]])
-        held = turn.inv().apply(record.object_pose[first:, :3] - flange[:, :3])
-        slip = float(np.linalg.norm(held - held[0], axis=1).max())
+                                  f"{(record.object_pose[:, 2].max() - pivot[2]) * 1000:.0f} mm "
+                                  f"up)")  # fmt: skip
+        slip = watch.slip
         if slip > SLIP:
             return Verdict(False, f"the scissors moved {slip * 1000:.0f} mm on the hand")
-        p, a = watch.paper, watch.acrylic
+        p, a = watch.cut.paper, watch.cut.acrylic
         if not p.engaged:
             return Verdict(False, "the paper never came between the blades")
         if not p.through:
@@ -97,6 +120,8 @@ def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scen
             return Verdict(False, "the acrylic never came between the blades")
         if a.pressed > ACRYLIC_THICKNESS / 2:
             return Verdict(False, "the blades went through the acrylic")
+        if a.peak_force <= 0:
+            return Verdict(False, "the blades never closed on the acrylic: the cut ended first")
         return Verdict(True, f"paper cut through; the acrylic stopped the blades at "
                              f"{a.peak_force:.1f} N; scissors held within {slip * 1000:.1f} mm"
                        )  # fmt: skip

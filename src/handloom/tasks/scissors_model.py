@@ -20,24 +20,48 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-# The scissors (m, kg). A 20 cm office pair: 11 cm blades, a large handle hole ~70 × 32 mm
+# The scissors (m, kg). A 20 cm office pair: 11 cm blades, a large handle hole ~66 × 22 mm
 # inside, 40-90 g (steel blades, plastic handles; the halves' mass sits by the blades).
+# The handles are sized to the paper hand as simulated: its collision pieces, not its cage (the
+# cage is 23.6 mm across a finger, the printed finger 19.6 mm). A handle sized to the cage left
+# 4 mm of play on each side of the fingers and 2.4 + 3.4 mm across the thumb, so the pair
+# yawed on the fingers, its pivot left the thumb's joint axis, and the thumb's first 0.13 rad
+# (and more, pushing) turned the whole pair instead of the blade.
 OPEN_ANGLE = 0.35  # rad between the blades as placed, 20°
+# How much further they open (to 26°): beyond the thumb's reach, so that the thumb opening them
+# stops at its own joint's stop, not by pushing the hinge's (a thumb pushing the hinge's stop
+# turns the whole pair on the fingers).
+OPEN_BEYOND = 0.1
 BLADE_LENGTH = 0.118  # from the pivot to the tip
-RING_CENTRE = (0.0, 0.0922)  # the large hole's centre from the pivot, in the scissors' plane
-RING_INNER = (0.0138, 0.034)  # its inner half sizes (x: across the fingers, y: the spread way)
+FINGER_HALF = 0.0098  # the pointer's and middle finger's half thickness (palmar to dorsal)
+# Play on each side of a finger in the large hole and of the thumb in its handle (palmar to
+# dorsal). Every millimetre of it at the fingers lets the pair yaw 0.025 rad on them, which moves
+# the pivot 2.3 mm off the thumb's joint axis.
+FIT = 0.0003
+# The large hole's centre from the pivot and its inner half sizes (x: across the fingers, y:
+# the spread way): 1 mm from the middle finger's outer side, 5 mm from the pointer's, the gap
+# the pointer's spread fills.
+RING_CENTRE = (0.0, 0.0916)
+RING_INNER = (FINGER_HALF + FIT, 0.0330)
 BAR = 0.005  # handle bar width
 BAR_HALF_HEIGHT = 0.004
 RING_HALF_HEIGHT = 0.008  # the large handle is deeper, so it cannot tilt on the fingers
 THUMB_SLOT_Y = (-0.048, -0.026)  # the thumb's slot along the thumb, from the pivot: short of j8
-THUMB_SLOT_HALF_GAP = 0.0133  # half the slot's width: the thumb's 23.6 mm and 1.5 mm each side
+THUMB_HALF = 0.0099  # the thumb's half thickness, palmar to dorsal
+THUMB_SLOT_HALF_GAP = THUMB_HALF + FIT  # from the thumb's middle to each wall's (or boss's) face
 # The handle's floor and roof above the scissors' plane, 0.2 mm under and 1.5 mm over the
-# thumb as the hand stands in the scissors: the roof takes the scissors' turn about the fingers.
-THUMB_SLOT_Z = (0.0878, 0.1135)
-# The thumb's middle sensing points (the sensor map's, as the paper hand stands in the scissors)
-THUMB_PAD_Y = -0.0455
+# thumb (18 mm high there) as the hand stands in the scissors: the floor carries the upper
+# half, the roof takes the scissors' turn about the fingers.
+THUMB_SLOT_Z = (0.0908, 0.1105)
+# The thumb's middle sensing points are 45.5 mm out from its first joint (the sensor map's, as
+# the paper hand stands in the scissors). The bosses bear on them when the thumb presses the
+# shut or stopped blades, which turns the pair a little on the fingers and brings the bosses
+# about 2.5 mm further out along the thumb (measured on the paper hand), so they sit that much
+# nearer the pivot. The sites are 5.5 mm square.
+THUMB_PAD_Y = -0.0430
 THUMB_PAD_Z = (0.0955, 0.1045)
 THUMB_PAD_RADIUS = 0.003
+BOSS_PROUD = 0.001  # how far a boss stands out of the palmar wall
 THUMB_REST_END = -0.100  # the handle's end under the thumb's tip, from the pivot
 THUMB_REST_WIDTH = 0.045  # how far it reaches on the thumb's palmar side
 MASS = (0.05, 0.09)
@@ -108,7 +132,7 @@ def add_scissors(spec: mujoco.MjSpec, pivot: NDArray[np.float64], mass: float) -
 
     upper = lower.add_body(name="scissors_upper")
     upper.add_joint(name="scissors_hinge", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1],
-                    range=[-OPEN_ANGLE, 0.0], limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+                    range=[-OPEN_ANGLE, OPEN_BEYOND], limited=mujoco.mjtLimited.mjLIMITED_TRUE,
                     damping=0.002, frictionloss=0.002, armature=1e-5, solref_limit=[0.002, 1.0],
                     solimp_limit=[0.95, 0.99, 0.001, 0.5, 2.0])  # fmt: skip
     _inertia(upper, mass * (1 - LOWER_SHARE), (-0.03, 0.0, 0.01), (0.12, 0.06, 0.02))
@@ -124,21 +148,24 @@ def add_scissors(spec: mujoco.MjSpec, pivot: NDArray[np.float64], mass: float) -
     _box(upper, "upper_arm", (0, ymid / 2, h), (0.004, abs(ymid) / 2, h), plastic, False)
     _box(upper, "thumb_post", (0, ymid, z0 / 2), (0.004, 0.004, z0 / 2), plastic, False)
     g, wall = THUMB_SLOT_HALF_GAP, 0.0015
-    _box(upper, "thumb_floor", (0, ymid, z0 - 0.002), (g + 2 * wall, yhalf, 0.002), plastic, True)
+    inner = g + BOSS_PROUD  # the palmar wall's face, behind its bosses
+    _box(upper, "thumb_floor", (0, ymid, z0 - 0.002), (inner + 2 * wall, yhalf, 0.002), plastic,
+         True)  # fmt: skip
     # The handle runs on under the rest of the thumb, wide enough for its tip to flex over it.
     x0, x1, ya = -THUMB_REST_WIDTH, g + 2 * wall, THUMB_REST_END
     _box(upper, "thumb_rest", ((x0 + x1) / 2, (y0 + ya) / 2, z0 - 0.002),
          ((x1 - x0) / 2, (y0 - ya) / 2, 0.002), plastic, True)  # fmt: skip
-    for side, sign in (("palmar", -1), ("dorsal", 1)):
-        _box(upper, f"thumb_{side}", (sign * (g + wall), ymid, (z0 + z1) / 2),
-             (wall, yhalf, (z1 - z0) / 2), plastic, sign > 0)  # fmt: skip
+    _box(upper, "thumb_palmar", (-(inner + wall), ymid, (z0 + z1) / 2),
+         (wall, yhalf, (z1 - z0) / 2), plastic, False)  # fmt: skip
+    _box(upper, "thumb_dorsal", (g + wall, ymid, (z0 + z1) / 2), (wall, yhalf, (z1 - z0) / 2),
+         plastic, True)  # fmt: skip
+    _box(upper, "thumb_roof", (0, ymid, z1 + 0.0015), (inner + 2 * wall, yhalf, 0.0015), plastic,
+         True)  # fmt: skip
     # The palmar wall bears on the thumb's pad through two bosses over its middle sensing
     # points, where a handle's rim would press (a flat wall touches a convex piece at corners).
-    _box(upper, "thumb_roof", (0, ymid, z1 + 0.0015), (g + 2 * wall, yhalf, 0.0015), plastic, True)
-    proud = g - 0.001 + THUMB_PAD_RADIUS  # 1 mm proud of the wall's inner face
     for k, z in enumerate(THUMB_PAD_Z):
         upper.add_geom(name=f"thumb_pad{k}", type=mujoco.mjtGeom.mjGEOM_SPHERE,
-                       size=[THUMB_PAD_RADIUS], pos=[-proud, THUMB_PAD_Y, z],
+                       size=[THUMB_PAD_RADIUS], pos=[-(g + THUMB_PAD_RADIUS), THUMB_PAD_Y, z],
                        rgba=plastic, friction=[FRICTION, 0.005, 0.0001])  # fmt: skip
 
 

@@ -44,6 +44,7 @@ import mujoco
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from handloom.tasks.arm_weld import hang_on_weld, start_on_arm
 from handloom.tasks.scene import HandInfo, Scene, TrialRecord, Verdict
 
 RADIUS = 0.040  # m, the bottle's body
@@ -112,26 +113,6 @@ def _bottle(spec: mujoco.MjSpec, at: list[float], mass: float, full: bool) -> No
                       data=[0.0] * 10 + [1.0, 0.0])  # fmt: skip
 
 
-def _hand_on_a_weld(spec: mujoco.MjSpec) -> None:
-    """Hang the hand from the arm by a stiff weld instead of fixing it to the moved body.
-
-    MuJoCo gives a mocap body no velocity, so friction on a surface fixed to it does not drag
-    what lies there: a bottle resting on the fingers would stay put while the hand slid away
-    under it. The hand's root (the spec's ``mount``, renamed ``flange``) becomes a free body
-    welded to a new mocap ``mount`` that the runner moves, so the hand moves with a velocity
-    and carries what it holds. The weld's 2 ms time constant holds it within a fraction of a
-    millimetre.
-    """
-    flange = spec.body("mount")
-    flange.name = "flange"
-    flange.mocap = False
-    flange.add_freejoint(name="flange")
-    spec.worldbody.add_body(name="mount", mocap=True)
-    spec.add_equality(type=mujoco.mjtEq.mjEQ_WELD, name="arm", name1="flange", name2="mount",
-                      objtype=mujoco.mjtObj.mjOBJ_BODY, solref=[0.002, 1.0],
-                      data=[0.0] * 6 + [1.0, 0.0, 0.0, 0.0, 1.0, 0.0])  # fmt: skip
-
-
 class _Person:
     """Puts the hand where the arm holds it at the start, and lets go of the bottle at the
     release time."""
@@ -143,14 +124,7 @@ class _Person:
 
     def __call__(self, data: mujoco.MjData) -> None:
         if not self.started:
-            # The free flange starts where the runner put the arm, at rest.
-            model = data.model
-            address = model.jnt_qposadr[model.joint("flange").id]
-            mocap = model.body("mount").mocapid[0]
-            data.qpos[address : address + 3] = data.mocap_pos[mocap]
-            data.qpos[address + 3 : address + 7] = data.mocap_quat[mocap]
-            data.qvel[:] = 0.0
-            mujoco.mj_forward(model, data)
+            start_on_arm(data)  # the free flange starts where the runner put the arm, at rest
             self.started = True
         if not self.let_go and data.time >= self.release:
             data.eq_active[data.model.equality("handover").id] = 0
@@ -176,7 +150,7 @@ def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scen
         name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[1.0, 1.0, 0.01],
         pos=[0, 0, floor], rgba=[0.55, 0.5, 0.45, 1],
     )  # fmt: skip
-    _hand_on_a_weld(spec)
+    hang_on_weld(spec)
     _bin(spec, floor)
     _bottle(spec, [dx, dy, 0.0], mass, full)
     person = _Person(release)
