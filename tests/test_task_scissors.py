@@ -3,6 +3,7 @@ acrylic stops the blades), the paper hand going into the scissors, and a wrong h
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import re
 from pathlib import Path
@@ -14,7 +15,7 @@ from typer.testing import CliRunner
 
 from handloom.cli import app
 from handloom.tasks.hand_model import hand_files
-from handloom.tasks.machine import parse_machine, shipped_machine, shipped_machine_text
+from handloom.tasks.machine import Machine, parse_machine, shipped_machine, shipped_machine_text
 from handloom.tasks.registry import task
 from handloom.tasks.scissors_cut import CutWatch, SheetState
 from handloom.tasks.scissors_model import (
@@ -37,17 +38,21 @@ def test_the_machine_follows_the_paper_state_by_state():
     while machine.states[state].end is None:
         order.append(state)
         state = machine.states[state].next[0].to
-    # Don: extend, the scissors put on, spread, flex the distal joints; cut: open, forward,
-    # close until the threshold; the same on the acrylic.
+    # Don: extend, the scissors put on, spread, flex the distal joints, lift and feel the handle
+    # (the thumb shuts the pair); cut: open, forward, close until the threshold; the same on the
+    # acrylic.
     assert order == [
-        "zero", "don", "spread", "grip", "lift", "to_paper", "open_paper", "forward_paper",
+        "zero", "don", "spread", "grip", "lift", "feel", "open", "to_paper", "forward_paper",
         "cut_paper", "paper_done", "to_acrylic", "forward_acrylic", "cut_acrylic",
         "acrylic_done",
     ]  # fmt: skip
     assert machine.states["spread"].motors.keys() == {"spread"}
     assert machine.states["grip"].motors.keys() == {"flex_distal"}
+    assert machine.states["open"].motors == {"flex_proximal": 0.0}  # the thumb spreads
     cut = machine.states["cut_paper"]
     assert cut.ramp.keys() == {"flex_proximal"} and cut.next[0].threshold == "cut"
+    feel = machine.states["feel"]
+    assert feel.next[0].threshold == "held" and machine.states[feel.next[1].to].end == "failure"
     forward = np.subtract(machine.waypoints["paper_in"].position,
                           machine.waypoints["paper_ready"].position)  # fmt: skip
     assert forward == pytest.approx([-0.10, 0, 0])  # the prescribed advance, palm first
@@ -178,3 +183,89 @@ def test_the_paper_hand_lifts_the_scissors_off_the_stand(scissors_hand):
     z = result.object_pose[:, 2]
     lifted = np.subtract(full.waypoints["lifted"].position, full.waypoints["donned"].position)
     assert z[-1] - z[0] > 0.8 * lifted[2]
+
+
+def _through(full: Machine, path: list[str]) -> Machine:
+    """``full`` cut down to the states of ``path`` in that order, then ``done``: each state's
+    transitions that go on (not to ``fail``) go to the next state of the path instead."""
+    states = {"done": full.states["done"], "fail": full.states["fail"]}
+    for name, after in zip(path, [*path[1:], "done"], strict=True):
+        state = full.states[name]
+        states[name] = state.model_copy(
+            update={
+                "next": tuple(
+                    t if t.to == "fail" else t.model_copy(update={"to": after}) for t in state.next
+                )
+            }
+        )
+    return full.model_copy(update={"states": states})
+
+
+def _trial(hand, seed: int, path: list[str], watch=None):  # type: ignore[no-untyped-def]
+    """A real trial of the scissors task through ``path``; the scene's watch; and the angle
+    between the blades at each frame."""
+    scenes, angles = [], []
+    scissors = task("scissors")
+
+    def build(spec, info, rng):  # type: ignore[no-untyped-def]
+        scenes.append(scissors.build(spec, info, rng))
+        return scenes[-1]
+
+    def frame(model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        angles.append(OPEN_ANGLE + float(data.joint("scissors_hinge").qpos[0]))
+        if watch is not None:
+            watch(model, data)
+
+    machine = _through(shipped_machine("scissors"), path)
+    result = run_trial(dataclasses.replace(scissors, build=build), hand, seed, machine=machine,
+                       watch=frame)  # fmt: skip
+    return result, scenes[0].monitor, np.array(angles)
+
+
+CARRY = ["zero", "don", "spread", "grip", "lift", "feel", "open"]
+
+
+def test_the_paper_hand_cuts_the_paper_through_and_the_threshold_ends_the_cut(scissors_hand):
+    """A short real trial: put on, lifted, felt, carried to the paper, cut until the thumb's
+    p_max passes the cut threshold. The paper is cut along the whole blade and the blades shut;
+    only then does the thumb's reading rise past the threshold."""
+    result, watch, angles = _trial(scissors_hand, 4,
+                                   [*CARRY, "to_paper", "forward_paper", "cut_paper"])  # fmt: skip
+    states = [s for _, s in result.transitions]
+    assert states[-2:] == ["cut_paper", "done"], result.verdict.why  # by the threshold
+    assert watch.cut.paper.engaged and watch.cut.paper.through
+    assert angles[-1] < 0.02  # shut on the paper
+    cut = shipped_machine("scissors").thresholds["cut"]
+    assert result.ticks[-1].p_max.max() >= cut
+    assert watch.slip < 0.003  # held on the hand throughout
+    assert result.simulated_s < 16
+
+
+def test_the_acrylic_stops_the_blades_and_the_threshold_ends_the_cut(scissors_hand):
+    """A short real trial straight to the acrylic: the blades close on its face and stay open
+    there while the thumb presses, until its p_max passes the cut threshold."""
+    result, watch, angles = _trial(scissors_hand, 7,
+                           [*CARRY, "to_acrylic", "forward_acrylic", "cut_acrylic"])  # fmt: skip
+    states = [s for _, s in result.transitions]
+    assert states[-2:] == ["cut_acrylic", "done"], result.verdict.why
+    acrylic = watch.cut.acrylic
+    assert acrylic.engaged and acrylic.peak_force > 5  # the thumb's push, borne by the sheet
+    assert acrylic.pressed < ACRYLIC_THICKNESS / 2  # not cut
+    assert angles[-1] > 0.03  # the blades stayed open on it
+    assert not watch.cut.paper.engaged
+    assert result.simulated_s < 16
+
+
+def test_a_pair_dropped_in_the_lift_fails_where_it_is_dropped(scissors_hand):
+    """The scissors pulled off the hand as it lifts them: the thumb, shutting them to feel its
+    handle, feels nothing, and the trial fails in ``feel``, saying so."""
+
+    def pull_off(model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        if data.time > 4.0 and data.body("scissors").xpos[2] > -0.2:
+            address = int(model.joint(model.body("scissors").jntadr[0]).qposadr[0])
+            data.qpos[address : address + 3] += [0.0, 0.3, -0.2]  # away and down, off the hand
+            data.qvel[:] = 0.0
+
+    result, _, _ = _trial(scissors_hand, 0, [*CARRY, "to_paper"], watch=pull_off)
+    assert result.failed_state == "feel"
+    assert "never felt its handle" in result.verdict.why or "did not feel" in result.verdict.why
