@@ -12,9 +12,12 @@ machine's waypoints place that point. Random by seed: where the scissors lie
 (±:data:`PLACE_JITTER` in x and y) and their mass (:data:`~handloom.tasks.scissors_model.MASS`),
 and where each sheet's edge (±:data:`EDGE_JITTER`) and face (±:data:`FACE_JITTER`) are.
 
-The judge reads the scissors' path and the cut: held (after the lift, the scissors move at most
-:data:`SLIP` against the flange), paper cut through, acrylic not cut and the trial ended by the
-controller's threshold.
+The hand hangs from the arm on a stiff weld (:mod:`~handloom.tasks.arm_weld`), so that it
+carries the scissors instead of shoving them along with contacts that sink in step by step.
+
+The judge reads the scene's watch, which runs every physics step: held (after the lift, the
+scissors move at most :data:`SLIP` in the palm's frame), paper cut through, acrylic met by the
+blade and not cut, and the trial ended by the controller's threshold.
 """
 
 from __future__ import annotations
