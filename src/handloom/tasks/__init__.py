@@ -13,8 +13,9 @@ motors, tactile frames, wrist), ``sim_hand`` (that protocol over the simulation)
 sensor map), ``machine`` (a controller as data: states, transitions and thresholds read from a
 TOML file, with clear errors), ``controller`` (runs a machine against a ``Hand``), ``scene``
 (what a task scene is: objects, waypoints, randomisation, a success measure), ``hand_model``
-(a design → the files a trial loads), ``log`` (HDF5), ``plot``, ``video``, ``registry`` (the
-tasks by name).
+(a design → the files a trial loads), ``arm_weld`` (the hand hung from the arm on a weld, for
+scenes where what it holds rides with it), ``log`` (HDF5), ``plot``, ``video``, ``registry``
+(the tasks by name).
 
 Adding a task (each in its own module; nothing else changes but ``registry``):
 
