@@ -7,9 +7,10 @@ the upper half carries the upper blade and the thumb's handle, a box closed roun
 (floor, roof and walls: the scissors are put on the hand, not the hand lowered into them). The
 scissors are drawn in the scene's frame for a hand held fingers down, thumb level, palm and
 blades forward (-x: the blades hang on the side the distal joints flex to, so the flexed
-fingertips carry them), and placed open: the hinge's zero is the open pose and it closes toward
-``-OPEN_ANGLE``. The blades and sheets do not collide (a cut is not a contact): the cut is
-modelled on the hinge (:mod:`~handloom.tasks.scissors_cut`).
+fingertips carry them), and placed open: the hinge's zero is the open pose (the thumb
+straight), it closes toward ``-OPEN_ANGLE`` and opens up to ``OPEN_BEYOND`` more. The handles
+fit the paper hand as simulated, with :data:`FIT` of play. The blades and sheets do not collide
+(a cut is not a contact): the cut is modelled on the hinge (:mod:`~handloom.tasks.scissors_cut`).
 """
 
 from __future__ import annotations
