@@ -30,6 +30,7 @@ def test_every_script_is_tested():
         "02_random_hands.py",
         "03_design_space.py",
         "04_printable_parts.py",
+        "05_scissors_pressure.py",
     ]
 
 
@@ -57,3 +58,11 @@ def test_printable_parts(tmp_path):
     assert "palm:" in out and "problems: 0" in out
     # the hand's 7 parts and its motor box: two halves, a strap and a spool per servo
     assert len(list((tmp_path / "parts" / "parts").glob("*.stl"))) == 7 + 2 + 2 * 6
+
+
+def test_scissors_pressure(tmp_path):
+    out = run_script("05_scissors_pressure.py", str(ROOT / "examples" / "scissors.json"), "1",
+                     cwd=tmp_path)  # fmt: skip
+    rows = {line[:28].strip(): line[28:].split() for line in out.splitlines()[2:] if line}
+    # a real trial: the thumb reads more pressing the acrylic than cutting the paper
+    assert float(rows["acrylic: pressing"][3]) > 2 * float(rows["paper: cutting"][3])
