@@ -50,6 +50,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_studio_browser.py
 	$(BIN)/python benchmarks/bench_sim.py
 	$(BIN)/python benchmarks/bench_tasks.py
+	$(BIN)/python benchmarks/bench_task_random.py
 
 # Rewrite the shipped examples and the pictures in docs/ from the code that makes them.
 examples: $(STAMP)

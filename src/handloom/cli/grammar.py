@@ -378,15 +378,56 @@ def random_(
     size: Annotated[
         int, typer.Option(min=2, help="About how many parts before it closes up.")
     ] = 24,
+    sensors: Annotated[
+        bool,
+        typer.Option(
+            "--sensors",
+            help="Also cover every finger, first part to tip, with a sensor cover and a grid of "
+            "palmar sensing points (as `handloom sensors ... cover/select` would).",
+        ),
+    ] = False,
+    sensor_grid: Annotated[
+        str,
+        typer.Option(
+            help="--sensors: rows x columns of sensing points a finger (smaller where a "
+            "finger or the read-out cannot hold it)."
+        ),
+    ] = "3x2",
 ) -> None:
     """Write a random complete design whose parts do not collide."""
+    grid = _sensor_grid(sensor_grid) if sensors else None
     design = random_design(
         load_grammar(REFERENCE_GRAMMAR),
         seed,
         size=size,
         veto=collision_of,
     )
-    save(output, design, REFERENCE_GRAMMAR)
+    covers = ""
+    if grid is None:
+        save(output, design, REFERENCE_GRAMMAR)
+    else:
+        from handloom.design_file import save_design
+        from handloom.knit.finger_covers import cover_every_finger
+        from handloom.parts.assembly import assemble
+
+        try:
+            record = cover_every_finger(assemble(design), None, grid)
+        except HandloomError as error:
+            fail(f"seed {seed}: {error}")
+        try:
+            save_design(output, design, REFERENCE_GRAMMAR, None, record)
+        except OSError as error:
+            fail(f"{output}: cannot write the design file: {error.strerror}")
+        points = sum(len(c.sensing) for c in record.covers)
+        covers = f", {len(record.covers)} sensor cover(s) with {points} sensing points"
     out().print(
         f"wrote {output}: {len(design.nodes)} parts, {len(design.fingertips())} fingertip(s)"
+        + covers
     )
+
+
+def _sensor_grid(text: str) -> tuple[int, int]:
+    parts = text.lower().replace(" ", "").split("x")
+    if len(parts) != 2 or not all(p.isdigit() and 1 <= int(p) <= 32 for p in parts):
+        fail(f"--sensor-grid must be rows x columns, 1 to 32 each, like 3x2, not {text!r}")
+    return int(parts[0]), int(parts[1])

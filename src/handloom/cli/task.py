@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from contextlib import ExitStack
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -79,25 +80,26 @@ def run_command(
     try:
         chosen = task(name)
         rules = load_machine(machine) if machine else chosen.machine()
-        recorder = None
-        if video is not None:
-            from handloom.tasks.video import VideoRecorder
+        with ExitStack() as stack:
+            recorder = None
+            if video is not None:  # refused here, before any work, if it cannot be written
+                from handloom.tasks.video import VideoRecorder
 
-            recorder = VideoRecorder(video)
-        if not as_json:
-            err.print(f"building the simulation of {design} ...")
-        hand = hand_files(design, cache=default_cache())
-        results = _run(chosen, hand, rules, seed, trials, recorder, as_json)
-        if log is not None:
-            from handloom.tasks.log import write_log
+                recorder = stack.enter_context(VideoRecorder(video))
+            if not as_json:
+                err.print(f"building the simulation of {design} ...")
+            hand = hand_files(design, cache=default_cache())
+            results = _run(chosen, hand, rules, seed, trials, recorder, as_json)
+            if log is not None:
+                from handloom.tasks.log import write_log
 
-            write_log(log, results)
-        if plot is not None:
-            from handloom.tasks.plot import plot_trial
+                write_log(log, results)
+            if plot is not None:
+                from handloom.tasks.plot import plot_trial
 
-            plot_trial(results[0], plot)
-        if recorder is not None:
-            recorder.write()
+                plot_trial(results[0], plot)
+        if recorder is not None and not recorder.frames:
+            err.print(f"no video written to {video}: the first trial did not run")
     except HandloomError as error:
         fail(str(error))
     except OSError as error:

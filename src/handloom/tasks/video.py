@@ -1,66 +1,54 @@
-"""A trial drawn offscreen, one picture every few frames: an MP4 (through imageio's ffmpeg) or
-a GIF (Pillow), written atomically."""
+"""A trial drawn offscreen, one picture a controller frame, into an MP4 or a GIF through the
+simulation stage's video writer (:class:`handloom.sim.video.FrameWriter`: written beside its
+target, renamed into place when complete)."""
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
-from typing import Any
 
 import mujoco
-import numpy as np
-from numpy.typing import NDArray
 
-from handloom.errors import HandloomError
 from handloom.sim.render import offscreen_renderer
+from handloom.sim.video import FrameWriter, VideoError
 
 FPS = 11  # one picture a controller frame
+SIZE = (480, 352)  # width × height, multiples of 16 for H.264
+FORMATS = (".mp4", ".gif")
 
-
-class VideoError(HandloomError):
-    """A video that cannot be written (its format)."""
+__all__ = ["FORMATS", "FPS", "SIZE", "VideoError", "VideoRecorder"]
 
 
 class VideoRecorder:
-    """Pass as a trial's ``watch``; then :meth:`write`."""
+    """A trial's ``watch`` that films it. Use as a context manager around the trial: the video
+    is written when the block ends without an error (nothing is left if it fails, or if the
+    trial drew no frame: a hand turned away before it ran)."""
 
     def __init__(self, path: Path) -> None:
-        self.path = Path(path)
-        if self.path.suffix.lower() not in (".mp4", ".gif"):
-            raise VideoError(f"{path}: a video is .mp4 or .gif")
-        self.pictures: list[NDArray[np.uint8]] = []
+        self.writer = FrameWriter(Path(path), SIZE, FPS, FORMATS)
         self._renderer: mujoco.Renderer | None = None
         self.camera = mujoco.MjvCamera()
         # From the front and a little above the table, looking at the scene's origin.
         self.camera.lookat[:] = (0.0, 0.0, 0.05)
         self.camera.distance, self.camera.azimuth, self.camera.elevation = 0.45, 150.0, -20.0
 
+    @property
+    def frames(self) -> int:
+        return self.writer.frames
+
+    def __enter__(self) -> VideoRecorder:
+        self.writer.__enter__()
+        return self
+
     def __call__(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
         if self._renderer is None:
-            self._renderer = offscreen_renderer(model, 480, 360)
+            self._renderer = offscreen_renderer(model, *SIZE)
+            # Without shadows a picture draws in about a third of the time (CPU rendering).
+            self._renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
         self._renderer.update_scene(data, self.camera)
-        self.pictures.append(np.asarray(self._renderer.render(), dtype=np.uint8).copy())
+        self.writer.add(self._renderer.render())
 
-    def write(self) -> None:
+    def __exit__(self, kind: type[BaseException] | None, *rest: object) -> None:
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
-        fd, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=self.path.suffix,
-                                   dir=self.path.parent or ".")  # fmt: skip
-        os.close(fd)
-        try:
-            if self.path.suffix.lower() == ".gif":
-                from PIL import Image
-
-                first, *rest = [Image.fromarray(p) for p in self.pictures]
-                first.save(tmp, save_all=True, append_images=rest, duration=1000 // FPS, loop=0)
-            else:
-                import imageio.v2 as imageio
-
-                pictures: list[Any] = list(self.pictures)
-                imageio.mimwrite(tmp, pictures, fps=FPS, macro_block_size=8)
-            os.replace(tmp, self.path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        self.writer.__exit__(kind, *rest)
