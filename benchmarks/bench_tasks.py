@@ -3,8 +3,10 @@
 For each registered task: its success rate over 20 seeded trials on its own paper hand and on
 the wrong hands (the wing-screw finger on the egg task, …), the time per trial and its
 real-time factor; and, side by side on the same trial, the simulation alone (the recorded motor
-goals and wrist poses replayed into the same scene, the scene's watch still on) against the
-full trial (frames read, processed, the machine run): the controller's share of the time.
+goals and wrist poses replayed into the same scene through the same arm's path, the scene's
+watch still on, the simulated board making its frames) against the full trial (frames
+processed, the machine run, the trial recorded): the controller's share of the time, and that
+share with the board's frames counted on the controller's side too.
 
     .venv/bin/python benchmarks/bench_tasks.py            # 20 trials a pair
     .venv/bin/python benchmarks/bench_tasks.py 5          # fewer
@@ -26,6 +28,7 @@ from handloom.sim.hand import SimHand
 from handloom.sim.readout import NoiseModel
 from handloom.tasks.hand_model import HandFiles, hand_files
 from handloom.tasks.registry import Task, tasks
+from handloom.tasks.sim_hand import TaskSimHand
 from handloom.tasks.trial import TrialResult, flange_for, run_trial
 
 REPEATS = 5
@@ -35,27 +38,32 @@ WRONG = {"egg": ("wing_screw", "water_bottle"), "wing_screw": ("egg",),
          "water_bottle": ("wing_screw",), "scissors": ("egg",)}  # fmt: skip
 
 
-def _replay(task: Task, hand: HandFiles, result: TrialResult) -> float:
-    """Processor seconds to step the trial's scene with the recorded goals and wrist poses only."""
+def _replay(task: Task, hand: HandFiles, result: TrialResult, frames: bool = True) -> float:
+    """Processor seconds to step the trial's scene with the recorded goals and wrist poses only:
+    the same physics, the arm moving the mount through each frame as in the trial
+    (``TaskSimHand.advance``), the scene's watch on, and (with ``frames``) the simulated board
+    making its frame each tick, as it does whether anything reads it; no processing, no
+    machine, no record."""
     machine = task.machine()
     spec = mujoco.MjSpec.from_file(str(hand.xml))
     scene = task.build(spec, hand.info, np.random.default_rng(result.seed))
-    position, turn = flange_for(scene, hand.info.grasp_point)(
+    anchor = hand.info.grasp_point if scene.anchor is None else scene.anchor
+    position, turn = flange_for(scene, anchor)(
         machine.waypoints[machine.states[machine.start].wrist[0]]
     )
     x, y, z, w = turn.as_quat()
     spec.body("mount").pos, spec.body("mount").quat = position.tolist(), [w, x, y, z]
-    sim = SimHand(spec.compile(), NoiseModel(seed=result.seed))
+    driven = TaskSimHand(SimHand(spec.compile(), NoiseModel(seed=result.seed)), scene.monitor)
     dt = 1.0 / machine.frame_rate_hz
-    steps = max(1, round(dt / float(sim.model.opt.timestep)))
     start = time.process_time()
     for tick in result.ticks[:-1]:
-        sim.set_motor_goals(tick.goals)
-        sim.move_mount(tick.flange[:3], tick.flange[3:])
-        for _ in range(steps):
-            sim.step()
-            if scene.monitor is not None:
-                scene.monitor(sim.data)
+        if frames:
+            driven.tactile_frame()
+        driven.set_motor_goals(tick.goals)
+        driven.move_wrist(tick.flange[:3], tick.flange[3:])
+        driven.advance(dt)
+    if frames:
+        driven.tactile_frame()  # the trial reads one more, at its end state
     return time.process_time() - start
 
 
@@ -74,12 +82,16 @@ def _pair(task: Task, hand_name: str, trials: int, folder: Path) -> dict[str, ob
         simulated = sum(r.simulated_s for r in ran)
         wall = sum(r.wall_s + r.setup_s for r in ran)
         full = ran[0]
-        # Side by side, interleaved (the machine is shared): medians of REPEATS each.
-        loops, replays = [], []
+        # Side by side, interleaved (the machine is shared): medians of REPEATS each. The
+        # simulation's side makes the board's frames (sim/readout.py) as a real board would;
+        # "controller_share_frames_included" counts making them on the controller's side too.
+        loops, replays, bare = [], [], []
         for _ in range(REPEATS):
             loops.append(run_trial(task, hand, full.seed).cpu_s)
             replays.append(_replay(task, hand, full))
+            bare.append(_replay(task, hand, full, frames=False))
         loop, replay = statistics.median(loops), statistics.median(replays)
+        physics = statistics.median(bare)
         row |= {
             "seconds_per_trial": round(wall / len(ran), 2),
             "simulated_s_per_trial": round(simulated / len(ran), 2),
@@ -87,7 +99,9 @@ def _pair(task: Task, hand_name: str, trials: int, folder: Path) -> dict[str, ob
             "setup_s_per_trial": round(sum(r.setup_s for r in ran) / len(ran), 2),
             "loop_cpu_s_full": round(loop, 3),
             "loop_cpu_s_simulation_only": round(replay, 3),
+            "loop_cpu_s_physics_only": round(physics, 3),
             "controller_share": round((loop - replay) / replay, 3),
+            "controller_share_frames_included": round((loop - physics) / physics, 3),
         }
     return row
 

@@ -79,5 +79,6 @@ def test_the_egg_breaks_above_the_limit_and_not_below(press):
 def test_the_wrist_turns_along_the_shorter_arc_as_scipy_does(u):
     a = Rotation.from_euler("xyz", [180, 0, 0], degrees=True)
     b = Rotation.from_euler("xyz", [150, 25, -40], degrees=True)
-    ours, theirs = _slerp(a, b, u), Slerp([0, 1], Rotation.concatenate([a, b]))(u)
+    ours = Rotation.from_quat(_slerp(a.as_quat(), b.as_quat(), u))  # x, y, z, w here
+    theirs = Slerp([0, 1], Rotation.concatenate([a, b]))(u)
     assert (ours * theirs.inv()).magnitude() < 1e-9

@@ -37,6 +37,7 @@ class SimHand:
             if match and model.sensor_type[i] == mujoco.mjtSensor.mjSENS_TOUCH:
                 self._touch_sensors.append(int(model.sensor_adr[i]))
                 channels.append((int(match.group(1)), int(match.group(2))))
+        self._touch_index = np.array(self._touch_sensors, dtype=np.intp)
         rows, columns = (int(v) for v in model.numeric("readout").data)
         self.readout = Readout(tuple(channels), rows, columns, noise or NoiseModel())
         self._mount = model.body("mount").mocapid[0]
@@ -87,7 +88,7 @@ class SimHand:
         )
 
     def touch_forces(self) -> NDArray[np.float64]:
-        return np.array([self.data.sensordata[a] for a in self._touch_sensors])
+        return np.asarray(self.data.sensordata[self._touch_index], dtype=np.float64)
 
     def tactile_frame(self) -> NDArray[np.uint16]:
         """One read-out frame (rows × columns), as the board sends it."""

@@ -21,6 +21,7 @@ FULL_SCALE = 1023  # 10 bits
 # this gain puts the authors' egg thresholds (15 and 25 raw) at 1.5-2.5 N on a fingertip,
 # the force of a careful grasp of an egg.
 GAIN = 10.0
+DRAW_AHEAD = 16  # frames of noise drawn at once
 
 
 @dataclass(frozen=True)
@@ -50,20 +51,31 @@ class Readout:
         self._gain = np.exp(rng.normal(0, self.noise.layer_shift, shape))
         self._drift = np.zeros(shape)
         self._last_time: float | None = None
+        self._draws = np.zeros((0, 2, *shape))  # standard normals drawn ahead, a frame's a row
+        # Each touch site's channel as an index into the flattened frame (sites may share one).
+        self._flat = np.array([r * self.columns + c for r, c in self.channels], dtype=np.intp)
 
     def frame(self, forces: NDArray[np.float64], time: float) -> NDArray[np.uint16]:
         """The frame for the touch sites' normal forces (N, in ``channels`` order) at ``time``."""
-        pressed = np.zeros((self.rows, self.columns))
-        for (row, column), force in zip(self.channels, forces, strict=True):
-            pressed[row, column] += GAIN * float(force)
+        # Once a frame, in numpy throughout: it runs eleven times a simulated second.
+        size = self.rows * self.columns
+        weights = GAIN * np.asarray(forces, dtype=np.float64)
+        pressed = np.bincount(self._flat, weights, minlength=size).reshape(self.rows, self.columns)
         if not self.noise.enabled:
             return np.clip(np.rint(pressed), 0, FULL_SCALE).astype(np.uint16)
         elapsed = 0.0 if self._last_time is None else max(0.0, time - self._last_time)
         self._last_time = time
-        self._drift += self._rng.normal(0, self.noise.drift * np.sqrt(elapsed), self._drift.shape)
+        # The drift's step and the read's noise, drawn DRAW_AHEAD frames at a time: the same
+        # numbers, in the same order, as two draws a frame, at a fraction of the cost.
+        if not len(self._draws):
+            self._draws = self._rng.standard_normal((DRAW_AHEAD, 2, self.rows, self.columns))
+        draw, self._draws = self._draws[0], self._draws[1:]
+        self._drift += self.noise.drift * np.sqrt(elapsed) * draw[0]
         value = self._offset + self._drift + self._gain * pressed
-        value += self._rng.normal(0, self.noise.noise, value.shape)
-        return np.clip(np.rint(value), 0, FULL_SCALE).astype(np.uint16)
+        value += self.noise.noise * draw[1]
+        np.rint(value, out=value)
+        np.clip(value, 0, FULL_SCALE, out=value)
+        return value.astype(np.uint16)
 
 
 def frame_bytes(frame: NDArray[np.uint16]) -> bytes:

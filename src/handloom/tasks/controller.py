@@ -8,6 +8,7 @@ so the same object drives the simulation and a real hand.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -57,16 +58,25 @@ def motors_of(hand: Hand, key: str) -> list[str]:
     return [key]
 
 
-def _slerp(r0: Rotation, r1: Rotation, u: float) -> Rotation:
-    """The turn a fraction ``u`` of the way from ``r0`` to ``r1`` (the shorter way)."""
-    q0, q1 = r0.as_quat(), r1.as_quat()
-    if float(q0 @ q1) < 0:
-        q1 = -q1
-    angle = float(np.arccos(np.clip(q0 @ q1, -1.0, 1.0)))
+def _slerp(q0: NDArray[np.float64], q1: NDArray[np.float64], u: float) -> NDArray[np.float64]:
+    """The turn (a unit quaternion, any one order of components) a fraction ``u`` of the way
+    from ``q0`` to ``q1``, the shorter way (scalars in :mod:`math`: it runs once a frame)."""
+    dot = float(q0 @ q1)
+    if dot < 0:
+        q1, dot = -q1, -dot
+    angle = math.acos(min(dot, 1.0))
     if angle < 1e-6:
-        return r1
-    q = (np.sin((1 - u) * angle) * q0 + np.sin(u * angle) * q1) / np.sin(angle)
-    return Rotation.from_quat(q)
+        return q1
+    q = (math.sin((1 - u) * angle) * q0 + math.sin(u * angle) * q1) / math.sin(angle)
+    return np.asarray(q / math.sqrt(float(q @ q)), dtype=np.float64)
+
+
+# The wrist's pose inside the controller: position (m) and quaternion (w, x, y, z).
+WristPose = tuple[NDArray[np.float64], NDArray[np.float64]]
+
+
+def _wrist_pose(pose: Pose) -> WristPose:
+    return np.asarray(pose[0], dtype=np.float64), _quaternion_wxyz(pose[1])
 
 
 class Controller:
@@ -80,7 +90,7 @@ class Controller:
         self.why = ""
         self.transitions: list[tuple[float, str]] = []  # (time, state entered)
         start = machine.states[machine.start]
-        self.flange = to_flange(machine.waypoints[start.wrist[0]])
+        self.flange = _wrist_pose(to_flange(machine.waypoints[start.wrist[0]]))
         self._enter(machine.start, hand.time)
 
     def _check_names(self) -> None:
@@ -122,20 +132,20 @@ class Controller:
                        for m in self._motors_of(key)}  # fmt: skip
         # The wrist's path: from where it is, through each waypoint, one leg per wrist_seconds.
         self._legs = [self.flange] + [
-            self.to_flange(self.machine.waypoints[w]) for w in state.wrist
+            _wrist_pose(self.to_flange(self.machine.waypoints[w])) for w in state.wrist
         ]
         if state.end is not None:
             self.outcome = state.end
             self.why = self.why or state.why
 
-    def _wrist_at(self, state: State, now: float) -> tuple[Pose, bool]:
+    def _wrist_at(self, state: State, now: float) -> tuple[WristPose, bool]:
         if len(self._legs) == 1:
             return self._legs[0], True
         legs = (now - self._since) / state.wrist_seconds
         k = min(int(legs), len(self._legs) - 2)
-        u = float(np.clip(legs - k, 0.0, 1.0))
-        (p0, r0), (p1, r1) = self._legs[k], self._legs[k + 1]
-        turn = r1 if u >= 1.0 else r0 if u <= 0.0 else _slerp(r0, r1, u)
+        u = min(max(legs - k, 0.0), 1.0)
+        (p0, q0), (p1, q1) = self._legs[k], self._legs[k + 1]
+        turn = q1 if u >= 1.0 else q0 if u <= 0.0 else _slerp(q0, q1, u)
         return (p0 + u * (p1 - p0), turn), legs >= len(self._legs) - 1
 
     def _ramps_done(self) -> bool:
@@ -187,8 +197,7 @@ class Controller:
                     break
         for motor, rate in self._ramps.items():
             low, high = self.hand.motor_range(motor)
-            self.goals[motor] = float(np.clip(self.goals[motor] + rate * dt, low, high))
+            self.goals[motor] = min(max(self.goals[motor] + rate * dt, low), high)
         self.hand.set_motor_goals(self.goals)
-        self.hand.move_wrist(pose[0], _quaternion_wxyz(pose[1]))
-        position = np.concatenate([pose[0], _quaternion_wxyz(pose[1])])
-        return Tick(now, frame, p_max, self.state, dict(self.goals), position)
+        self.hand.move_wrist(*pose)
+        return Tick(now, frame, p_max, self.state, dict(self.goals), np.concatenate(pose))

@@ -107,18 +107,37 @@ class TaskSimHand:
 
     def advance(self, seconds: float) -> None:
         steps = max(1, round(seconds / float(self.sim.model.opt.timestep)))
-        data = self.sim.data
-        start_position = data.mocap_pos[self._mount].copy()
-        start_turn = data.mocap_quat[self._mount].copy()
-        goal = self._wrist_goal
-        if goal is not None and np.dot(start_turn, goal[1]) < 0:
-            start_turn = -start_turn  # the same turn: interpolate the short way
+        data, mount = self.sim.data, self._mount
+        path = None
+        if self._wrist_goal is not None:
+            path = mount_path(data.mocap_pos[mount], data.mocap_quat[mount], *self._wrist_goal,
+                              steps)  # fmt: skip
+        # Views into MjData kept for the loop: each step costs MuJoCo's step and two row copies.
+        positions, turns, monitor = data.mocap_pos, data.mocap_quat, self.monitor
         for k in range(steps):
-            if goal is not None:
-                u = (k + 1) / steps
-                turn = start_turn + u * (goal[1] - start_turn)
-                self.sim.move_mount(start_position + u * (goal[0] - start_position),
-                                    turn / np.linalg.norm(turn))  # fmt: skip
+            if path is not None:
+                positions[mount], turns[mount] = path[0][k], path[1][k]
             self.sim.step()
-            if self.monitor is not None:
-                self.monitor(data)
+            if monitor is not None:
+                monitor(data)
+
+
+def mount_path(
+    position: NDArray[np.float64],
+    turn: NDArray[np.float64],
+    goal_position: NDArray[np.float64],
+    goal_turn: NDArray[np.float64],
+    steps: int,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The mount's pose at the end of each of ``steps`` physics steps, moving steadily from
+    (``position``, ``turn``) to the goal: positions (steps × 3) along the line, and turns (steps ×
+    4, w x y z) interpolated and normalised, the short way round."""
+    start = np.array(turn, dtype=np.float64)
+    goal = np.asarray(goal_turn, dtype=np.float64)
+    if float(start @ goal) < 0:
+        start = -start  # the same turn: interpolate the short way
+    u = (np.arange(1, steps + 1, dtype=np.float64) / steps)[:, None]
+    origin = np.asarray(position, dtype=np.float64)
+    positions = origin + u * (np.asarray(goal_position, dtype=np.float64) - origin)
+    turns = start + u * (goal - start)
+    return positions, turns / np.linalg.norm(turns, axis=1, keepdims=True)

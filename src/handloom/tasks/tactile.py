@@ -66,6 +66,11 @@ class TactileProcessor:
     _count: int = 0
     _zero: NDArray[np.float64] | None = field(default=None, repr=False)
     _checked: tuple[int, ...] = ()
+    # Every finger's points as indices into the flattened frame, finger after finger, and where
+    # each finger's run starts: p_max is one numpy reduction over them a frame.
+    _points: NDArray[np.intp] = field(default_factory=lambda: np.zeros(0, np.intp), repr=False)
+    _starts: NDArray[np.intp] = field(default_factory=lambda: np.zeros(0, np.intp), repr=False)
+    _zero_points: NDArray[np.float64] | None = field(default=None, repr=False)
 
     def _check(self, shape: tuple[int, ...]) -> None:
         for p in self.patches:
@@ -75,6 +80,12 @@ class TactileProcessor:
                     f"the {shape[0]} × {shape[1]} frame"
                 )
         self._checked = shape
+        flat = [np.asarray(p.rows, np.intp) * shape[1] + np.asarray(p.columns, np.intp)
+                for p in self.patches]  # fmt: skip
+        self._points = np.concatenate(flat)
+        self._starts = np.cumsum([0] + [len(f) for f in flat[:-1]]).astype(np.intp)
+        if self._zero is not None:
+            self._zero_points = self._zero.ravel()[self._points]
 
     @property
     def fingers(self) -> list[str]:
@@ -88,16 +99,22 @@ class TactileProcessor:
     def process(self, frame: NDArray[np.generic]) -> NDArray[np.float64]:
         """Each finger's p_max for ``frame`` (raw units above its baseline; zeros while the
         baseline is being taken)."""
-        values = np.asarray(frame, dtype=np.float64)
+        values = np.asarray(frame)
         if values.ndim != 2:
             raise TactileError(f"a frame is rows × columns; this one has shape {values.shape}")
         if values.shape != self._checked:
             self._check(values.shape)
         if self._zero is None:
-            self._sum = values.copy() if self._sum is None else self._sum + values
+            as_float = values.astype(np.float64)
+            self._sum = as_float if self._sum is None else self._sum + as_float
             self._count += 1
             if self._count >= self.baseline_frames:
                 self._zero = self._sum / self._count
+                self._zero_points = self._zero.ravel()[self._points]
             return np.zeros(len(self.patches))
-        zeroed = np.clip(values - self._zero, 0.0, None)
-        return np.array([zeroed[p.rows, p.columns].max() for p in self.patches])
+        assert self._zero_points is not None
+        # Zero mean and clip at 0 at the fingers' points only, then each finger's maximum: the
+        # same numbers as over the whole frame, for the channels p_max reads.
+        zeroed = values.ravel()[self._points].astype(np.float64) - self._zero_points
+        np.maximum(zeroed, 0.0, out=zeroed)
+        return np.maximum.reduceat(zeroed, self._starts)
