@@ -51,7 +51,8 @@ def _task_row(name: str, results: dict[str, list[TrialResult]]) -> dict[str, obj
     failures: Counter[str] = Counter()
     ran = successes = 0
     simulated = wall = 0.0
-    for trials in results.values():
+    verdicts: dict[str, list[str]] = {}
+    for design, trials in results.items():
         first = trials[0]
         if first.verdict.why.startswith(UNFIT):  # turned away before the physics
             refused[first.verdict.why.removeprefix(UNFIT)] += 1
@@ -63,6 +64,7 @@ def _task_row(name: str, results: dict[str, list[TrialResult]]) -> dict[str, obj
             wall += r.wall_s + r.setup_s
             if not r.verdict.success:
                 failures[r.verdict.why.split(";")[0]] += 1
+            verdicts.setdefault(design, []).append(r.verdict.why)
     return {
         "task": name,
         "designs": len(results),
@@ -73,6 +75,7 @@ def _task_row(name: str, results: dict[str, list[TrialResult]]) -> dict[str, obj
         "failures": dict(failures.most_common()),
         "simulated_s": round(simulated, 1),
         "wall_s": round(wall, 1),
+        "verdicts": verdicts,  # every trial run, in full, by design
     }
 
 
