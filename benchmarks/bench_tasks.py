@@ -31,7 +31,7 @@ from handloom.tasks.registry import Task, tasks
 from handloom.tasks.sim_hand import TaskSimHand
 from handloom.tasks.trial import TrialResult, flange_for, run_trial
 
-REPEATS = 5
+REPEATS = 7
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 # The wrong hands each task is tried on (the issue's: the wing-screw finger on the egg, …).
 WRONG = {"egg": ("wing_screw", "water_bottle"), "wing_screw": ("egg",),
@@ -85,13 +85,17 @@ def _pair(task: Task, hand_name: str, trials: int, folder: Path) -> dict[str, ob
         # Side by side, interleaved (the machine is shared): medians of REPEATS each. The
         # simulation's side makes the board's frames (sim/readout.py) as a real board would;
         # "controller_share_frames_included" counts making them on the controller's side too.
-        loops, replays, bare = [], [], []
-        for _ in range(REPEATS):
-            loops.append(run_trial(task, hand, full.seed).cpu_s)
-            replays.append(_replay(task, hand, full))
-            bare.append(_replay(task, hand, full, frames=False))
-        loop, replay = statistics.median(loops), statistics.median(replays)
-        physics = statistics.median(bare)
+        runs: dict[str, list[float]] = {"loop": [], "replay": [], "bare": []}
+        measure = {
+            "loop": lambda: run_trial(task, hand, full.seed).cpu_s,
+            "replay": lambda: _replay(task, hand, full),
+            "bare": lambda: _replay(task, hand, full, frames=False),
+        }
+        for k in range(REPEATS):  # the order turns each round: none always runs after another
+            for name in [*measure][k % 3 :] + [*measure][: k % 3]:
+                runs[name].append(measure[name]())
+        loop, replay = statistics.median(runs["loop"]), statistics.median(runs["replay"])
+        physics = statistics.median(runs["bare"])
         row |= {
             "seconds_per_trial": round(wall / len(ran), 2),
             "simulated_s_per_trial": round(simulated / len(ran), 2),

@@ -113,8 +113,8 @@ class TactileProcessor:
                 self._zero_points = self._zero.ravel()[self._points]
             return np.zeros(len(self.patches))
         assert self._zero_points is not None
-        # Zero mean and clip at 0 at the fingers' points only, then each finger's maximum: the
-        # same numbers as over the whole frame, for the channels p_max reads.
-        zeroed = values.ravel()[self._points].astype(np.float64) - self._zero_points
-        np.maximum(zeroed, 0.0, out=zeroed)
-        return np.maximum.reduceat(zeroed, self._starts)
+        # Zero mean at the fingers' points only, each finger's maximum, clipped at 0: the same
+        # numbers as zeroing and clipping the whole frame, for the channels p_max reads.
+        zeroed = values.ravel()[self._points] - self._zero_points  # float64, as the zero is
+        p_max = np.maximum.reduceat(zeroed, self._starts)
+        return np.maximum(p_max, 0.0, out=p_max)  # clipping before the maximum or after: the same

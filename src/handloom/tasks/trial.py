@@ -23,7 +23,7 @@ from handloom.tasks.hand_model import HandFiles
 from handloom.tasks.interface import Hand
 from handloom.tasks.machine import GROUPS, Machine, Waypoint
 from handloom.tasks.registry import Task
-from handloom.tasks.scene import Scene, TrialRecord, Verdict, body_pose
+from handloom.tasks.scene import Scene, TrialRecord, Verdict
 from handloom.tasks.sim_hand import TaskSimHand
 from handloom.tasks.tactile import TactileProcessor, patches
 
@@ -134,9 +134,10 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
     ticks, poses = [], []
     setup_s = time.perf_counter() - started
     started, cpu = time.perf_counter(), time.process_time()
+    logged = model.body(scene.object_body).id  # looked up once: the loop runs 11 times a second
     while True:
         ticks.append(controller.tick(dt))
-        poses.append(body_pose(sim.data, scene.object_body))
+        poses.append(np.concatenate([sim.data.xpos[logged], sim.data.xquat[logged]]))
         if watch is not None:
             watch(model, sim.data)
         if controller.outcome is not None or sim.time >= machine.time_limit_s:
