@@ -80,6 +80,15 @@ def test_the_grid_shrinks_until_the_read_out_holds_every_cover(three_fingers):
     assert not (three_fingers.parent / "x.json").exists()
 
 
+def test_a_random_design_without_a_fingertip_is_refused_with_the_reason(tmp_path):
+    path = tmp_path / "capped.json"
+    result = runner.invoke(app, ["random", "-o", str(path), "--seed", "11", "--size", "12",
+                                 "--sensors"])  # fmt: skip
+    assert result.exit_code == 1
+    assert "seed 11: the design has no fingertips, so there is no finger to cover" in result.output
+    assert not path.exists()
+
+
 @pytest.fixture(scope="module")
 def short_machine(tmp_path_factory):
     """The wing screw's machine stopped after 1 s (11 frames): a trial of seconds."""
