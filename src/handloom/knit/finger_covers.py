@@ -15,7 +15,6 @@ from dataclasses import dataclass
 from typing import Final
 
 from handloom.design_file import CoverRecord, ReadoutRecord, SensorsRecord
-from handloom.grammar.design import Node
 from handloom.knit.cover import CoverError, Side, knit_points
 from handloom.knit.programs import cover_mesh
 from handloom.knit.sensor_edits import checked
@@ -35,13 +34,13 @@ class _Finger:
     starts: tuple[str, ...]  # where its cover may start, the preferred first
 
 
-def _single(assembly: Assembly, node: Node) -> bool:
+def _single(assembly: Assembly, node_id: int) -> bool:
     """A part a finger cover can run through: a finger part with one knitting cell, no fork."""
-    placed = assembly.placed[node.id]
+    placed = assembly.placed[node_id]
     return (
         not placed.model.hollow
         and len(placed.model.knit_cells) == 1
-        and len(assembly.design.children.get(node.id, {})) <= 1
+        and len(assembly.design.children.get(node_id, {})) <= 1
     )
 
 
@@ -56,14 +55,14 @@ def _fingers(assembly: Assembly) -> list[_Finger]:
             if parent_id is None:
                 break
             parent = design.nodes[parent_id]
-            if design.is_palm_part(parent) or not _single(assembly, parent):
+            if design.is_palm_part(parent) or not _single(assembly, parent.id):
                 break
             chain.append(parent)
         starts = [n.name for n in reversed(chain)]
         knuckle = design.nodes[chain[-1].id].parent
         if len(chain) == 1 and knuckle is not None:
             above = design.nodes[knuckle]
-            if _single(assembly, above):  # a knuckle part that is not a palm cell
+            if _single(assembly, above.id):  # a knuckle part that is not a palm cell
                 starts.insert(0, above.name)
         fingers.append(_Finger(f"finger{number}", tip.name, tuple(starts)))
     return fingers
