@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from handloom.sim.hand import SimHand
+from handloom.sim.model import SimTouch
 from handloom.sim.readout import (
     FULL_SCALE,
     GAIN,
@@ -99,3 +100,46 @@ def test_the_noise_model_offsets_drifts_and_can_be_turned_off():
     assert exact[0, 0] == GAIN and exact.sum() == GAIN
     again = Readout(channels, 4, 4, NoiseModel(seed=1)).frame(pressed, 0.0)
     assert np.array_equal(again, first)  # a seed is a session: the same noise
+
+
+def test_a_press_between_two_sensing_points_loads_the_nearer_crossing_only():
+    """The knit spreads a press over a patch, so a site's footprint reaches half-way to the next
+    point of its cover: a press 40 % of the way from one point to its neighbour (4 mm off the
+    first on the egg's fingers, outside the old 5.5 mm squares) is felt there and only there."""
+    hand = exported("egg")
+    # points on one part only (no second site over a joint), the press's ray stays in their part
+    doubled = {t.name.split("-on-")[0] for t in hand.model.touches if "-on-" in t.name}
+    touches = [t for t in hand.model.touches if "-on-" not in t.name and t.name not in doubled]
+
+    def nearest_mate(touch: SimTouch) -> SimTouch:
+        mates = [t for t in touches if t.cover == touch.cover and t is not touch]
+        return min(mates, key=lambda t: float(np.linalg.norm(t.position - touch.position)))
+
+    first = touches[0]
+    second = nearest_mate(first)
+    # where the two points are once the hand has settled on its servos (its knuckles give a
+    # little under the cables' pretension)
+    settled = SimHand.load(hand.xml, NoiseModel(enabled=False))
+    settled.step(0.4)
+    a, b = (settled.data.site(t.name).xpos.copy() for t in (first, second))
+    at = a + 0.4 * (b - a)
+    assert np.linalg.norm(at - a) > 1.5 * 0.00183 * 1.2  # beyond the old 5.5 mm square
+    spec = mujoco.MjSpec.from_file(str(hand.xml))
+    probe = spec.worldbody.add_body(
+        name="probe", pos=(at + first.normal * (START + PROBE_RADIUS)).tolist()
+    )
+    probe.add_joint(name="probe", type=mujoco.mjtJoint.mjJNT_SLIDE,
+                    axis=(-first.normal).tolist(), damping=2.0)  # fmt: skip
+    probe.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[PROBE_RADIUS, 0, 0])
+    probe.mass = 0.05
+    probe.inertia = [1e-6, 1e-6, 1e-6]
+    probe.explicitinertial = True
+    model = spec.compile()
+    model.opt.gravity[:] = 0
+    sim = SimHand(model, NoiseModel(enabled=False))
+    frame = _press(sim, int(model.joint("probe").dofadr[0]), 1.0)
+    assert frame[first.row_channel, first.column_channel] >= GAIN * 0.9
+    assert frame[second.row_channel, second.column_channel] == 0
+    others = frame.copy()
+    others[first.row_channel, first.column_channel] = 0
+    assert others.max() == 0, np.argwhere(others)

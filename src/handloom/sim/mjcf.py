@@ -12,6 +12,7 @@ import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from handloom.sim.cables import MOUNT
 from handloom.sim.hardware import MOTOR, ONYX, TIMESTEP
@@ -43,6 +44,18 @@ def z_to(normal: Vector) -> Vector:
     axis = np.cross(z, n)
     q = np.array([1 + c, *axis])
     return np.asarray(q / np.linalg.norm(q), dtype=np.float64)
+
+
+def _frame(normal: Vector, along: Vector | None) -> Vector:
+    """The quaternion (w, x, y, z) turning +z onto ``normal`` and +x onto ``along``."""
+    if along is None:
+        return z_to(normal)
+    z = normal / np.linalg.norm(normal)
+    x = along - (along @ z) * z
+    x = x / np.linalg.norm(x)
+    matrix = np.column_stack([x, np.cross(z, x), z])
+    x_, y_, z_, w = Rotation.from_matrix(matrix).as_quat()
+    return np.array([w, x_, y_, z_])
 
 
 def _inertial(parent: ET.Element, body: SimBody) -> None:
@@ -86,7 +99,7 @@ def _touch(parent: ET.Element, touch: SimTouch, origin: Vector) -> None:
         type="box",
         size=numbers(touch.half_size),
         pos=numbers(touch.position - origin),
-        quat=numbers(z_to(touch.normal)),
+        quat=numbers(_frame(touch.normal, touch.along)),
         attrib={"class": "touch"},
     )
 

@@ -111,7 +111,8 @@ class SimMotor:
 
 @dataclass(frozen=True)
 class SimTouch:
-    """A sensing point's touch site: a box on the hand, its z along the surface normal."""
+    """A sensing point's touch site: a box on the hand, its z along the surface normal and its x
+    along ``along`` (any direction square to the normal if None)."""
 
     name: str
     body: str
@@ -121,6 +122,7 @@ class SimTouch:
     row_channel: int
     column_channel: int
     cover: str
+    along: Vector | None = None
 
 
 @dataclass(frozen=True)
