@@ -17,6 +17,7 @@ from handloom.sim.readout import (
     frame_bytes,
     frame_from_bytes,
 )
+from handloom.sim.touch import PATCH_RADIUS
 from sim_hands import HANDS, exported
 
 PROBE_RADIUS = 0.001  # m: a blunt pin, smaller than the gap between sensing points
@@ -143,3 +144,32 @@ def test_a_press_between_two_sensing_points_loads_the_nearer_crossing_only():
     others = frame.copy()
     others[first.row_channel, first.column_channel] = 0
     assert others.max() == 0, np.argwhere(others)
+
+
+def _support(touch: SimTouch, direction: np.ndarray) -> float:
+    """How far the site's footprint (a rectangle on the surface) reaches along ``direction``."""
+    assert touch.along is not None
+    x = touch.along
+    y = np.cross(touch.normal, x)
+    return touch.half_size[0] * abs(direction @ x) + touch.half_size[1] * abs(direction @ y)
+
+
+@pytest.mark.parametrize("name", [h for h in HANDS if exported(h).model.touches])
+def test_the_footprints_of_a_cover_meet_but_never_overlap(name):
+    """Each footprint reaches half-way to its nearest neighbour: two sites of a cover are apart
+    along the line between them (a separating axis), and each reaches its nearest neighbour's
+    half-way mark unless the contact patch's radius stops it first."""
+    touches = [t for t in exported(name).model.touches if "-on-" not in t.name]
+    for a in touches:
+        mates = [t for t in touches if t.cover == a.cover and t is not a]
+        if not mates:
+            continue
+        gaps = []
+        for b in mates:
+            offset = b.position - a.position
+            along = offset - (offset @ a.normal) * a.normal
+            distance = float(np.linalg.norm(along))
+            u = along / distance
+            assert _support(a, u) + _support(b, -u) <= distance + 1e-4, (a.name, b.name)
+            gaps.append(distance)
+        assert a.half_size[0] >= min(PATCH_RADIUS, min(gaps) / 2) - 1e-4, a.name
