@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from handloom.sim.hand import SimHand
+from handloom.sim.model import SimTouch
 from handloom.sim.readout import (
     FULL_SCALE,
     GAIN,
@@ -16,6 +17,7 @@ from handloom.sim.readout import (
     frame_bytes,
     frame_from_bytes,
 )
+from handloom.sim.touch import PATCH_RADIUS
 from sim_hands import HANDS, exported
 
 PROBE_RADIUS = 0.001  # m: a blunt pin, smaller than the gap between sensing points
@@ -99,3 +101,75 @@ def test_the_noise_model_offsets_drifts_and_can_be_turned_off():
     assert exact[0, 0] == GAIN and exact.sum() == GAIN
     again = Readout(channels, 4, 4, NoiseModel(seed=1)).frame(pressed, 0.0)
     assert np.array_equal(again, first)  # a seed is a session: the same noise
+
+
+def test_a_press_between_two_sensing_points_loads_the_nearer_crossing_only():
+    """The knit spreads a press over a patch, so a site's footprint reaches half-way to the next
+    point of its cover: a press 40 % of the way from one point to its neighbour (4 mm off the
+    first on the egg's fingers, outside the old 5.5 mm squares) is felt there and only there."""
+    hand = exported("egg")
+    # points on one part only (no second site over a joint), the press's ray stays in their part
+    doubled = {t.name.split("-on-")[0] for t in hand.model.touches if "-on-" in t.name}
+    touches = [t for t in hand.model.touches if "-on-" not in t.name and t.name not in doubled]
+
+    def nearest_mate(touch: SimTouch) -> SimTouch:
+        mates = [t for t in touches if t.cover == touch.cover and t is not touch]
+        return min(mates, key=lambda t: float(np.linalg.norm(t.position - touch.position)))
+
+    first = touches[0]
+    second = nearest_mate(first)
+    # where the two points are once the hand has settled on its servos (its knuckles give a
+    # little under the cables' pretension)
+    settled = SimHand.load(hand.xml, NoiseModel(enabled=False))
+    settled.step(0.4)
+    a, b = (settled.data.site(t.name).xpos.copy() for t in (first, second))
+    at = a + 0.4 * (b - a)
+    assert np.linalg.norm(at - a) > 1.5 * 0.00183 * 1.2  # beyond the old 5.5 mm square
+    spec = mujoco.MjSpec.from_file(str(hand.xml))
+    probe = spec.worldbody.add_body(
+        name="probe", pos=(at + first.normal * (START + PROBE_RADIUS)).tolist()
+    )
+    probe.add_joint(name="probe", type=mujoco.mjtJoint.mjJNT_SLIDE,
+                    axis=(-first.normal).tolist(), damping=2.0)  # fmt: skip
+    probe.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[PROBE_RADIUS, 0, 0])
+    probe.mass = 0.05
+    probe.inertia = [1e-6, 1e-6, 1e-6]
+    probe.explicitinertial = True
+    model = spec.compile()
+    model.opt.gravity[:] = 0
+    sim = SimHand(model, NoiseModel(enabled=False))
+    frame = _press(sim, int(model.joint("probe").dofadr[0]), 1.0)
+    assert frame[first.row_channel, first.column_channel] >= GAIN * 0.9
+    assert frame[second.row_channel, second.column_channel] == 0
+    others = frame.copy()
+    others[first.row_channel, first.column_channel] = 0
+    assert others.max() == 0, np.argwhere(others)
+
+
+def _support(touch: SimTouch, direction: np.ndarray) -> float:
+    """How far the site's footprint (a rectangle on the surface) reaches along ``direction``."""
+    assert touch.along is not None
+    x = touch.along
+    y = np.cross(touch.normal, x)
+    return touch.half_size[0] * abs(direction @ x) + touch.half_size[1] * abs(direction @ y)
+
+
+@pytest.mark.parametrize("name", [h for h in HANDS if exported(h).model.touches])
+def test_the_footprints_of_a_cover_meet_but_never_overlap(name):
+    """Each footprint reaches half-way to its nearest neighbour: two sites of a cover are apart
+    along the line between them (a separating axis), and each reaches its nearest neighbour's
+    half-way mark unless the contact patch's radius stops it first."""
+    touches = [t for t in exported(name).model.touches if "-on-" not in t.name]
+    for a in touches:
+        mates = [t for t in touches if t.cover == a.cover and t is not a]
+        if not mates:
+            continue
+        gaps = []
+        for b in mates:
+            offset = b.position - a.position
+            along = offset - (offset @ a.normal) * a.normal
+            distance = float(np.linalg.norm(along))
+            u = along / distance
+            assert _support(a, u) + _support(b, -u) <= distance + 1e-4, (a.name, b.name)
+            gaps.append(distance)
+        assert a.half_size[0] >= min(PATCH_RADIUS, min(gaps) / 2) - 1e-4, a.name
