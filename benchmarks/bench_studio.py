@@ -65,7 +65,8 @@ def main() -> None:
     last = design.steps[-2]  # the last finger rule (the final step closes the palm)
     prefix = with_locks(derive(design.grammar, design.steps[:-2]), design.locked)
     state = StudioState(Snapshot(prefix))
-    studio = Studio(state, port=18700)
+    made = Studio(state, port=18700)
+    studio = getattr(made, "headless_view", lambda: made)()  # its panels (one, before tabs)
     grammar = studio.grammar
     try:
         other_part = next(n.name for n in prefix.nodes.values() if n.name != last.at)
@@ -140,12 +141,12 @@ def main() -> None:
         toggle_times = _timed(click_stitch)
         redraw_times = []
         for _ in range(10):
-            studio.parts.clear()  # forget what was sent: everything is sent again
+            made.parts.clear()  # forget what was sent: everything is sent again
             start = time.perf_counter()
-            studio.redraw()
+            made.redraw()
             redraw_times.append(time.perf_counter() - start)
     finally:
-        studio.stop()
+        made.stop()
     print(json.dumps({
         "hand": "water_bottle",
         "select_event": _percentiles(select_times),

@@ -21,6 +21,7 @@ from handloom.grammar.design import Step
 from handloom.studio.scene import SCALE, SceneCache
 from handloom.studio.server import Studio
 from handloom.studio.state import Snapshot, StudioState
+from handloom.studio.tab_view import TabView
 
 
 def _port() -> int:
@@ -33,7 +34,7 @@ def _port() -> int:
 def _studio(state: StudioState):
     made = Studio(state, port=_port())
     try:
-        yield made
+        yield made.headless_view()  # the panels, driven without a browser
     finally:
         made.stop()
 
@@ -43,7 +44,7 @@ def _egg(tmp_path: Path) -> StudioState:
     return StudioState.open(tmp_path / "egg.json")
 
 
-def _drawn_as_a_full_redraw_would(studio: Studio) -> bool:
+def _drawn_as_a_full_redraw_would(studio: TabView) -> bool:
     meshes = SceneCache().meshes(studio.state.assembly, studio.state.shape.points)
     return {m.node: m.version for m in meshes} == {k: v[1] for k, v in studio.parts.items()}
 

@@ -82,24 +82,23 @@ def test_without_the_token_the_page_and_the_websocket_are_refused(served):
 def test_beyond_loopback_files_stay_in_the_designs_folder(served, tmp_path):
     inside = tmp_path / "inside"
     assert served.root == inside.resolve()
+    view = served.headless_view()  # the panels, driven without a browser
     (inside / "link").symlink_to(tmp_path)  # a way out through a link is a way out too
     before = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*"))
     for outside in (str(tmp_path / "stolen.json"), "../stolen.json", "link/stolen.json",
                     "/etc/passwd", "~/stolen.json"):  # fmt: skip
-        served.path_text.value = outside
-        assert not served.do(served._save), outside
-        assert (
-            "outside" in served.message.content and str(inside.resolve()) in served.message.content
-        )
-        assert not served.do(served._reopen), outside
-        assert "outside" in served.message.content
-        served.make.folder.value = outside
-        assert not served.do(served.make.export, locked=False), outside
-        assert "outside" in served.message.content
+        view.path_text.value = outside
+        assert not view.do(view._save), outside
+        assert "outside" in view.message.content and str(inside.resolve()) in view.message.content
+        assert not view.do(view._reopen), outside
+        assert "outside" in view.message.content
+        view.make.folder.value = outside
+        assert not view.do(view.make.export, locked=False), outside
+        assert "outside" in view.message.content
     assert sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*")) == before
     assert served.state.path == inside / "egg.json", "the design is still the one opened"
-    served.path_text.value = "copy.json"  # a relative path is taken from the root
-    assert served.do(served._save), served.message.content
+    view.path_text.value = "copy.json"  # a relative path is taken from the root
+    assert view.do(view._save), view.message.content
     assert (inside / "copy.json").exists()
 
 
@@ -110,10 +109,11 @@ def test_a_root_given_on_loopback_confines_files_too(tmp_path):
     made = Studio(state, port=free_port(), root=inside)
     try:
         assert made.token is None, "loopback: no token"
-        made.path_text.value = str(tmp_path / "out.json")
-        assert not made.do(made._save)
+        view = made.headless_view()
+        view.path_text.value = str(tmp_path / "out.json")
+        assert not view.do(view._save)
         assert not (tmp_path / "out.json").exists()
-        assert Path(made.make.folder.value).is_absolute()
-        assert Path(made.make.folder.value).parent == inside.resolve()
+        assert Path(view.make.folder.value).is_absolute()
+        assert Path(view.make.folder.value).parent == inside.resolve()
     finally:
         made.stop()

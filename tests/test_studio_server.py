@@ -17,12 +17,12 @@ from handloom.studio.state import StudioState
 
 @contextmanager
 def _paper_studio(tmp_path, name: str, port: int):
-    """The Studio on a copy of a shipped example."""
+    """The Studio on a copy of a shipped example, driven through its view without a browser."""
     path = tmp_path / f"{name}.json"
     shutil.copy(ROOT / "examples" / f"{name}.json", path)
     made = Studio(StudioState.open(path), port=port)
     try:
-        yield made
+        yield made.headless_view()
     finally:
         made.stop()
 
@@ -33,7 +33,7 @@ def studio(tmp_path):
     state = StudioState.new()
     state.path = path
     made = Studio(state, port=18400)
-    yield made
+    yield made.headless_view()
     made.stop()
 
 
@@ -237,12 +237,13 @@ def test_at_a_knuckle_growing_a_finger_comes_before_capping_it():
             break
     made = Studio(state, port=18490)
     try:
-        made.select(knuckles[0])
-        rules = list(made.grammar.rule_choice.options)
+        view = made.headless_view()
+        view.select(knuckles[0])
+        rules = list(view.grammar.rule_choice.options)
         assert rules[0].startswith("Rf3") and "start a finger" in rules[0], rules
         cap = next(r for r in rules if r.startswith("Rf1"))
         assert rules.index(cap) > rules.index(rules[0]) and "cap this knuckle" in cap
-        assert "Preview: adds" in made.grammar.preview_text.content, "the finger previewed"
+        assert "Preview: adds" in view.grammar.preview_text.content, "the finger previewed"
     finally:
         made.stop()
 

@@ -8,7 +8,7 @@ import json
 
 import pytest
 
-from handloom.studio.server import Studio
+from handloom.studio.tab_view import TabView
 from studio_helpers import egg_studio
 
 
@@ -17,7 +17,7 @@ def egg(tmp_path):
     yield from egg_studio(tmp_path)
 
 
-def _type(studio: Studio, op: str, text: str) -> None:
+def _type(studio: TabView, op: str, text: str) -> None:
     """Type ``text`` into ``op``'s box one keystroke at a time (as the browser sends it), then
     press Enter."""
     for end in range(1, len(text) + 1) if text else (0,):  # "": the box emptied
@@ -25,7 +25,7 @@ def _type(studio: Studio, op: str, text: str) -> None:
     studio.do(studio.shape.apply_typed)
 
 
-def _saved_lengthen(studio: Studio) -> list[float]:
+def _saved_lengthen(studio: TabView) -> list[float]:
     studio.do(studio.state.save)
     record = json.loads(studio.state.path.read_text())
     return [e["by"] for e in record["shape"]["edits"] if e["op"] == "lengthen"]

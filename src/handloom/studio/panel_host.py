@@ -1,6 +1,12 @@
-"""What a mode's panel is given by the Studio that holds it: the document, the viser server, the
-shared selection, and the ways to run an action. Panels are written against this protocol, so they
-import nothing from the server that builds them (the server imports the panels)."""
+"""What a mode's panel is given by the tab that holds it (``tab_view.TabView``): the document, the
+viser server, the tab's own GUI, scene and selection, and the ways to run an action. Panels are
+written against this protocol, so they import nothing from the view or the server that build them.
+
+A panel is a class built with its host (``Panel(host)``) that adds its controls to ``host.gui``.
+It may have two hooks, which the view calls on every panel that has them, in the panels' order:
+``selected(node)`` when the tab selects a part (or ``None``), and ``updated(update)`` after
+every change of the document (from any tab) with the :class:`~handloom.studio.state.Update`
+that says what changed. The panels are listed once, in ``server.PANELS``."""
 
 from __future__ import annotations
 
@@ -9,7 +15,9 @@ from collections.abc import Callable, Hashable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol
 
-from handloom.studio.scene import ComponentMesh, SceneCache
+import numpy as np
+
+from handloom.studio.scene import SCALE, ComponentMesh, SceneCache
 from handloom.studio.state import StudioState
 
 if TYPE_CHECKING:
@@ -17,13 +25,14 @@ if TYPE_CHECKING:
 
 
 class PanelHost(Protocol):
-    state: StudioState
+    state: StudioState  # the document, shared by every tab
     server: viser.ViserServer
-    lock: threading.RLock
-    selected: str | None
-    parts: dict[str, tuple[Any, Hashable]]  # piece name → (scene handle, version)
+    lock: threading.RLock  # one edit at a time, whichever tab it comes from
+    selected: str | None  # this tab's selection
+    parts: dict[str, tuple[Any, Hashable]]  # the hand as drawn for all: name → (handle, version)
     cache: SceneCache
     root: Path | None  # files are read and written only under it, when set
+    client: viser.ClientHandle | None  # the tab (None: driven without a browser)
 
     @property
     def gui(self) -> viser.GuiApi:
@@ -32,7 +41,8 @@ class PanelHost(Protocol):
 
     @property
     def scene(self) -> viser.SceneApi:
-        """Where a panel draws in the 3D view (viser's scene API)."""
+        """Where a panel draws in this tab's 3D view (viser's scene API): what only this tab
+        sees, beside the hand every tab sees."""
         ...
 
     def do(self, action: Callable[[], Any], locked: bool = True) -> bool:
@@ -58,6 +68,20 @@ class PanelHost(Protocol):
         ...
 
     def add_mesh(self, name: str, mesh: ComponentMesh, opacity: float | None = None) -> Any: ...
+
+
+def send_mesh(
+    scene: viser.SceneApi, name: str, mesh: ComponentMesh, opacity: float | None = None
+) -> Any:
+    """Draw a component piece (mm) in a viser scene (m)."""
+    return scene.add_mesh_simple(
+        name,
+        mesh.vertices.astype(np.float32),
+        mesh.faces.astype(np.uint32),
+        color=mesh.colour,
+        scale=SCALE,
+        opacity=opacity,
+    )
 
 
 def panel_svg(svg: str, css_class: str, extra_css: str = "") -> str:

@@ -1,13 +1,17 @@
-"""The Studio in the browser: a viser server over a :class:`StudioState`.
+"""The Studio in the browser: a viser server over one :class:`StudioState`, with a view per tab.
 
-One scene and one panel are shared by every open tab, so all tabs see the same design. The
-panel's handlers only call the state's methods, one at a time (viser runs handlers on a thread
-pool); the state tells the server what changed and the server sends just the meshes whose
-version changed. Errors from refused edits are shown in the panel; the design stays as it was.
+The document is one: the state (every edit, undo and redo), the hand's meshes in the scene every
+tab shares, and the lock that lets one edit through at a time, whichever tab it comes from. Each
+tab that connects gets a :class:`~handloom.studio.tab_view.TabView` of its own: its own panels
+(built on the tab's GUI), selection (its cage and handles in the tab's own scene), mode, cover
+shown and camera. A tab's handlers only call the state's methods; the state tells the server
+what changed, the server sends just the meshes whose version changed and tells every tab's
+view, so an edit made in one tab shows in all of them. Errors from refused edits are shown in
+the tab they came from; the design stays as it was.
 
 Each mode's panel is its own module (``grammar_panel``, ``shape_panel``, ``touch_panel`` and
-``make_panel``), written against :class:`~handloom.studio.panel_host.PanelHost`, which this
-server's :class:`Studio` is.
+``make_panel``), written against :class:`~handloom.studio.panel_host.PanelHost`, which a tab's
+view is; :data:`PANELS` lists them, in the order of their tabs.
 """
 
 from __future__ import annotations
@@ -16,28 +20,40 @@ import contextlib
 import io
 import socket
 import threading
-import traceback
 from collections.abc import Callable, Hashable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
-from handloom.errors import HandloomError
-from handloom.studio.scene import SCALE, ComponentMesh, SceneCache
+from handloom.studio.camera import START_SIDE, framing
+from handloom.studio.grammar_panel import GrammarPanel
+from handloom.studio.make_panel import MakePanel
+from handloom.studio.panel_host import send_mesh
+from handloom.studio.scene import SCALE, SceneCache
+from handloom.studio.shape_panel import ShapePanel
 from handloom.studio.state import StudioError, StudioState, Update
+from handloom.studio.tab_view import PanelMaker, TabView
+from handloom.studio.touch_panel import TouchPanel
 
 if TYPE_CHECKING:
     import viser
 
-LATER = 0.3  # s: how long a drag pauses before the slow views follow it
-PANEL_FREE = 0.5  # of the view's half width, each side of its centre, that the panel leaves
+__all__ = ["PANELS", "SCALE", "Studio", "TabView"]
+
+# each tab's modes, in order: (title, panel class); a new mode is one more line
+PANELS: list[tuple[str, PanelMaker]] = [
+    ("Grammar", GrammarPanel),
+    ("Shape", ShapePanel),
+    ("Touch", TouchPanel),
+    ("Make", MakePanel),
+]
 
 
 class Studio:
     """The Studio on ``host:port``. Beyond loopback, the page is behind a secret token in its
     address (:attr:`url`) and files are read and written only under ``root`` (the design's
-    folder unless given); ``root`` confines them on loopback too when given."""
+    folder unless given); ``root`` confines them on loopback too when given.
+
+    ``views`` holds the view of each open tab, by viser's client id."""
 
     def __init__(
         self, state: StudioState, host: str = "127.0.0.1", port: int = 8080,
@@ -46,10 +62,6 @@ class Studio:
         import viser
 
         from handloom.studio.gate import TokenGate, is_loopback, new_token
-        from handloom.studio.grammar_panel import GrammarPanel
-        from handloom.studio.make_panel import MakePanel
-        from handloom.studio.shape_panel import ShapePanel
-        from handloom.studio.touch_panel import TouchPanel
 
         self.state = state
         self.host = host
@@ -66,40 +78,47 @@ class Studio:
             self.token = new_token()
             self.gate = TokenGate(host, port, self.server.get_port(), self.token)
         self.lock = threading.RLock()  # one edit at a time, whichever tab it comes from
-        self.selected: str | None = None
         self.parts: dict[str, tuple[Any, Hashable]] = {}  # piece name → (scene handle, version)
         self.cache = SceneCache()
-        self.timers: dict[str, threading.Timer] = {}
-        self.notes: list[str] = []
         self.stopped = False
-        self.discard: tuple[object, Path] | None = None  # Open was pressed once over unsaved work
-        gui = self.server.gui
-        self.status = gui.add_markdown(self._title())
-        self.message = gui.add_markdown("Click a green part to grow the hand from it.")
-        self._file_folder()
-        tabs = gui.add_tab_group()
-        with tabs.add_tab("Grammar"):
-            self.grammar = GrammarPanel(self)
-        with tabs.add_tab("Shape"):
-            self.shape = ShapePanel(self)
-        with tabs.add_tab("Touch"):
-            self.touch = TouchPanel(self)
-        with tabs.add_tab("Make"):
-            self.make = MakePanel(self)
-        self.redraw()
-        self._frame_camera()
-        self.touch.refresh()
-        state.listeners.append(self._on_update)
+        self.views: dict[int, TabView] = {}
+        self._headless: TabView | None = None
+        with self.lock:
+            self.redraw()
+            self._frame_new_tabs()
+            state.listeners.append(self._on_update)
+        self.server.on_client_connect(self._connected)
+        self.server.on_client_disconnect(self._disconnected)
 
-    @property
-    def gui(self) -> viser.GuiApi:
-        """Where a panel adds its controls."""
-        return self.server.gui
+    # -- tabs -----------------------------------------------------------------------------------
 
-    @property
-    def scene(self) -> viser.SceneApi:
-        """Where a panel draws in the 3D view."""
-        return self.server.scene
+    def _connected(self, client: viser.ClientHandle) -> None:
+        """A tab opened: its own panels and selection (on viser's thread pool)."""
+        with self.lock:
+            if self.stopped or client.client_id in self.views:
+                return
+            self.views[client.client_id] = TabView(self, client.gui, client.scene, client, PANELS)
+
+    def _disconnected(self, client: viser.ClientHandle) -> None:
+        with self.lock:
+            view = self.views.pop(client.client_id, None)
+        if view is not None:
+            view.close()
+
+    def headless_view(self) -> TabView:
+        """A view with no tab behind it, on the server's own GUI and scene (so a tab that
+        connects sees it too, beside its own): for scripts, tests and benchmarks that drive
+        the panels without a browser. Made once."""
+        with self.lock:
+            if self._headless is None:
+                self._headless = TabView(self, self.server.gui, self.server.scene, None, PANELS)
+            return self._headless
+
+    def all_views(self) -> list[TabView]:
+        """Every open tab's view (in the order they connected), and the headless one if made."""
+        with self.lock:
+            views = [self.views[k] for k in sorted(self.views)]
+            return views + ([self._headless] if self._headless is not None else [])
 
     @property
     def url(self) -> str:
@@ -127,114 +146,15 @@ class Studio:
             )
         return full
 
-    def _file_folder(self) -> None:
-        gui = self.server.gui
-        with gui.add_folder("File"):
-            self.path_text = gui.add_text("File", str(self.state.path or "hand.json"))
-            gui.add_button("Save").on_click(self.handler(self._save))
-            gui.add_button("Open").on_click(self.handler(self._reopen))
-            gui.add_button("Undo").on_click(self.handler(self.state.undo))
-            gui.add_button("Redo").on_click(self.handler(self.state.redo))
-
-    def _title(self) -> str:
+    def title(self) -> str:
+        """The line at the top of every tab: the file, unsaved changes, the hand's size."""
         design = self.state.current.design
         where = self.state.path or "unsaved"
         state = "complete" if design.complete else f"{len(design.open_symbols())} open"
         mark = " (unsaved changes)" if self.state.dirty else ""
         return f"**handloom Studio** · `{where}`{mark} · {len(design.nodes)} parts, {state}"
 
-    def do(self, action: Callable[[], Any], locked: bool = True) -> bool:
-        """Run one panel action (holding the Studio's lock, unless the action takes it only
-        where it needs it); a refusal is shown, not raised. True if it went through."""
-        with self.lock if locked else contextlib.nullcontext():
-            self.notes = []
-            try:
-                result = action()
-            except HandloomError as error:
-                self.message.content = f"**Refused:** {error}"
-                return False
-            except Exception as error:  # a handler must not fail where nobody sees it
-                traceback.print_exc()
-                self.message.content = f"**Failed:** {type(error).__name__}: {error}"
-                return False
-        with self.lock:
-            if isinstance(result, Update):
-                self.message.content = result.what
-            if self.notes:  # what the views could not follow
-                self.message.content += "".join(f"\n\n**Note:** {note}" for note in self.notes)
-            self.status.content = self._title()
-        return True
-
-    def note(self, text: str) -> None:
-        """Say something with the outcome of the action under way (a view that could not
-        follow an edit that went through)."""
-        self.notes.append(text)
-
-    def handler(self, action: Callable[[], Any], locked: bool = True) -> Callable[[Any], None]:
-        """A viser callback that runs ``action`` as :meth:`do` runs it."""
-
-        def handle(_event: Any) -> None:
-            self.do(action, locked)
-
-        return handle
-
-    def later(self, key: str, action: Callable[[], Any], delay: float = LATER) -> None:
-        """Run ``action`` once no call with the same ``key`` has come for ``delay`` seconds:
-        slow redraws (a preview, a cover) wait for a drag to pause instead of lagging it."""
-        with self.lock:
-            waiting = self.timers.pop(key, None)
-            if waiting is not None:
-                waiting.cancel()
-            timer = threading.Timer(delay, lambda: self.stopped or self.do(action))
-            timer.daemon = True
-            self.timers[key] = timer
-            timer.start()
-
-    def _save(self) -> Update:
-        target = self.confined(self.path_text.value, "file")
-        pending = self.discard[1] if self.discard is not None else None
-        if pending is not None and target == pending and self.state.path is not None:
-            # "Save it first": the design goes to its own file, not over the one to open
-            self.state.save(self.state.path)
-            return Update(f"saved {self.state.path}; press Open to open {pending}")
-        self.state.save(target)
-        return Update(f"saved {self.state.path}")
-
-    def _reopen(self) -> Update:
-        """Open the named file; with unsaved changes, only when asked twice."""
-        path = self.confined(self.path_text.value, "file")
-        if self.state.dirty and self.discard != (self.state.current, path):
-            self.discard = (self.state.current, path)
-            keep = (
-                f"press Save to save it to {self.state.path} first" if self.state.path
-                else "to keep it, type a new name in File and Save it first"
-            )  # fmt: skip
-            raise StudioError(
-                f"this design has unsaved changes: {keep}, or press Open again to discard "
-                f"them and open {path}"
-            )
-        self.discard = None
-        try:
-            return self.state.reopen(path)
-        except HandloomError:
-            self.path_text.value = str(self.state.path or "hand.json")  # type: ignore[misc]
-            raise
-
-    # -- selection ----------------------------------------------------------------------------
-
-    def select(self, node: str | None) -> None:
-        """Select a part (by node name) in every mode: its rules, its cage, its cover start."""
-        self.selected = node
-        self.state.finish_live_edit()
-        self.grammar.selected(node)
-        self.shape.selected(node)
-        if node is not None:
-            self.message.content = f"Selected {node}: {self.grammar.selected_text.content}"
-
-    def _click_handler(self, node: str) -> Callable[[Any], None]:
-        return self.handler(lambda: self.select(node))
-
-    # -- scene --------------------------------------------------------------------------------
+    # -- the scene every tab shares -------------------------------------------------------------
 
     def redraw(self, only: frozenset[str] | None = None) -> None:
         """Send the pieces whose mesh changed: of every component, or of the nodes in ``only``."""
@@ -249,98 +169,47 @@ class Studio:
                 continue
             if drawn is not None:
                 drawn[0].remove()
-            handle = self.add_mesh(f"/hand/{mesh.node.replace(' ', '_')}", mesh)
+            handle = send_mesh(self.server.scene, f"/hand/{mesh.node.replace(' ', '_')}", mesh)
             handle.on_click(self._click_handler(mesh.node.split()[0]))
             self.parts[mesh.node] = (handle, mesh.version)
 
-    def add_mesh(self, name: str, mesh: ComponentMesh, opacity: float | None = None) -> Any:
-        return self.server.scene.add_mesh_simple(
-            name,
-            mesh.vertices.astype(np.float32),
-            mesh.faces.astype(np.uint32),
-            color=mesh.colour,
-            scale=SCALE,
-            opacity=opacity,
-        )
+    def _click_handler(self, node: str) -> Callable[[Any], None]:
+        """A click on a part selects it in the tab it came from."""
 
-    def _hand_box(self) -> tuple[np.ndarray, np.ndarray]:
-        """The hand's bounds (m): its cage, which holds every part."""
-        points = self.state.shape.points * SCALE
-        return points.min(axis=0), points.max(axis=0)
+        def clicked(event: Any) -> None:
+            view = self.views.get(getattr(event, "client_id", -1), self._headless)
+            if view is not None:
+                view.do(lambda: view.select(node))
 
-    def framing(self, direction: np.ndarray, fov: float, aspect: float = 1.6) -> tuple[
-        np.ndarray, np.ndarray
-    ]:  # fmt: skip
-        """Where a camera looking along ``-direction`` with the vertical field of view
-        ``fov`` (radians) sees the whole hand, with a margin: (look at, position)."""
-        lo, hi = self._hand_box()
-        centre, radius = (lo + hi) / 2, 0.5 * float(np.linalg.norm(hi - lo)) + 0.005
-        # the panel covers the right quarter of the page: fit the narrower of the two angles
-        half = min(fov / 2, np.arctan(np.tan(fov / 2) * aspect * PANEL_FREE))
-        distance = 1.1 * radius / np.sin(half)
-        direction = direction / np.linalg.norm(direction)
-        return centre, centre + direction * distance
+        return clicked
 
-    def _frame_camera(self, tabs: bool = False) -> None:
-        """Every new tab, and Reset View, look at the whole hand from the palmar side and below;
-        with ``tabs``, each open tab whose view no longer holds the hand is framed anew, from
-        the side it looks from."""
+    def _frame_new_tabs(self) -> None:
+        """Every new tab, and Reset View, look at the whole hand from the palmar side and
+        below."""
         camera = self.server.initial_camera
-        look_at, position = self.framing(np.array([0.0, -0.35, 0.94]), float(camera.fov))
+        look_at, position = framing(self.state.shape.points, START_SIDE, float(camera.fov))
         camera.position = tuple(position)
         camera.look_at = tuple(look_at)
         camera.up = (0.0, 1.0, 0.0)
-        if not tabs:
-            return
-        for client in list(self.server.get_clients().values()):
-            seen = client.camera
-            if seen.image_height <= 0 or self._holds_hand(seen):
-                continue
-            direction = np.asarray(seen.position) - np.asarray(seen.look_at)
-            aspect = seen.image_width / seen.image_height
-            look_at, position = self.framing(direction, float(seen.fov), aspect)
-            with client.atomic():  # the position moves the look-at point with it: first
-                seen.position = tuple(position)
-                seen.look_at = tuple(look_at)
-
-    def _holds_hand(self, camera: Any) -> bool:
-        """Whether every corner of the hand's bounds is in a tab's view (with a margin)."""
-        import viser.transforms as tf
-
-        lo, hi = self._hand_box()
-        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                            for z in (lo[2], hi[2])])  # fmt: skip
-        local = (corners - np.asarray(camera.position)) @ tf.SO3(camera.wxyz).as_matrix()
-        if (local[:, 2] <= 0).any():
-            return False
-        half_y = np.tan(camera.fov / 2) * 0.95
-        half_x = np.tan(camera.fov / 2) * camera.image_width / camera.image_height * PANEL_FREE
-        return bool((np.abs(local[:, 0] / local[:, 2]) < half_x).all()
-                    and (np.abs(local[:, 1] / local[:, 2]) < half_y).all())  # fmt: skip
 
     def _on_update(self, update: Update) -> None:
         if update.all:
             self.redraw()  # only meshes whose version changed are sent
         elif update.nodes:
             self.redraw(update.nodes)  # a rule or a shape edit: just the parts it touched
-        if update.all or (update.nodes and not update.shape):  # the hand grew or shrank
-            self._frame_camera(tabs=True)
-        if self.selected is not None:  # a rule may relabel it, an undo may take it away
-            node = self.state.current.design.node_now(self.selected)
-            self.selected = node.name if node is not None else None
-        try:
-            self.grammar.updated(update)
-            if update.all or update.nodes or update.shape:  # not a save: sliders stay put
-                self.shape.selected(self.selected, keep_live=True)  # joints settle: handles follow
-            self.touch.updated(update)
-        except HandloomError as error:  # the edit went through: a view could not follow it
-            self.note(str(error))
+        grew = update.all or bool(update.nodes and not update.shape)  # grew or shrank
+        if grew:
+            self._frame_new_tabs()
+        views = self.all_views()
+        by = next((view for view in views if view.acting), None)
+        for view in views:  # each tab follows, its own way
+            view.updated(update, grew, by)
 
     def stop(self) -> None:
         with self.lock:
             self.stopped = True
-        for timer in self.timers.values():
-            timer.cancel()
+        for view in self.all_views():
+            view.close()
         if self.gate is not None:
             self.gate.stop()
         self.server.stop()

@@ -21,7 +21,7 @@ from handloom.shape.control_points import ShapeRefused
 from handloom.shape.edits import Edit, finger_nodes
 from handloom.studio.panel_host import PanelHost
 from handloom.studio.scene import SCALE
-from handloom.studio.state import StudioError
+from handloom.studio.state import StudioError, Update
 
 # op: (low, high, step, neutral); factors, or mm at the tip for shear and bend
 SLIDERS: dict[str, tuple[float, float, float, float]] = {
@@ -191,6 +191,10 @@ class ShapePanel:
                 self.sizes[vertex] = size
             elif vertex != self.dragging and not np.allclose(handle.position, at, atol=1e-9):
                 handle.position = at
+
+    def updated(self, update: Update) -> None:
+        if update.all or update.nodes or update.shape:  # not a save: sliders stay put
+            self.selected(self.studio.selected, keep_live=True)  # joints settle: handles follow
 
     # -- dragging a handle ----------------------------------------------------------------------
     # viser stores each pose the browser sends in the handle before it calls back, and the
