@@ -140,6 +140,16 @@ def _client(studio: Studio) -> Any:
     return client
 
 
+def _view(studio: Studio) -> Any:
+    """The tab's own view of the Studio (its panels and selection), where the Studio has one
+    per tab; the Studio itself before."""
+    views = getattr(studio, "views", None)
+    if views is None:
+        return studio
+    _wait(lambda: bool(views), "the tab's view")
+    return views[max(views)]
+
+
 def _frame_whole_hand(studio: Studio) -> None:
     """The same view in every version measured: the whole hand, from the palmar side."""
     meshes = studio.cache.meshes(studio.state.assembly, studio.state.shape.points)
@@ -184,10 +194,11 @@ def main() -> None:
             page.wait_for_selector("canvas", timeout=120_000)
             page.get_by_text("handloom Studio").first.wait_for(timeout=120_000)
             _wait(lambda: len(studio.server.get_clients()) > 0, "the tab")
+            view = _view(studio)
             page.evaluate(WATCH)
             _frame_whole_hand(studio)
             _settle(page, quiet=3.0, timeout=120)
-            grammar = studio.grammar
+            grammar = view.grammar
 
             # floor: orbit the camera a little, left and right
             def orbit(i: int) -> Callable[[], None]:
@@ -211,25 +222,25 @@ def main() -> None:
             )
 
             # apply
-            studio.do(lambda: studio.select(last.at))
+            view.do(lambda: view.select(last.at))
             apply_button = page.get_by_role("button", name="Apply rule")
             applies = []
             for _ in range(events):
                 if hasattr(grammar, "choose"):  # the rules listed in words, options apart
-                    studio.do(lambda: grammar.choose(last))
+                    view.do(lambda: grammar.choose(last))
                 else:  # the Studio before: one entry per application
-                    studio.do(lambda: setattr(grammar.rule_choice, "value", last.describe()))
+                    view.do(lambda: setattr(grammar.rule_choice, "value", last.describe()))
                 _wait(lambda: bool(grammar.preview_handles), "the preview")
                 applies.append(_click_to_picture(page, apply_button.click, apply_button.hover))
-                _wait(lambda: "applied" in studio.message.content, "the rule")
-                studio.do(studio.state.undo)
+                _wait(lambda: "applied" in view.message.content, "the rule")
+                view.do(studio.state.undo)
             out["floor"] = _both(floor)
             out["apply"] = _both(applies)
 
             # slider: lengthen the fingertip by clicking its track
             page.get_by_role("tab", name="Shape").click()
-            studio.do(lambda: studio.select(last.at))
-            slider = studio.shape.sliders["lengthen"]
+            view.do(lambda: view.select(last.at))
+            slider = view.shape.sliders["lengthen"]
             track = page.locator(f'[id="{slider._impl.uuid}"]')
             track.wait_for(timeout=60_000)
             slides = []
@@ -252,7 +263,7 @@ def main() -> None:
             out["slider"] = _both(slides)
 
             # number box, where there is one
-            boxes = getattr(studio.shape, "boxes", None)
+            boxes = getattr(view.shape, "boxes", None)
             if boxes is not None:
                 # viser ties the box's label to no input: the input in the label's row
                 label = page.locator(f'label[for="{boxes["lengthen"]._impl.uuid}"]')
@@ -270,12 +281,12 @@ def main() -> None:
 
             # stitch: on the shown cover, one facing the camera, on and off
             page.get_by_role("tab", name="Touch").click()
-            studio.do(lambda: studio.state.reopen(EXAMPLES / "water_bottle.json"))  # its covers
-            studio.do(studio.touch.show_cover)
-            _wait(lambda: studio.touch.shown is not None, "the cover")
+            view.do(lambda: studio.state.reopen(EXAMPLES / "water_bottle.json"))  # its covers
+            view.do(view.touch.show_cover)
+            _wait(lambda: view.touch.shown is not None, "the cover")
             _frame_whole_hand(studio)
             _settle(page)
-            knit, mesh = studio.touch.shown  # type: ignore[misc]
+            knit, mesh = view.touch.shown  # type: ignore[misc]
             eye = _client(studio).camera.position / SCALE
             facing = [s for s in knit.mesh.stitches if s.kind == "knit"]
             facing.sort(key=lambda s: -float(np.dot(s.normal, eye - s.position)

@@ -3,7 +3,9 @@ software WebGL), as `.ci/run` installs it. Each step is checked in the design fi
 disk, and a screenshot of each mode is checked not blank.
 
 Clicks land where the tab's own camera (as the browser reports it to the server) projects the
-part, handle or stitch, so they hit what a designer would click."""
+part, handle or stitch, so they hit what a designer would click. Every wait is on a condition,
+with a generous limit (the suite runs two at a time on two shared cores): a click on a part is
+made again until the tab has selected it, since the scene may still be on its way."""
 
 from __future__ import annotations
 
@@ -27,6 +29,7 @@ from handloom.grammar.derivation import derive
 from handloom.studio.scene import SCALE
 from handloom.studio.server import Studio
 from handloom.studio.state import StudioState
+from handloom.studio.tab_view import TabView
 from studio_helpers import free_port
 
 CHROMIUM = Path("/usr/bin/chromium")
@@ -36,6 +39,7 @@ FLAGS = [
     "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
 ]  # fmt: skip
 VIEW = {"width": 1280, "height": 800}
+SLOW = 120.0  # s: the longest wait for the browser (a loaded machine, software WebGL)
 pytestmark = pytest.mark.skipif(
     not CHROMIUM.exists(), reason="needs Debian's chromium (.ci/run installs it)"
 )
@@ -61,13 +65,24 @@ def _studio(path: Path) -> Iterator[Studio]:
         made.stop()
 
 
-def _open(browser, url: str):
+def _open(browser, url: str, studio: Studio | None = None):
+    """A new tab on the Studio; with ``studio``, once the tab's own view is built and the
+    tab has said where its camera is."""
+    known = set(studio.views) if studio is not None else set()
     page = browser.new_page(viewport=VIEW)
     page.goto(url)
-    page.wait_for_selector("canvas", timeout=60_000)
-    page.get_by_text("handloom Studio").first.wait_for(timeout=60_000)
-    time.sleep(2)  # the scene arrives over the websocket
+    page.wait_for_selector("canvas", timeout=SLOW * 1000)
+    page.get_by_text("handloom Studio").first.wait_for(timeout=SLOW * 1000)
+    if studio is not None:
+        _wait(lambda: set(studio.views) - known, "the tab's view")
+        _camera(_newest(studio))
     return page
+
+
+def _newest(studio: Studio) -> TabView:
+    """The view of the tab opened last."""
+    _wait(lambda: bool(studio.views), "a tab to connect")
+    return studio.views[max(studio.views)]
 
 
 def _not_blank(page, path: Path, picture: str | None = None) -> None:
@@ -83,30 +98,30 @@ def _not_blank(page, path: Path, picture: str | None = None) -> None:
         notice = page.get_by_text("Software WebGL rendering detected")
         if notice.count():  # the notice's close button, for a clean picture
             notice.locator("xpath=../..").get_by_role("button").first.click()
-            time.sleep(1)
+            notice.wait_for(state="hidden", timeout=SLOW * 1000)
         page.screenshot(path=str(ROOT / "docs" / "images" / picture))
 
 
-def _wait(condition: Callable[[], bool], what: str, timeout: float = 30.0) -> None:
+def _wait(condition: Callable[[], object], what: str, timeout: float = SLOW) -> None:
     deadline = time.time() + timeout
     while not condition():
         assert time.time() < deadline, f"timed out waiting for {what}"
         time.sleep(0.1)
 
 
-def _camera(studio: Studio):
-    """The camera of the newest tab, once the browser has reported it."""
-    _wait(lambda: bool(studio.server.get_clients()), "a tab to connect")
-    client = max(studio.server.get_clients().items())[1]
+def _camera(view: TabView):
+    """A tab's camera, once the browser has reported it."""
+    client = view.client
+    assert client is not None, "a tab's view"
     _wait(lambda: client.camera.image_height > 0, "the tab's camera")
     return client.camera
 
 
-def _on_screen(studio: Studio, point_mm: np.ndarray) -> tuple[float, float]:
-    """Where a point of the hand (mm) is in the newest tab (pixels; OpenCV camera axes)."""
+def _on_screen(view: TabView, point_mm: np.ndarray) -> tuple[float, float]:
+    """Where a point of the hand (mm) is in a tab (pixels; OpenCV camera axes)."""
     import viser.transforms as tf
 
-    camera = _camera(studio)
+    camera = _camera(view)
     local = tf.SO3(camera.wxyz).as_matrix().T @ (point_mm * SCALE - camera.position)
     focal = (camera.image_height / 2) / np.tan(camera.fov / 2)
     x = camera.image_width / 2 + focal * local[0] / local[2]
@@ -114,40 +129,77 @@ def _on_screen(studio: Studio, point_mm: np.ndarray) -> tuple[float, float]:
     return float(x), float(y)
 
 
-def _visible(studio: Studio, candidates: np.ndarray, owner: str) -> np.ndarray:
-    """The first of ``candidates`` (mm) that the newest tab sees unhidden, on ``owner`` (a
-    part's piece name, or "cover"), found by casting the camera's rays at everything drawn."""
+def _visible(view: TabView, candidates: np.ndarray, owner: str) -> np.ndarray:
+    """The first of ``candidates`` (mm) that a tab sees unhidden, on ``owner`` (a part's
+    piece name, or "cover"), found by casting the camera's rays at everything it draws."""
     import trimesh
 
-    drawn = studio.cache.meshes(studio.state.assembly, studio.state.shape.points)
+    drawn = view.cache.meshes(view.state.assembly, view.state.shape.points)
     pieces = {m.node: trimesh.Trimesh(m.vertices, m.faces, process=False) for m in drawn}
-    if studio.touch.shown is not None:
-        pieces["cover"] = studio.touch.shown[1]
+    if view.touch.shown is not None:
+        pieces["cover"] = view.touch.shown[1]
     names = list(pieces)
     scene = trimesh.util.concatenate([pieces[n] for n in names])
     owners = np.repeat(np.arange(len(names)), [len(pieces[n].faces) for n in names])
-    eye = _camera(studio).position / SCALE
-    directions = candidates - eye
-    directions /= np.linalg.norm(directions, axis=1)[:, None]
-    with np.errstate(divide="ignore", invalid="ignore"):  # sliver triangles: no hit there
-        hits = trimesh.ray.ray_triangle.RayMeshIntersector(scene).intersects_first(
-            np.repeat(eye[None], len(candidates), axis=0), directions
-        )
-    for point, face in zip(candidates, hits, strict=True):
-        if face >= 0 and names[owners[face]] == owner:
-            return np.asarray(point)
+    eye = _camera(view).position / SCALE
+    rays = trimesh.ray.ray_triangle.RayMeshIntersector(scene)
+    for first in range(0, len(candidates), 64):  # a few at a time: the first seen is enough
+        batch = candidates[first : first + 64]
+        directions = batch - eye
+        directions /= np.linalg.norm(directions, axis=1)[:, None]
+        with np.errstate(divide="ignore", invalid="ignore"):  # sliver triangles: no hit there
+            hits = rays.intersects_first(np.repeat(eye[None], len(batch), axis=0), directions)
+        for point, face in zip(batch, hits, strict=True):
+            if face >= 0 and names[owners[face]] == owner:
+                return np.asarray(point)
     raise AssertionError(f"no point of {owner} is in view")
 
 
-def _click_part(page, studio: Studio, node: str) -> None:
-    mesh = next(m for m in studio.cache.meshes(studio.state.assembly, studio.state.shape.points)
-                if m.node == f"{node} body")  # fmt: skip
-    centre = mesh.vertices.mean(axis=0)
-    # points a little inside the part, nearest its centre first, so the ray meets its surface
-    candidates = centre + 0.9 * (mesh.vertices - centre)
-    candidates = candidates[np.argsort(np.linalg.norm(mesh.vertices - centre, axis=1))]
-    page.mouse.click(*_on_screen(studio, _visible(studio, candidates, f"{node} body")))
-    page.get_by_text(f"Selected {node}").wait_for(timeout=20_000)
+def _click_part(page, view: TabView, node: str) -> None:
+    """Click a part in a tab, again until the tab has selected it (the part may not be drawn
+    in the browser yet), and wait for the page to say so."""
+    deadline = time.time() + SLOW
+    while True:
+        state = view.state
+        mesh = next(m for m in view.cache.meshes(state.assembly, state.shape.points)
+                    if m.node == f"{node} body")  # fmt: skip
+        centre = mesh.vertices.mean(axis=0)
+        # points a little inside the part, nearest its centre first: the ray meets its surface
+        candidates = centre + 0.9 * (mesh.vertices - centre)
+        candidates = candidates[np.argsort(np.linalg.norm(mesh.vertices - centre, axis=1))]
+        page.mouse.click(*_on_screen(view, _visible(view, candidates, f"{node} body")))
+        clicked = time.time()
+        while view.selected != node and time.time() < min(clicked + 10, deadline):
+            time.sleep(0.1)
+        if view.selected == node:
+            break
+        assert time.time() < deadline, f"clicks on {node} never selected it"
+    page.get_by_text(f"Selected {node}").wait_for(timeout=SLOW * 1000)
+
+
+def _grab(page, view: TabView, vertex: int) -> tuple[np.ndarray, np.ndarray]:
+    """Press the mouse on a handle's x arrow and start dragging it outward (from the other
+    points), again until the tab says the drag began (the handle may not be drawn yet):
+    (where the mouse went down, the screen direction outward, one pixel long)."""
+    state = view.state
+    deadline = time.time() + SLOW
+    while True:
+        start = state.shape.points[vertex]
+        outward = 1.0 if start[0] > state.shape.points[:, 0].mean() else -1.0
+        size = view.shape.sizes[vertex] / SCALE  # mm: the handle's arrow length
+        grip = np.array(_on_screen(view, start + np.array([0.7 * size, 0.0, 0.0])))
+        along = grip - np.array(_on_screen(view, start))
+        along *= outward / np.linalg.norm(along)
+        page.mouse.move(*grip)
+        page.mouse.down()
+        page.mouse.move(*(grip + along), steps=2)
+        pressed = time.time()
+        while view.shape.dragging != vertex and time.time() < min(pressed + 10, deadline):
+            time.sleep(0.1)
+        if view.shape.dragging == vertex:
+            return grip, along
+        page.mouse.up()  # it missed the handle (and may have turned the view a little)
+        assert time.time() < deadline, "the handle was never grabbed"
 
 
 def _choose_rule(page, rule: str, preview: str, option: str | None = None) -> None:
@@ -158,7 +210,7 @@ def _choose_rule(page, rule: str, preview: str, option: str | None = None) -> No
     if option is not None:
         page.get_by_label("Options").click()
         page.get_by_role("option", name=re.compile(f"^{re.escape(option)}")).click()
-    page.get_by_text(re.compile(f"Preview: .*{preview}")).wait_for(timeout=20_000)
+    page.get_by_text(re.compile(f"Preview: .*{preview}")).wait_for(timeout=SLOW * 1000)
 
 
 def _save(page, path: Path) -> dict:
@@ -179,27 +231,28 @@ def test_grow_a_paper_hand_by_clicking_with_two_tabs_open(browser, tmp_path):
     path = tmp_path / "wing_screw.json"
     paper = _wing_screw_but_two_rules(path)
     with _studio(path) as studio:
-        other_tab = _open(browser, studio.url)
-        page = _open(browser, studio.url)
-        _click_part(page, studio, "S4")  # the open end of the finger, green
+        other_tab = _open(browser, studio.url, studio)
+        page = _open(browser, studio.url, studio)
+        view = _newest(studio)
+        _click_part(page, view, "S4")  # the open end of the finger, green
         _choose_rule(page, "Rf15 at S4", "turns S4 into s4")
-        assert studio.grammar.preview_handles, "the preview is drawn"
+        assert view.grammar.preview_handles, "the preview is drawn"
         _not_blank(page, tmp_path / "grammar-preview.png")
         page.get_by_role("button", name="Apply rule").click()
-        page.get_by_text(re.compile("applied Rf15")).wait_for(timeout=20_000)
+        page.get_by_text(re.compile("applied Rf15")).wait_for(timeout=SLOW * 1000)
         # the other tab sees the same design
-        other_tab.get_by_text(re.compile("applied Rf15")).wait_for(timeout=20_000)
-        other_tab.get_by_text(re.compile(r"\d+ parts, 1 open")).wait_for(timeout=20_000)
+        other_tab.get_by_text(re.compile("applied Rf15")).wait_for(timeout=SLOW * 1000)
+        other_tab.get_by_text(re.compile(r"\d+ parts, 1 open")).wait_for(timeout=SLOW * 1000)
         cell = next(n.name for n in studio.state.current.design.nodes.values() if n.cell)
-        _click_part(page, studio, cell)  # a palm cell also offers closing the palm
+        _click_part(page, view, cell)  # a palm cell also offers closing the palm
         _choose_rule(page, "Rf2 at P", "closes the palm")
         page.get_by_role("button", name="Apply rule").click()
-        page.get_by_text(re.compile("applied Rf2")).wait_for(timeout=20_000)
+        page.get_by_text(re.compile("applied Rf2")).wait_for(timeout=SLOW * 1000)
         saved = _save(page, path)
         assert saved["derivation"] == paper, "the paper's own hand, grown in the browser"
         _not_blank(other_tab, tmp_path / "grammar-other-tab.png")
         page.get_by_role("button", name="Undo").click()
-        page.get_by_text(re.compile("undid Rf2")).wait_for(timeout=20_000)
+        page.get_by_text(re.compile("undid Rf2")).wait_for(timeout=SLOW * 1000)
         assert _save(page, path)["derivation"] == paper[:-1]
 
 
@@ -207,58 +260,53 @@ def test_reshape_sense_undo_save_and_export_a_paper_hand(browser, tmp_path):
     path = tmp_path / "egg.json"
     shutil.copy(ROOT / "examples" / "egg.json", path)
     with _studio(path) as studio:
-        page = _open(browser, studio.url)
+        page = _open(browser, studio.url, studio)
+        view = _newest(studio)
         state = studio.state
         page.get_by_role("tab", name="Shape").click()
-        _click_part(page, studio, "t12")  # a fingertip without its cover drawn
+        _click_part(page, view, "t12")  # a fingertip without its cover drawn
         page.get_by_text("Show the cage's handles").click()
-        _wait(lambda: len(studio.shape.handles) == 8, "the handles")
+        _wait(lambda: len(view.shape.handles) == 8, "the handles")
         _not_blank(page, tmp_path / "shape.png", "studio-shape.png")
         # drag the handle nearest the camera along its x arrow
-        camera = _camera(studio)
+        camera = _camera(view)
         assembly = state.assembly
         shared = {int(v) for n, index in assembly.cage.index.items()
                   if assembly.placed[n].name != "t12" for v in index}  # fmt: skip
-        own = [v for v in studio.shape.handles if v not in shared]  # the tip's own corners
+        own = [v for v in view.shape.handles if v not in shared]  # the tip's own corners
         vertex = min(own, key=lambda v: np.linalg.norm(
             state.shape.points[v] * SCALE - camera.position))  # fmt: skip
         start = state.shape.points[vertex].copy()
         outward = 1.0 if start[0] > state.shape.points[:, 0].mean() else -1.0  # from the others
-        size = studio.shape.sizes[vertex] / SCALE  # mm: the handle's arrow length
-        grip = np.array(_on_screen(studio, start + np.array([0.7 * size, 0.0, 0.0])))
-        along = grip - np.array(_on_screen(studio, start))
-        along *= outward / np.linalg.norm(along)
-        page.mouse.move(*grip)
-        page.mouse.down()
+        grip, along = _grab(page, view, vertex)
         for step in range(1, 7):
             page.mouse.move(*(grip + 2.0 * step * along), steps=2)
-            time.sleep(0.05)
         page.mouse.up()
-        _wait(lambda: outward * (state.shape.points[vertex][0] - start[0]) > 1.0,
-              "the handle's drag")  # fmt: skip
-        assert "shape move" in studio.message.content, studio.message.content
+        _wait(lambda: outward * (state.shape.points[vertex][0] - start[0]) > 1.0
+              and view.shape.dragging is None, "the handle's drag")  # fmt: skip
+        _wait(lambda: "shape move" in view.message.content, "the move said")
         saved = _save(page, path)
         assert "t12" in saved["shape"]["cage"], "the dragged cage is in the file"
         # toggle a sensing stitch: one on the shown cover, facing the camera
         page.get_by_role("tab", name="Touch").click()
-        page.get_by_text(re.compile(r"cover \*?\*?finger1")).first.wait_for(timeout=20_000)
+        page.get_by_text(re.compile(r"cover \*?\*?finger1")).first.wait_for(timeout=SLOW * 1000)
         _not_blank(page, tmp_path / "touch.png", "studio-touch.png")
-        knit, _ = studio.touch.shown
+        knit, _ = view.touch.shown
         asked = set(knit.record.sensing)
-        eye = camera.position / SCALE
+        eye = _camera(view).position / SCALE
         plain = [s for s in knit.mesh.stitches if s.side == "palmar" and s.kind == "knit"
                  and (s.course, s.needle) not in asked]  # fmt: skip
         plain.sort(
             key=lambda s: -np.dot(s.normal, eye - s.position) / np.linalg.norm(eye - s.position)
         )  # the most squarely seen first
         lifted = np.array([s.position + 0.6 * s.normal for s in plain])
-        page.mouse.click(*_on_screen(studio, _visible(studio, lifted, "cover")))
-        page.get_by_text(re.compile("toggled course")).wait_for(timeout=20_000)
+        page.mouse.click(*_on_screen(view, _visible(view, lifted, "cover")))
+        page.get_by_text(re.compile("toggled course")).wait_for(timeout=SLOW * 1000)
         saved = _save(page, path)
         sensing = {tuple(s) for s in saved["sensors"]["covers"][0]["sensing"]}
         assert sensing - asked, "the clicked stitch is a sensing point in the file"
         page.get_by_role("button", name="Undo").click()
-        page.get_by_text(re.compile("undid toggle")).wait_for(timeout=20_000)
+        page.get_by_text(re.compile("undid toggle")).wait_for(timeout=SLOW * 1000)
         saved = _save(page, path)
         assert {tuple(s) for s in saved["sensors"]["covers"][0]["sensing"]} == asked
         assert "t12" in saved["shape"]["cage"], "undo took back the toggle, not the drag"
@@ -266,14 +314,14 @@ def test_reshape_sense_undo_save_and_export_a_paper_hand(browser, tmp_path):
         page.get_by_role("tab", name="Make").click()
         folder = tmp_path / "package"
         # viser's text inputs carry no label the browser ties to them: find it by its value
-        field = page.locator(f'input[value="{studio.make.folder.value}"]').element_handle()
+        field = page.locator(f'input[value="{view.make.folder.value}"]').element_handle()
         assert field is not None
         field.fill(str(folder))
         field.press("Enter")
-        time.sleep(1)
+        _wait(lambda: view.make.folder.value == str(folder), "the folder typed")
         page.get_by_role("button", name="Export fabrication package").click()
         page.get_by_text(re.compile(f"exported to {re.escape(str(folder))}")).wait_for(
-            timeout=240_000
+            timeout=480_000
         )
         _not_blank(page, tmp_path / "make.png")
         assert page.get_by_text("every check passed").count() == 1
@@ -286,6 +334,20 @@ def test_reshape_sense_undo_save_and_export_a_paper_hand(browser, tmp_path):
         assert mujoco.MjModel.from_xml_path(str(folder / "sim" / "hand.xml")).nbody > 1
 
 
+def _click_until(page, at: tuple[float, float], said: str) -> None:
+    """Click a place in the page again until it says ``said`` (the scene may be on its way)."""
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+
+    deadline = time.time() + SLOW
+    while True:
+        page.mouse.click(*at)
+        try:
+            page.get_by_text(said).first.wait_for(timeout=10_000)
+            return
+        except PlaywrightTimeout:
+            assert time.time() < deadline, f"clicks never made the page say {said}"
+
+
 def test_the_command_serves_a_new_design_grown_undone_and_saved(browser, tmp_path):
     design = tmp_path / "new.json"
     handloom = Path(sys.executable).parent / "handloom"
@@ -295,20 +357,19 @@ def test_the_command_serves_a_new_design_grown_undone_and_saved(browser, tmp_pat
     )  # fmt: skip
     assert proc.stdout is not None
     try:
-        deadline, url = time.time() + 60, None
+        deadline, url = time.time() + SLOW, None
         while time.time() < deadline and url is None:
             match = re.search(r"Studio on (http://\S+)", proc.stdout.readline())
             url = match.group(1) if match else None
         assert url, "the studio printed its URL"
         page = _open(browser, url)
-        page.mouse.click(640, 400)  # the wrist, in the middle of the view
-        page.get_by_text("Selected W0").wait_for(timeout=20_000)
+        _click_until(page, (640, 400), "Selected W0")  # the wrist, in the middle of the view
         _choose_rule(page, "Rp1 at W0", "adds C1", option="side up")
         page.get_by_role("button", name="Apply rule").click()
-        page.get_by_text(re.compile("applied Rp1")).wait_for(timeout=20_000)
+        page.get_by_text(re.compile("applied Rp1")).wait_for(timeout=SLOW * 1000)
         assert [s["rule"] for s in _save(page, design)["derivation"]] == ["Rp1"]
         page.get_by_role("button", name="Undo").click()
-        page.get_by_text(re.compile("undid Rp1")).wait_for(timeout=20_000)
+        page.get_by_text(re.compile("undid Rp1")).wait_for(timeout=SLOW * 1000)
         assert _save(page, design)["derivation"] == []
     finally:
         proc.terminate()
