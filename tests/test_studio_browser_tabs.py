@@ -57,6 +57,13 @@ def test_two_tabs_select_apart_and_share_every_edit(browser, tmp_path):  # noqa:
         second.get_by_text("Selected j10").wait_for(timeout=SLOW * 1000)
         _wait(lambda: 'data-node="j10"' in _ringed(second), "j10 ringed in the second graph")
         assert (one.selected, two.selected) == ("t12", "j10")
+        # and so does a click on a part in the graph
+        second.locator('.handloom-graph g.node[data-node="a8"] circle').click()
+        second.get_by_text("Selected a8").wait_for(timeout=SLOW * 1000)
+        assert (one.selected, two.selected) == ("t12", "a8")
+        assert second.get_by_text("Picked in the graph").count() == 0 or not (
+            second.get_by_text("Picked in the graph").first.is_visible()
+        ), "the box the click writes into is out of sight"
         # a mode chosen in one tab: the other stays where it was
         first.get_by_role("tab", name="Shape").click()
         first.get_by_text("Show the cage's handles").click()
@@ -75,7 +82,7 @@ def test_two_tabs_select_apart_and_share_every_edit(browser, tmp_path):  # noqa:
         )
         edits = _save(second, path)["shape"]["edits"]  # saved from the other tab
         assert (edits[-1]["op"], edits[-1]["by"], edits[-1].get("part")) == ("lengthen", 1.1, "t12")
-        assert (one.selected, two.selected) == ("t12", "j10")
+        assert (one.selected, two.selected) == ("t12", "a8")
         # each tab's camera is its own: one turned away, the other stays
         assert one.client is not None and two.client is not None
         kept = np.array(two.client.camera.position)

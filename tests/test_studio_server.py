@@ -257,3 +257,15 @@ def test_the_graph_shows_the_selection_at_a_readable_size_and_the_part_list_sets
     assert 'data-node="C1"] circle' in studio.grammar.graph.content, "ringed in the graph"
     studio.select("W0")
     assert studio.grammar.part_choice.value == "W0"
+
+
+def test_a_part_clicked_in_the_graph_is_selected_and_a_stale_name_refused(studio):
+    studio.state.apply(Step(rule="Rp1", at="W0", side="up"))
+    graph = studio.grammar.graph.content
+    assert "onclick=" in graph and 'class="handloom-graph"' in graph, "clicks in the graph"
+    studio.grammar.graph_pick.value = "C1"  # as the page's click handler writes it
+    assert studio.selected == "C1" and studio.grammar.graph_pick.value == "", "ready again"
+    assert 'data-node="C1"] circle' in studio.grammar.graph.content
+    studio.grammar.graph_pick.value = "Q99"  # a part gone since the graph was drawn
+    assert "Refused" in studio.message.content and "Q99" in studio.message.content
+    assert studio.selected == "C1"

@@ -5,7 +5,9 @@ Gives: the same design files and fabrication packages as the CLI, with one undo 
 rules, shape and sensor edits; a refused edit changes nothing.
 
 Open ``state`` first (the document: every edit, undo and redo, with no browser); ``server`` puts
-it on a viser scene, each mode's panel (``grammar_panel``, ``shape_panel``, ``touch_panel``,
-``make_panel``) written against ``panel_host``; ``scene`` keeps the meshes it sends; ``gate``
-stands in front of the server when it is served beyond loopback (a secret token in the address).
+it on a viser scene shared by every tab and gives each tab a ``tab_view`` of its own (its panels,
+selection, mode and camera, framed by ``camera``), each mode's panel (``grammar_panel``,
+``shape_panel``, ``touch_panel``, ``make_panel``) written against ``panel_host``; ``scene``
+keeps the meshes it sends; ``gate`` stands in front of the server when it is served beyond
+loopback (a secret token in the address).
 """

@@ -1,7 +1,11 @@
 """The Studio's Grammar mode: the rules at the selected part in words, each with its options
 (side, turn, branches) listed under it, and a preview of what it adds, drawn see-through in a
-colour of its own; applying one; and the design graph beside the model (its selected part ringed,
-and a list to select a part by name)."""
+colour of its own; applying one; and the design graph beside the model: its selected part ringed,
+a click on a part in it selects that part, and a list selects a part by name.
+
+viser's panel HTML cannot send anything to the server, but its inline event handlers run in the
+page: a click on a part of the graph writes the part's name into a text box of the panel (kept
+out of sight) as typing would, and the box's update selects it."""
 
 from __future__ import annotations
 
@@ -19,6 +23,7 @@ CHOOSE = "(choose the next rule)"
 NO_OPTIONS = "(no options)"
 PREVIEW_OPACITY = 0.45
 PREVIEW_COLOUR = (70, 130, 235)  # blue: what a rule would make, apart from green open parts
+PICK_LABEL = "Picked in the graph"  # the hidden box a click in the graph writes the part into
 FINISHING = ("cap", "end", "finish", "close")  # rules that stop growth: listed after the rest
 HINTS = (
     "Green parts are open: a rule grows the hand from one. *P* is the palm as a whole (at a "
@@ -46,6 +51,8 @@ class GrammarPanel:
         self.part_choice = gui.add_dropdown("Part", self._part_names(), hint="select a part "
                                             "by its name in the design graph below")  # fmt: skip
         self.part_choice.on_update(studio.handler(self._part_chosen))
+        self.graph_pick = gui.add_text(PICK_LABEL, "")
+        self.graph_pick.on_update(studio.handler(self._graph_picked))
         self.graph = gui.add_html(self._graph_html())
 
     def _part_names(self) -> list[str]:
@@ -56,15 +63,40 @@ class GrammarPanel:
         if chosen != NO_PART and chosen != self.studio.selected:
             self.studio.select(chosen)
 
+    def _graph_picked(self) -> None:
+        """A part clicked in the graph: select it (the box is emptied for the next click)."""
+        picked = str(self.graph_pick.value).strip()
+        if not picked:
+            return
+        self.graph_pick.value = ""  # type: ignore[misc]
+        if self.studio.state.current.design.node_now(picked) is None:
+            raise StudioError(f"{picked}: no such part in the design")
+        self.studio.select(picked)
+
     def _graph_html(self) -> str:
         """The design graph, drawn as `handloom graph` draws it, at its own size; the selected
-        part ringed in blue."""
+        part ringed in blue; a click on a part selects it (through the hidden pick box)."""
         from handloom.grammar.graph_svg import render_svg
 
         node = self.studio.selected
-        ring = (f'.handloom-graph g.node[data-node="{node}"] circle '
-                "{ stroke: #1f5eea; stroke-width: 5; }") if node else ""  # fmt: skip
-        return panel_svg(render_svg(self.studio.state.current.design), "handloom-graph", ring)
+        box = f"label[for='{self.graph_pick._impl.uuid}']"
+        css = (f".mantine-Flex-root:has(> * > * > {box}) {{ display: none; }} "
+               ".handloom-graph g.node { cursor: pointer; }")  # fmt: skip
+        if node:
+            css += (f' .handloom-graph g.node[data-node="{node}"] circle '
+                    "{ stroke: #1f5eea; stroke-width: 5; }")  # fmt: skip
+        # as if typed: React hears an input event after the value is set through its setter
+        click = (
+            "const n = event.target.closest('g.node[data-node]'); if (!n) return; "
+            f"let row = document.querySelector(`{box}`); "
+            "while (row && !row.querySelector('input')) row = row.parentElement; "
+            "const input = row && row.querySelector('input'); if (!input) return; "
+            "Object.getOwnPropertyDescriptor(HTMLInputElement.prototype, 'value')"
+            ".set.call(input, n.dataset.node); "
+            "input.dispatchEvent(new Event('input', {bubbles: true}));"
+        )
+        svg = render_svg(self.studio.state.current.design)
+        return panel_svg(svg, "handloom-graph", css, onclick=click)
 
     def selected(self, node: str | None, choose_first: bool = True) -> None:
         """List the rules at ``node`` in words; the first is previewed, or (after a rule, so

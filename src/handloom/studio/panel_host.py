@@ -84,11 +84,14 @@ def send_mesh(
     )
 
 
-def panel_svg(svg: str, css_class: str, extra_css: str = "") -> str:
+def panel_svg(svg: str, css_class: str, extra_css: str = "", onclick: str = "") -> str:
     """An SVG drawing as panel HTML at its own size (labels stay readable), in a box that
-    scrolls both ways when the drawing is bigger than the panel."""
+    scrolls both ways when the drawing is bigger than the panel; ``onclick``: script run in
+    the page on a click in it (no double quotes)."""
+    assert '"' not in onclick, "the script goes in a double-quoted attribute"
     style = f"<style>{extra_css}</style>" if extra_css else ""
+    handler = f' onclick="{onclick}"' if onclick else ""
     return (
-        f'{style}<div class="{css_class}" style="overflow:auto; max-height:45vh; '
+        f'{style}<div class="{css_class}"{handler} style="overflow:auto; max-height:45vh; '
         f'border:1px solid #dddddd; border-radius:4px">{svg}</div>'
     )
