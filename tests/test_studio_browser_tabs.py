@@ -58,7 +58,7 @@ def test_two_tabs_select_apart_and_share_every_edit(browser, tmp_path):  # noqa:
         _wait(lambda: 'data-node="j10"' in _ringed(second), "j10 ringed in the second graph")
         assert (one.selected, two.selected) == ("t12", "j10")
         # and so does a click on a part in the graph
-        second.locator('.handloom-graph g.node[data-node="a8"] circle').click()
+        second.locator('.handloom-graph g.node[data-node="a8"]').click()
         second.get_by_text("Selected a8").wait_for(timeout=SLOW * 1000)
         assert (one.selected, two.selected) == ("t12", "a8")
         assert second.get_by_text("Picked in the graph").count() == 0 or not (
