@@ -107,9 +107,15 @@ def test_a_typed_value_applies_on_enter_and_a_bad_one_keeps_the_last_good(browse
         assert _save(page, path) and _lengthen_edits(path)[-1] == 0.92
         box.select_text()  # the first keystroke replaces the 0.92
         box.press_sequentially("100", delay=50)  # each keystroke reaches the server
+        # on a loaded machine the keystrokes may still be on their way: Enter once they came
+        _wait(lambda: view.shape.boxes["lengthen"].value == "100" or "100 is outside"
+              in view.message.content, "the typed 100 at the server")  # fmt: skip
         box.press("Enter")
         refusal = "100 is outside that; the shape keeps lengthen 0.92"
-        _wait(lambda: refusal in view.message.content, "the refusal")
+        try:
+            _wait(lambda: refusal in view.message.content, "the refusal")
+        except AssertionError as error:  # what the tab said instead
+            raise AssertionError(f"{error}; the tab says: {view.message.content}") from None
         page.get_by_text(re.compile("100 is outside that")).wait_for(timeout=SLOW * 1000)
         _wait(lambda: box.input_value() == "0.92", "the box to show what the shape keeps")
         assert "--by" not in page.content()
