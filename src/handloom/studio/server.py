@@ -49,6 +49,7 @@ class Studio:
         from handloom.studio.grammar_panel import GrammarPanel
         from handloom.studio.make_panel import MakePanel
         from handloom.studio.shape_panel import ShapePanel
+        from handloom.studio.simulate_panel import SimulatePanel
         from handloom.studio.touch_panel import TouchPanel
 
         self.state = state
@@ -86,6 +87,8 @@ class Studio:
             self.touch = TouchPanel(self)
         with tabs.add_tab("Make"):
             self.make = MakePanel(self)
+        with tabs.add_tab("Simulate"):
+            self.simulate = SimulatePanel(self)
         self.redraw()
         self._frame_camera()
         self.touch.refresh()
@@ -339,6 +342,7 @@ class Studio:
     def stop(self) -> None:
         with self.lock:
             self.stopped = True
+        self.simulate.stop()
         for timer in self.timers.values():
             timer.cancel()
         if self.gate is not None:

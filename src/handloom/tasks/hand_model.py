@@ -11,8 +11,9 @@ from typing import Any
 
 import numpy as np
 
-from handloom.design_file import load_design
+from handloom.design_file import SensorsRecord, ShapeRecord, load_design
 from handloom.errors import HandloomError
+from handloom.grammar.design import Design
 from handloom.knit.programs import knit_covers
 from handloom.knit.sensor_map import sensor_map
 from handloom.make.build import shaped_parts
@@ -54,21 +55,33 @@ def hand_files(design: Path, folder: Path | None = None, cache: Path | None = No
     if design.is_dir():
         return _from_build(design)
     loaded, record = load_design(design)
-    if record.sensors is None or not record.sensors.covers:
-        raise TaskHandError(f"{design}: the design has no sensors, so no controller can feel")
-    assembly = assemble(loaded)
-    shape = shape_from_record(assembly, record.shape, str(design)) if record.shape else None
-    assembly, _, parts = shaped_parts(loaded, shape)
-    covers = knit_covers(assembly, shape, record.sensors, title=design.stem)
-    mapping = sensor_map(assembly, covers, record.sensors.readout, shape)
+    return design_hand(loaded, record.shape, record.sensors, design.stem, str(design), folder,
+                       cache)  # fmt: skip
+
+
+def design_hand(design: Design, shape_record: ShapeRecord | None, sensors: SensorsRecord | None,
+                name: str, where: str, folder: Path | None = None, cache: Path | None = None
+                ) -> HandFiles:  # fmt: skip
+    """The hand of a design held in memory (as the Studio holds it), named ``name``; errors
+    name ``where`` it came from."""
+    if sensors is None or not sensors.covers:
+        raise TaskHandError(f"{where}: the design has no sensors, so no controller can feel")
+    if not design.complete:
+        raise TaskHandError(
+            f"{where}: the design is not complete ({len(design.open_symbols())} open parts): "
+            "only a finished hand can be simulated"
+        )
+    assembly = assemble(design)
+    shape = shape_from_record(assembly, shape_record, where) if shape_record else None
+    assembly, _, parts = shaped_parts(design, shape)
+    covers = knit_covers(assembly, shape, sensors, title=name)
+    mapping = sensor_map(assembly, covers, sensors.readout, shape)
     if not mapping["points"]:
-        raise TaskHandError(f"{design}: its covers have no sensing points")
+        raise TaskHandError(f"{where}: its covers have no sensing points")
     cage = np.asarray(
         shape.points if shape is not None and shape.moved(assembly) else assembly.cage.points,
         dtype=np.float64,
     )
-    model = sim_model(
-        assembly, parts, free_ranges(assembly, parts), cage, mapping, design.stem, cache
-    )
-    out = Path(folder) if folder else Path(tempfile.mkdtemp(prefix=f"handloom-task-{design.stem}-"))
-    return HandFiles(design.stem, write_sim(model, out / "sim"), mapping)
+    model = sim_model(assembly, parts, free_ranges(assembly, parts), cage, mapping, name, cache)
+    out = Path(folder) if folder else Path(tempfile.mkdtemp(prefix=f"handloom-task-{name}-"))
+    return HandFiles(name, write_sim(model, out / "sim"), mapping)

@@ -13,6 +13,9 @@ Each group holds:
   ``state_names``; ``transitions``: (time, state index) of each state entered;
 - ``motor_goals`` (N, motors) float (rad; attribute ``motors``);
 - ``object_pose`` and ``flange_pose`` (N, 7): x, y, z (m), qw, qx, qy, qz;
+- ``qpos`` (N, nq): MuJoCo's joint positions of the hand and the scene, and ``mount_pose``
+  (N, 7): where the mount was at that frame (``flange_pose`` is the pose sent, reached over the
+  next frame): with the design and the seed, they pose every body (the Studio replays them);
 - attributes ``task``, ``hand``, ``seed``, ``success``, ``why``, ``failed_state``,
   ``thresholds`` (JSON) and ``values`` (JSON: this trial's random draws).
 """
@@ -60,6 +63,9 @@ def _write_trial(group: object, result: TrialResult) -> None:
     goals.attrs["motors"] = result.motors
     group.create_dataset("object_pose", data=result.object_pose)
     group.create_dataset("flange_pose", data=np.stack([t.flange for t in ticks]))
+    if len(result.qpos) == len(ticks):
+        group.create_dataset("qpos", data=result.qpos, compression="gzip")
+        group.create_dataset("mount_pose", data=result.mount_pose)
 
 
 def write_log(path: Path, results: list[TrialResult]) -> None:

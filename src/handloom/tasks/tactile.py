@@ -88,6 +88,12 @@ class TactileProcessor:
     def process(self, frame: NDArray[np.generic]) -> NDArray[np.float64]:
         """Each finger's p_max for ``frame`` (raw units above its baseline; zeros while the
         baseline is being taken)."""
+        zeroed = self.pressure(frame)
+        return np.array([zeroed[p.rows, p.columns].max() for p in self.patches])
+
+    def pressure(self, frame: NDArray[np.generic]) -> NDArray[np.float64]:
+        """Steps 1 and 2 for every channel of ``frame``: raw units above its baseline, clipped
+        at 0 (zeros while the baseline is being taken)."""
         values = np.asarray(frame, dtype=np.float64)
         if values.ndim != 2:
             raise TactileError(f"a frame is rows × columns; this one has shape {values.shape}")
@@ -98,6 +104,5 @@ class TactileProcessor:
             self._count += 1
             if self._count >= self.baseline_frames:
                 self._zero = self._sum / self._count
-            return np.zeros(len(self.patches))
-        zeroed = np.clip(values - self._zero, 0.0, None)
-        return np.array([zeroed[p.rows, p.columns].max() for p in self.patches])
+            return np.zeros(values.shape)
+        return np.clip(values - self._zero, 0.0, None)

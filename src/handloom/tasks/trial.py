@@ -9,7 +9,7 @@ runs out. The scene's judge then says whether the task was done, and why not.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
@@ -29,6 +29,9 @@ from handloom.tasks.tactile import TactileProcessor, patches
 
 # Called once a frame with the trial's MuJoCo model and data (e.g. to draw a video frame).
 Watcher = Callable[[mujoco.MjModel, mujoco.MjData], None]
+# Called once a frame with what the controller saw and did, and the physics' state then (the
+# Studio follows a trial with it); an exception raised in it stops the trial.
+Follower = Callable[[Tick, mujoco.MjData], None]
 
 
 @dataclass
@@ -49,6 +52,9 @@ class TrialResult:
     wall_s: float  # the trial's loop: stepping, frames, the controller
     setup_s: float = 0.0  # the scene added and the model compiled
     cpu_s: float = 0.0  # the loop's processor time (steadier than wall time on a busy machine)
+    # per frame: MuJoCo's joint positions (hand and scene), and where the mount really was
+    qpos: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 0)))
+    mount_pose: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 7)))
 
     def summary(self) -> dict[str, object]:
         return {
@@ -104,12 +110,18 @@ def unfit(machine: Machine, fingers: list[str], hand: Hand) -> str | None:
     return None
 
 
-def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = None,
-              watch: Watcher | None = None) -> TrialResult:  # fmt: skip
-    import time
+@dataclass
+class TrialSetup:
+    """A trial's compiled model (the hand in the task's scene for one seed), before it runs."""
 
-    started = time.perf_counter()
-    machine = machine or task.machine()
+    model: mujoco.MjModel
+    scene: Scene
+    to_flange: Callable[[Waypoint], Pose]
+
+
+def trial_setup(task: Task, hand: HandFiles, seed: int, machine: Machine) -> TrialSetup:
+    """The task's scene for ``seed`` added to the hand's MJCF, the mount where the machine's
+    start state puts it, compiled: the same for a run and for a replay of its log."""
     rng = np.random.default_rng(seed)
     spec = mujoco.MjSpec.from_file(str(hand.xml))
     scene = task.build(spec, hand.info, rng)
@@ -119,7 +131,24 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
     x, y, z, w = turn.as_quat()
     mount = spec.body("mount")
     mount.pos, mount.quat = position.tolist(), [w, x, y, z]
-    model = spec.compile()
+    return TrialSetup(spec.compile(), scene, to_flange)
+
+
+def mount_pose(model: mujoco.MjModel, data: mujoco.MjData) -> NDArray[np.float64]:
+    """Where the mount (the arm's flange) is now: x, y, z, qw, qx, qy, qz."""
+    k = int(model.body("mount").mocapid[0])
+    return np.concatenate([data.mocap_pos[k], data.mocap_quat[k]])
+
+
+def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = None,
+              watch: Watcher | None = None, follow: Follower | None = None
+              ) -> TrialResult:  # fmt: skip
+    import time
+
+    started = time.perf_counter()
+    machine = machine or task.machine()
+    setup = trial_setup(task, hand, seed, machine)
+    model, scene, to_flange = setup.model, setup.scene, setup.to_flange
     sim = SimHand(model, NoiseModel(seed=seed))
     driven = TaskSimHand(sim, scene.monitor)
     tactile = TactileProcessor(patches(hand.sensor_map), machine.baseline_frames)
@@ -131,14 +160,18 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
                            0.0, time.perf_counter() - started)  # fmt: skip
     controller = Controller(machine, driven, tactile, to_flange)
     dt = 1.0 / machine.frame_rate_hz
-    ticks, poses = [], []
+    ticks, poses, qpos, mounts = [], [], [], []
     setup_s = time.perf_counter() - started
     started, cpu = time.perf_counter(), time.process_time()
     while True:
         ticks.append(controller.tick(dt))
         poses.append(body_pose(sim.data, scene.object_body))
+        qpos.append(sim.data.qpos.copy())
+        mounts.append(mount_pose(model, sim.data))
         if watch is not None:
             watch(model, sim.data)
+        if follow is not None:
+            follow(ticks[-1], sim.data)
         if controller.outcome is not None or sim.time >= machine.time_limit_s:
             break
         driven.advance(dt)
@@ -180,4 +213,6 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
         wall_s=time.perf_counter() - started,
         setup_s=setup_s,
         cpu_s=time.process_time() - cpu,
+        qpos=np.array(qpos),
+        mount_pose=np.array(mounts),
     )

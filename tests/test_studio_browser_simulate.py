@@ -1,0 +1,105 @@
+"""The Studio's Simulate mode in a real browser (Playwright, Debian's chromium, headless): the egg
+task runs on the egg hand to its verdict while the hand plays in the page, and the sensing
+points' colours, as the browser draws them, change while the fingers close."""
+
+from __future__ import annotations
+
+import re
+import shutil
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import ROOT
+from handloom.studio.scene import SCALE
+from test_studio_browser import (
+    CHROMIUM,
+    _camera,
+    _not_blank,
+    _on_screen,
+    _open,
+    _studio,
+    _wait,
+    browser,  # noqa: F401  (the fixture)
+)
+
+pytestmark = pytest.mark.skipif(
+    not CHROMIUM.exists(), reason="needs Debian's chromium (.ci/run installs it)"
+)
+WARM = 0  # red less blue: -140 at rest, 0 at a fifth of the threshold, 200 at half of it
+DRAWN = (
+    90  # RGB distance: a pixel this near the colour sent is the dot (seen through a part, maybe)
+)
+
+
+def _dots_seen(page, studio, path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """Screenshot the page; for each sensing point in view, the colour the server sent it and
+    the browser's pixel there (both RGB)."""
+    from PIL import Image
+
+    panel = studio.simulate
+    assert panel.view is not None
+    _wait(lambda: np.allclose(_camera(studio).look_at, panel.view_look_at, atol=1e-3),
+          "the tab's camera to look at the simulation")  # fmt: skip
+    sent = panel.view.shown_colours().astype(float)
+    where = panel.view.sensing_points()
+    page.screenshot(path=str(path))
+    pixels = np.asarray(Image.open(path).convert("RGB"), dtype=float)
+    height, width = pixels.shape[:2]
+    seen, wanted = [], []
+    for colour, point in zip(sent, where, strict=True):
+        u, v = _on_screen(studio, point / SCALE)
+        if 0 <= u < width * 0.7 and 0 <= v < height:  # the panel covers the right of the page
+            seen.append(pixels[int(v), int(u)])
+            wanted.append(colour)
+    return np.array(wanted), np.array(seen)
+
+
+def test_the_egg_task_runs_to_its_verdict_and_the_pressure_colours_change(browser, tmp_path):  # noqa: F811
+    design = tmp_path / "egg.json"
+    shutil.copy(ROOT / "examples" / "egg.json", design)
+    with _studio(design) as studio:
+        page = _open(browser, studio.url)
+        page.get_by_role("tab", name="Simulate").click()
+        page.get_by_role("button", name="Run").click()
+        panel = studio.simulate
+        # played to the end: the verdict and why, and the fingers closed on the egg
+        page.get_by_text(re.compile(r"Verdict: FAIL seed 0: failed in state close")).wait_for(
+            timeout=120_000
+        )
+        _wait(lambda: not panel.playing, "the playback to end")
+        recording = panel.recording
+        assert recording is not None and panel.shown == recording.count() - 1
+        assert [s for _, s in recording.transitions] == ["zero", "approach", "close", "fail"]
+        time.sleep(1.0)  # the last frame's messages reach the browser
+        wanted_end, seen_end = _dots_seen(page, studio, tmp_path / "closed.png")
+        _not_blank(page, tmp_path / "simulate.png", "studio-simulate.png")
+        # back to where the fingers began to close, with the frame slider: no point feels yet
+        closing = next(k for k in range(recording.count()) if recording.frame(k).state == "close")
+        track = page.locator(".mantine-Slider-root").first.bounding_box()
+        assert track is not None
+        x = track["x"] + track["width"] * (closing + 0.5) / (recording.count() - 1)
+        page.mouse.click(x, track["y"] + track["height"] / 2)
+        _wait(lambda: recording.frame(panel.shown).state == "close"
+              and panel.shown - closing <= 2, "the slider to show the closing start")  # fmt: skip
+        time.sleep(1.0)
+        assert recording.frame(recording.count() - 1).time > recording.frame(panel.shown).time + 2
+        wanted_start, seen_start = _dots_seen(page, studio, tmp_path / "closing.png")
+    # the server sent warmer colours once the fingers had closed than as they began to
+    assert len(wanted_start) >= 10 and len(wanted_end) >= 10, "too few sensing points in view"
+    warm_start = wanted_start[:, 0] - wanted_start[:, 2]  # red less blue: 0 at rest's blue
+    warm_end = wanted_end[:, 0] - wanted_end[:, 2]
+    assert (warm_end > WARM).sum() > (warm_start > WARM).sum(), (warm_start, warm_end)
+    # and the browser drew them so: where a dot was drawn in its colour, it changed with it
+    drawn_start = np.linalg.norm(seen_start - wanted_start, axis=1) < DRAWN
+    drawn_end = np.linalg.norm(seen_end - wanted_end, axis=1) < DRAWN
+    assert drawn_start.sum() >= 3 and drawn_end.sum() >= 3, (drawn_start.sum(), drawn_end.sum())
+    seen_warm_start = seen_start[drawn_start, 0] - seen_start[drawn_start, 2]
+    seen_warm_end = seen_end[drawn_end, 0] - seen_end[drawn_end, 2]
+    assert (seen_warm_end > WARM).sum() >= 2, seen_warm_end
+    assert (seen_warm_end > WARM).mean() > (seen_warm_start > WARM).mean(), (
+        seen_warm_start,
+        seen_warm_end,
+    )
