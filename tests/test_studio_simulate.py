@@ -95,8 +95,10 @@ def test_a_task_log_plays_on_the_hand_as_the_trial_had_it(studio, logged):
 
 
 def test_a_log_of_another_hand_is_refused_in_one_line(studio, logged, tmp_path):
-    result = runner.invoke(app, ["task", "run", "wing_screw", str(ROOT / "examples" /
-                                 "wing_screw.json"), "--log", str(logged / "screw.h5")])  # fmt: skip
+    screw = str(ROOT / "examples" / "wing_screw.json")
+    result = runner.invoke(
+        app, ["task", "run", "wing_screw", screw, "--log", str(logged / "screw.h5")]
+    )
     assert result.exit_code == 0, result.output
     panel = studio.simulate
     panel.log_path.value = "screw.h5"
