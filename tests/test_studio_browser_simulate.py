@@ -75,6 +75,8 @@ def test_the_egg_task_runs_to_its_verdict_and_the_pressure_colours_change(browse
         assert [s for _, s in recording.transitions] == ["zero", "approach", "close", "fail"]
         time.sleep(1.0)  # the last frame's messages reach the browser
         wanted_end, seen_end = _dots_seen(page, studio, tmp_path / "closed.png")
+        page.locator(".uplot").first.scroll_into_view_if_needed()  # the plot and the verdict
+        time.sleep(0.5)
         _not_blank(page, tmp_path / "simulate.png", "studio-simulate.png")
         # back to where the fingers began to close, with the frame slider: no point feels yet
         closing = next(k for k in range(recording.count()) if recording.frame(k).state == "close")

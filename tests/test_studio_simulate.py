@@ -124,6 +124,20 @@ def test_a_design_without_sensors_cannot_run_and_says_so(tmp_path):
         made.stop()
 
 
+def test_a_hand_the_task_turns_away_is_told_why_in_one_line(tmp_path):
+    shutil.copy(ROOT / "examples" / "wing_screw.json", tmp_path / "wing_screw.json")
+    made = Studio(StudioState.open(tmp_path / "wing_screw.json"), port=free_port())
+    try:
+        panel = made.simulate
+        panel.task_choice.value = "egg"
+        panel._background(panel.start)(None)
+        _wait(lambda: panel.line.content.startswith("**Refused:**"), "the refusal")
+        assert "unfit hand: state close needs 3 sensorised fingers" in panel.line.content
+        assert "\n" not in panel.line.content
+    finally:
+        made.stop()
+
+
 def test_free_play_moves_the_motors_the_sliders_set(studio):
     panel = studio.simulate
     panel.task_choice.value = "free play"

@@ -57,6 +57,9 @@ def test_the_log_has_the_community_fields_and_agrees_with_the_processing(egg_run
         states = [trial.attrs["state_names"][i] for i in trial["state"][()]]
         assert states[0] == "zero" and states[-1] == report["verdicts"][0]["states"][-1]
         assert trial["object_pose"].shape == (n, 7) and trial["motor_goals"].shape[0] == n
+        # what replaying it on the hand needs: every joint position, and where the mount was
+        assert trial["qpos"].shape[0] == n and trial["mount_pose"].shape == (n, 7)
+        np.testing.assert_allclose(np.linalg.norm(trial["mount_pose"][:, 3:], axis=1), 1.0)
         fingers = list(trial["p_max"].attrs["fingers"])
         logged = trial["p_max"][()]
         assert bool(trial.attrs["success"]) == report["verdicts"][0]["success"]
