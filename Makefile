@@ -48,6 +48,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_knit.py
 	$(BIN)/python benchmarks/bench_studio.py
 	$(BIN)/python benchmarks/bench_studio_browser.py
+	$(BIN)/python benchmarks/bench_studio_simulate.py
 	$(BIN)/python benchmarks/bench_sim.py
 	$(BIN)/python benchmarks/bench_tasks.py
 
@@ -56,7 +57,7 @@ examples: $(STAMP)
 	for hand in $(HANDS); do $(BIN)/handloom example $$hand -o examples/$$hand.json || exit 1; done
 
 docs: $(STAMP)
-	HANDLOOM_UPDATE_DOCS=1 $(BIN)/pytest -q tests/test_docs.py tests/test_architecture.py tests/test_studio_browser.py tests/test_sim_docs.py
+	HANDLOOM_UPDATE_DOCS=1 $(BIN)/pytest -q tests/test_docs.py tests/test_architecture.py tests/test_studio_browser.py tests/test_studio_browser_simulate.py tests/test_sim_docs.py
 
 # The reference back end's DAT for our knitting programs (tests/data/reference_dat), made again
 # after handloom's knitout changes: needs Node and KNITOUT_TO_DAT=/path/to/knitout-to-dat.js.

@@ -48,6 +48,7 @@ class Recording:
     fingers: list[str]
     thresholds: dict[str, float]
     tactile: TactileProcessor
+    state_names: list[str] = field(default_factory=list)  # the machine's, in its order
     frames: list[Frame] = field(default_factory=list)
     transitions: list[tuple[float, str]] = field(default_factory=list)
     verdict: str | None = None
@@ -81,13 +82,18 @@ class Recording:
         with self.lock:
             return self.frames[k]
 
-    def series(self, upto: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Times and p_max (frames × fingers) of the first ``upto`` frames."""
+    def series(self, upto: int) -> tuple[NDArray[np.float64], NDArray[np.float64],
+                                         NDArray[np.float64]]:  # fmt: skip
+        """Times, p_max (frames × fingers) and the state's number (in :attr:`state_names`) of
+        the first ``upto`` frames."""
         with self.lock:
             shown = self.frames[:upto]
         if not shown:
-            return np.zeros(0), np.zeros((0, len(self.fingers)))
-        return np.array([f.time for f in shown]), np.stack([f.p_max for f in shown])
+            return np.zeros(0), np.zeros((0, len(self.fingers))), np.zeros(0)
+        names = self.state_names
+        number = [float(names.index(f.state)) if f.state in names else np.nan for f in shown]
+        return (np.array([f.time for f in shown]), np.stack([f.p_max for f in shown]),
+                np.array(number))  # fmt: skip
 
 
 def mocap_rows(model: mujoco.MjModel, data: mujoco.MjData) -> NDArray[np.float64]:
@@ -146,7 +152,8 @@ def load_log(path: Path, trial: str, hand: HandFiles, machine: Machine | None = 
         patches(hand.sensor_map), (machine or task.machine()).baseline_frames
     )
     thresholds = {k: float(v) for k, v in json.loads(str(attrs.get("thresholds", "{}"))).items()}
-    made = Recording(f"{path.name} {trial}", model, fingers or tactile.fingers, thresholds, tactile)
+    made = Recording(f"{path.name} {trial}", model, fingers or tactile.fingers, thresholds, tactile,
+                     names or list((machine or task.machine()).states))  # fmt: skip
     data = mujoco.MjData(model)
     mount = int(model.body("mount").mocapid[0])
     for k in range(len(ts)):

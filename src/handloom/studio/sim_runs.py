@@ -59,6 +59,7 @@ def start_trial(task: Task, hand: HandFiles, seed: int, progress: Callable[[floa
         TactileProcessor(patches(hand.sensor_map), machine.baseline_frames),
     )
     recording.fingers = recording.tactile.fingers
+    recording.state_names = list(machine.states)
     stop = threading.Event()
 
     def follow(tick: Tick, data: mujoco.MjData) -> None:
@@ -109,7 +110,7 @@ class FreePlay:
         self.ball = np.asarray(ball, dtype=np.float64)
         tactile = TactileProcessor(patches(hand.sensor_map))
         self.recording = Recording("free play", self.model, tactile.fingers, {"grasp": 25.0},
-                                   tactile)  # fmt: skip
+                                   tactile, ["free play"])  # fmt: skip
         self.stop = threading.Event()
         self.thread = threading.Thread(target=self._run, daemon=True)
 

@@ -24,7 +24,7 @@ from handloom.studio.panel_host import PanelHost
 from handloom.studio.sim_recording import Recording, load_log, log_trials
 from handloom.studio.sim_runs import BALL_RADIUS, FreePlay, TrialRun, start_trial
 from handloom.studio.sim_view import SimView, iter_hand_bodies
-from handloom.studio.state import Snapshot, StudioError
+from handloom.studio.state import Snapshot, StudioError, Update
 from handloom.tasks.hand_model import HandFiles, design_hand
 from handloom.tasks.registry import tasks
 
@@ -43,6 +43,7 @@ class SimulatePanel:
         self.host = host
         self.hand: tuple[Snapshot, HandFiles] | None = None  # the model of one design version
         self.building = threading.Lock()
+        self.starting = threading.RLock()
         self.recording: Recording | None = None
         self.view: SimView | None = None
         self.run: TrialRun | None = None
@@ -87,6 +88,13 @@ class SimulatePanel:
             gui.add_button("Open log").on_click(self._background(self.open_log))
             self.trial_choice = gui.add_dropdown("Trial", ("(open a log)",))
             self.trial_choice.on_update(self._background(self.load_trial))
+        host.state.listeners.append(self._design_changed)
+
+    def _design_changed(self, update: Update) -> None:
+        """An edit of the design: the simulation shown is of the design before it, so the
+        design's parts come back (Run again to simulate the new version)."""
+        if (update.all or update.nodes or update.shape or update.sensors) and self.show_box.value:
+            self.show_box.value = False  # type: ignore[misc]
 
     # -- running ------------------------------------------------------------------------------
 
@@ -126,6 +134,10 @@ class SimulatePanel:
 
     def start(self) -> None:
         """Run: the chosen task's trial (or free play) on the design."""
+        with self.starting:  # a second Run waits for the first to be under way, then stops it
+            self._start()
+
+    def _start(self) -> None:
         self.stop()
         self.clicked_at, self.first_frame_s = time.perf_counter(), None
         hand = self.design_hand()
@@ -209,6 +221,10 @@ class SimulatePanel:
         path = self.log_file
         if path is None or self.choosing or not self.trial_choice.value.startswith("seed_"):
             return
+        with self.starting:
+            self._load_trial(path)
+
+    def _load_trial(self, path: Path) -> None:
         self.stop()
         hand = self.design_hand()
         self.line.content = f"Reading {path.name} {self.trial_choice.value}…"
@@ -242,28 +258,35 @@ class SimulatePanel:
 
         if self.plot is not None:
             self.plot.remove()
-        n = len(recording.fingers)
         series: list[uplot.Series] = [uplot.Series(label="t (s)")]
         series += [uplot.Series(label=f, stroke=COLOURS[k % len(COLOURS)], width=2)
                    for k, f in enumerate(recording.fingers)]  # fmt: skip
         series += [uplot.Series(label=f"{name} threshold", stroke="#555555", dash=(6.0, 4.0),
                                 width=1) for name in recording.thresholds]  # fmt: skip
-        empty = tuple(np.zeros(1) for _ in range(1 + n + len(recording.thresholds)))
+        # the state, by its number in the machine (its own scale, on the right)
+        states = ", ".join(f"{k} {name}" for k, name in enumerate(recording.state_names))
+        series.append(uplot.Series(label=f"state ({states})", stroke="#aaaaaa", width=1,
+                                   scale="state"))  # fmt: skip
+        top = max(1.0, float(len(recording.state_names) - 1))
+        empty = tuple(np.zeros(1) for _ in range(len(series)))
         with self.plot_folder:
             self.plot = self.host.gui.add_uplot(
                 empty, tuple(series), title="p_max (raw units above the baseline)",
-                scales={"x": uplot.Scale(time=False, auto=True)}, aspect=1.4,
+                scales={"x": uplot.Scale(time=False, auto=True),
+                        "state": uplot.Scale(auto=False, range=(0.0, top))},
+                axes=(uplot.Axis(), uplot.Axis(), uplot.Axis(scale="state", side=1, size=30)),
+                aspect=1.4,
             )  # fmt: skip
 
     def _update_plot(self, upto: int) -> None:
         recording = self.recording
         if recording is None or self.plot is None:
             return
-        times, p_max = recording.series(upto)
+        times, p_max, states = recording.series(upto)
         if not len(times):
             return
         levels = [np.full(len(times), v) for v in recording.thresholds.values()]
-        self.plot.data = (times, *p_max.T, *levels)
+        self.plot.data = (times, *p_max.T, *levels, states)
         self.plotted_at = time.perf_counter()
 
     def show(self, k: int) -> None:
