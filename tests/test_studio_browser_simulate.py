@@ -78,14 +78,17 @@ def test_the_egg_task_runs_to_its_verdict_and_the_pressure_colours_change(browse
         page.locator(".uplot").first.scroll_into_view_if_needed()  # the plot and the verdict
         time.sleep(0.5)
         _not_blank(page, tmp_path / "simulate.png", "studio-simulate.png")
-        # back to where the fingers began to close, with the frame slider: no point feels yet
+        # back to where the fingers began to close, with the frame slider's keys: no point
+        # feels much yet
         closing = next(k for k in range(recording.count()) if recording.frame(k).state == "close")
-        track = page.locator(".mantine-Slider-root").first.bounding_box()
-        assert track is not None
-        x = track["x"] + track["width"] * (closing + 0.5) / (recording.count() - 1)
-        page.mouse.click(x, track["y"] + track["height"] / 2)
-        _wait(lambda: recording.frame(panel.shown).state == "close"
-              and panel.shown - closing <= 2, "the slider to show the closing start")  # fmt: skip
+        thumb = page.locator(f'[role="slider"][aria-valuemax="{recording.count() - 1}"]').first
+        thumb.focus()
+        page.keyboard.press("Home")
+        _wait(lambda: panel.shown == 0, "the slider to go to the first frame")
+        for _ in range(closing):
+            page.keyboard.press("ArrowRight")
+        _wait(lambda: panel.shown == closing, "the slider to reach the closing start")
+        assert panel.shown == closing and recording.frame(closing).state == "close"
         time.sleep(1.0)
         assert recording.frame(recording.count() - 1).time > recording.frame(panel.shown).time + 2
         wanted_start, seen_start = _dots_seen(page, studio, tmp_path / "closing.png")

@@ -265,7 +265,7 @@ class SimulatePanel:
                                 width=1) for name in recording.thresholds]  # fmt: skip
         # the state, by its number in the machine (its own scale, on the right)
         states = ", ".join(f"{k} {name}" for k, name in enumerate(recording.state_names))
-        series.append(uplot.Series(label=f"state ({states})", stroke="#aaaaaa", width=1,
+        series.append(uplot.Series(label=f"state ({states})", stroke="#333333", width=1.5,
                                    scale="state"))  # fmt: skip
         top = max(1.0, float(len(recording.state_names) - 1))
         empty = tuple(np.zeros(1) for _ in range(len(series)))
