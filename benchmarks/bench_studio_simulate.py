@@ -3,8 +3,9 @@ WebGL) on the egg hand's egg task (seed 0); prints JSON.
 
 * run → picture: ms from the click on *Run* to the first frame the browser draws with the
   simulation in it (a fifth of the view is the task's table), the first time (the design's
-  simulation model is computed) and again (the model is kept for the design version); and to
-  the first frame after that which differs (the hand or its colours moving);
+  simulation model is computed) and again (the model is kept for the design version; the
+  design's parts shown in between, so the picture changes back), and to the first frame after
+  that which differs (the hand or its colours moving); and to the first changed frame at all;
 * the server's part: s from the Run handler to the trial's first frame posed on the hand;
 * playback: while the trial plays at real time (the recording has 11 frames a second), the
   frames a second the server sends and the frames a second the browser draws differently
@@ -54,8 +55,21 @@ WATCH = """() => {
 TABLE = 0.2  # of the view: the simulation is drawn
 
 
+def _quiet(page: Any, quiet: float = 2.0, timeout: float = 60.0) -> None:
+    """Wait until no frame has changed for ``quiet`` seconds."""
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        since = page.evaluate(
+            "() => performance.now() - ((window.__frames.changes.at(-1) ?? [0])[0])"
+        )
+        if since > quiet * 1000:
+            return
+        time.sleep(0.1)
+
+
 def _run_once(page: Any, studio: Studio) -> dict[str, Any]:
     panel = studio.simulate
+    _quiet(page)
     start = page.evaluate("() => performance.now()")
     page.get_by_role("button", name="Run").click()
     _wait(lambda: panel.recording is not None and panel.playing, "the trial to start", 120)
@@ -71,6 +85,7 @@ def _run_once(page: Any, studio: Studio) -> dict[str, Any]:
     # the window is the page's, from the first drawn frame on, as long as the play lasted)
     during = [t for t, _ in changes if first is not None and first <= t <= first + played_s * 1000]
     return {
+        "run_to_first_changed_frame_ms": round(changes[0][0] - start, 1) if changes else None,
         "run_to_picture_ms": round(first - start, 1) if first is not None else None,
         "run_to_first_moved_frame_ms": round(moved - start, 1) if moved is not None else None,
         "server_run_to_first_frame_s": round(panel.first_frame_s or 0.0, 3),
