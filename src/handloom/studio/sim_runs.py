@@ -44,10 +44,10 @@ class TrialRun:
     error: str | None = None
 
 
-def start_trial(task: Task, hand: HandFiles, seed: int, progress: Callable[[float], None]
-                ) -> TrialRun:  # fmt: skip
+def start_trial(task: Task, hand: HandFiles, seed: int, progress: Callable[[float], None],
+                done: Callable[[Recording], None]) -> TrialRun:  # fmt: skip
     """Start a trial of ``task`` on ``hand``; ``progress`` is told the simulated seconds as a
-    fraction of the machine's time limit."""
+    fraction of the machine's time limit, and ``done`` the recording once it has its verdict."""
     machine = task.machine()
     # the same compiled model the trial will step (built from the same seed), for drawing
     model = trial_setup(task, hand, seed, machine).model
@@ -85,6 +85,7 @@ def start_trial(task: Task, hand: HandFiles, seed: int, progress: Callable[[floa
             recording.verdict = f"failed: {run.error}"
         finally:
             recording.done = True
+            done(recording)
 
     run = TrialRun(recording, threading.Thread(target=work, daemon=True), stop)
     run.thread.start()
@@ -104,9 +105,11 @@ class FreePlay:
         self.model = spec.compile()
         self.sim = SimHand(self.model, NoiseModel(seed=0))
         self.ball_id = int(self.model.body("ball").mocapid[0])
-        self.goals = {m: 0.0 for m in self.sim.motors}
-        self.ranges = {m: tuple(float(v) for v in self.model.joint(m).range)
-                       for m in self.sim.motors}  # fmt: skip
+        self.ranges: dict[str, tuple[float, float]] = {}
+        for m in self.sim.motors:
+            low, high = (float(v) for v in self.model.joint(m).range)
+            self.ranges[m] = (low, high)
+        self.goals = {m: min(max(0.0, low), high) for m, (low, high) in self.ranges.items()}
         self.ball = np.asarray(ball, dtype=np.float64)
         tactile = TactileProcessor(patches(hand.sensor_map))
         self.recording = Recording("free play", self.model, tactile.fingers, {"grasp": 25.0},

@@ -11,6 +11,7 @@ hand the same way. The design's simulation model is computed once per design ver
 
 from __future__ import annotations
 
+import shutil
 import tempfile
 import threading
 import time
@@ -129,6 +130,8 @@ class SimulatePanel:
                                    "this design", folder, default_cache())  # fmt: skip
             finally:
                 self.progress.visible = False
+            if self.hand is not None:  # the last version's files: its recordings keep their models
+                shutil.rmtree(self.hand[1].xml.parent.parent, ignore_errors=True)
             self.hand = (current, made)
             return made
 
@@ -150,10 +153,15 @@ class SimulatePanel:
         seed = int(self.seed.value)
         self.line.content = f"Running {chosen.name}, seed {seed}…"
         self._progress(0.0)
-        self.run = start_trial(chosen, hand, seed, self._progress)
+        self.run = start_trial(chosen, hand, seed, self._progress, self._trial_done)
         self._load(self.run.recording)
         self.playing = True
         self._ensure_player()
+
+    def _trial_done(self, recording: Recording) -> None:
+        """The trial has its verdict (the playing may still be behind it, or paused)."""
+        self.progress.visible = False
+        self._show_outcome(recording)
 
     def _start_free_play(self, hand: HandFiles) -> None:
         ball = hand.info.grasp_point + np.array([0.0, 0.0, BALL_RADIUS + 0.005])
@@ -170,7 +178,8 @@ class SimulatePanel:
         with self.motor_folder:
             for motor in play.sim.motors:
                 low, high = play.ranges[motor]
-                slider = gui.add_slider(motor, round(low, 3), round(high, 3), 0.01, 0.0)
+                rest = float(np.clip(0.0, low, high))  # where the motor starts
+                slider = gui.add_slider(motor, round(low, 3), round(high, 3), 0.01, rest)
                 slider.on_update(_goal_setter(play, motor))
                 self.extra.append(slider)
         ball = self.host.scene.add_transform_controls(
@@ -383,9 +392,6 @@ class SimulatePanel:
                 self.show(self.shown)  # the plot's last frame
                 self._show_outcome(recording)
                 break
-            if self.run is not None and recording is self.run.recording and recording.done:
-                self._show_outcome(recording)
-                self.progress.visible = False
             time.sleep(PLAYER_TICK)
 
     def playback_rate(self) -> float:
