@@ -30,6 +30,7 @@ from handloom.studio.make_panel import MakePanel
 from handloom.studio.panel_host import send_mesh
 from handloom.studio.scene import SCALE, SceneCache
 from handloom.studio.shape_panel import ShapePanel
+from handloom.studio.simulate_panel import SimulatePanel
 from handloom.studio.state import StudioError, StudioState, Update
 from handloom.studio.tab_view import PanelMaker, TabView
 from handloom.studio.touch_panel import TouchPanel
@@ -45,6 +46,7 @@ PANELS: list[tuple[str, PanelMaker]] = [
     ("Shape", ShapePanel),
     ("Touch", TouchPanel),
     ("Make", MakePanel),
+    ("Simulate", SimulatePanel),
 ]
 
 

@@ -24,6 +24,7 @@ from handloom.studio.make_panel import MakePanel
 from handloom.studio.panel_host import PanelHost, send_mesh
 from handloom.studio.scene import ComponentMesh, SceneCache
 from handloom.studio.shape_panel import ShapePanel
+from handloom.studio.simulate_panel import SimulatePanel
 from handloom.studio.state import StudioError, StudioState, Update
 from handloom.studio.touch_panel import TouchPanel
 
@@ -107,6 +108,10 @@ class TabView:
         return self.panel(MakePanel)
 
     @property
+    def simulate(self) -> SimulatePanel:
+        return self.panel(SimulatePanel)
+
+    @property
     def gui(self) -> viser.GuiApi:
         """Where a panel adds its controls: this tab's GUI."""
         return self._gui
@@ -186,6 +191,10 @@ class TabView:
             self.closed = True
             for timer in self.timers.values():
                 timer.cancel()
+        for panel in self.panels.values():  # a trial running for this tab stops with it
+            stop = getattr(panel, "stop", None)
+            if stop is not None:
+                stop()
 
     # -- the file box ---------------------------------------------------------------------------
 

@@ -96,21 +96,28 @@ class TactileProcessor:
         """True once the baseline frames are in."""
         return self._zero is not None
 
-    def process(self, frame: NDArray[np.generic]) -> NDArray[np.float64]:
-        """Each finger's p_max for ``frame`` (raw units above its baseline; zeros while the
-        baseline is being taken)."""
+    def _baseline(self, frame: NDArray[np.generic]) -> tuple[NDArray[Any], bool]:
+        """The frame, checked; while the baseline is being taken it is added to it (and False)."""
         values = np.asarray(frame)
         if values.ndim != 2:
             raise TactileError(f"a frame is rows × columns; this one has shape {values.shape}")
         if values.shape != self._checked:
             self._check(values.shape)
-        if self._zero is None:
-            as_float = values.astype(np.float64)
-            self._sum = as_float if self._sum is None else self._sum + as_float
-            self._count += 1
-            if self._count >= self.baseline_frames:
-                self._zero = self._sum / self._count
-                self._zero_points = self._zero.ravel()[self._points]
+        if self._zero is not None:
+            return values, True
+        as_float = values.astype(np.float64)
+        self._sum = as_float if self._sum is None else self._sum + as_float
+        self._count += 1
+        if self._count >= self.baseline_frames:
+            self._zero = self._sum / self._count
+            self._zero_points = self._zero.ravel()[self._points]
+        return values, False
+
+    def process(self, frame: NDArray[np.generic]) -> NDArray[np.float64]:
+        """Each finger's p_max for ``frame`` (raw units above its baseline; zeros while the
+        baseline is being taken)."""
+        values, ready = self._baseline(frame)
+        if not ready:
             return np.zeros(len(self.patches))
         assert self._zero_points is not None
         # Zero mean at the fingers' points only, each finger's maximum, clipped at 0: the same
@@ -118,3 +125,12 @@ class TactileProcessor:
         zeroed = values.ravel()[self._points] - self._zero_points  # float64, as the zero is
         p_max = np.maximum.reduceat(zeroed, self._starts)
         return np.maximum(p_max, 0.0, out=p_max)  # clipping before the maximum or after: the same
+
+    def pressure(self, frame: NDArray[np.generic]) -> NDArray[np.float64]:
+        """Steps 1 and 2 for every channel of ``frame``: raw units above its baseline, clipped
+        at 0 (zeros while the baseline is being taken). Feed a processor one or the other."""
+        values, ready = self._baseline(frame)
+        if not ready:
+            return np.zeros(values.shape)
+        assert self._zero is not None
+        return np.clip(values.astype(np.float64) - self._zero, 0.0, None)
