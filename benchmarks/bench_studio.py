@@ -66,7 +66,7 @@ def main() -> None:
     prefix = with_locks(derive(design.grammar, design.steps[:-2]), design.locked)
     state = StudioState(Snapshot(prefix))
     made = Studio(state, port=18700)
-    studio = getattr(made, "headless_view", lambda: made)()  # its panels (one, before tabs)
+    studio = made.headless_view()  # its panels, driven without a browser
     grammar = studio.grammar
     try:
         other_part = next(n.name for n in prefix.nodes.values() if n.name != last.at)

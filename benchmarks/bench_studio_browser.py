@@ -286,7 +286,7 @@ def main() -> None:
             _wait(lambda: view.touch.shown is not None, "the cover")
             _frame_whole_hand(studio)
             _settle(page)
-            knit, mesh = view.touch.shown  # type: ignore[misc]
+            knit, mesh = view.touch.shown
             eye = _client(studio).camera.position / SCALE
             facing = [s for s in knit.mesh.stitches if s.kind == "knit"]
             facing.sort(key=lambda s: -float(np.dot(s.normal, eye - s.position)
