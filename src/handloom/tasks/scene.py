@@ -62,8 +62,3 @@ class Scene:
     values: dict[str, float] = field(default_factory=dict)  # this trial's random draws
     # The point of the hand (m, the hand's frame) that waypoints place; None: the grasp point.
     anchor: NDArray[np.float64] | None = None
-
-
-def body_pose(data: mujoco.MjData, body: str) -> NDArray[np.float64]:
-    b = data.body(body)
-    return np.concatenate([b.xpos, b.xquat]).astype(np.float64)
