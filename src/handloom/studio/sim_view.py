@@ -9,7 +9,7 @@ touch sites, small dots fixed to their bodies and coloured by their channel's pr
 from __future__ import annotations
 
 import contextlib
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -100,19 +100,16 @@ def touch_points(model: mujoco.MjModel) -> list[TouchPoint]:
     return out
 
 
-def atomic(scene: viser.SceneApi) -> contextlib.AbstractContextManager[None]:
-    """One batch of scene messages, applied together by the browser (viser's ``atomic``, on
-    whichever connection this scene speaks through: the server's, or one tab's)."""
-    interface = getattr(scene, "_websock_interface", None)
-    return interface.atomic() if interface is not None else contextlib.nullcontext()
-
-
 class SimView:
     """A model's bodies and sensing points in the scene under ``root``."""
 
     def __init__(self, scene: viser.SceneApi, model: mujoco.MjModel, root: str = "/sim",
-                 hand_bodies: frozenset[int] = frozenset()) -> None:  # fmt: skip
-        self.scene, self.model, self.root = scene, model, root
+                 hand_bodies: frozenset[int] = frozenset(),
+                 batch: Callable[[], contextlib.AbstractContextManager[None]] = (
+                     contextlib.nullcontext)) -> None:  # fmt: skip
+        """``batch``: viser's ``atomic`` of the connection ``scene`` speaks through (the tab's
+        client, or the server), so a frame's moves reach the browser together."""
+        self.scene, self.model, self.root, self.batch = scene, model, root, batch
         self.data = mujoco.MjData(model)
         mujoco.mj_kinematics(model, self.data)
         self.frames: dict[int, Any] = {}  # body → its frame node
@@ -182,7 +179,7 @@ class SimView:
             data.mocap_quat[:] = mocap[:, 3:]
         mujoco.mj_kinematics(self.model, data)
         colours = self.colours(pressure, threshold)
-        with atomic(self.scene):
+        with self.batch():
             for b, handle in self.frames.items():
                 handle.position = data.xpos[b].copy()
                 handle.wxyz = data.xquat[b].copy()

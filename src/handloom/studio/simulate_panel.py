@@ -252,7 +252,9 @@ class SimulatePanel:
                 self.view.remove()
             self.recording, self.shown, self.played = recording, -1, []
             hand = frozenset(iter_hand_bodies(recording.model))
-            self.view = SimView(self.host.scene, recording.model, hand_bodies=hand)
+            tab = self.host.client
+            batch = tab.atomic if tab is not None else self.host.server.atomic
+            self.view = SimView(self.host.scene, recording.model, hand_bodies=hand, batch=batch)
             self.view.show(recording.model.qpos0, _mocap0(recording), None, 1.0)
             self.verdict.content = ""
             self.states.content = ""
