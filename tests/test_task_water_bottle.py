@@ -92,3 +92,21 @@ def test_a_hand_without_the_two_lower_fingers_is_turned_away():
     verdict = json.loads(result.stdout)["verdicts"][0]
     assert not verdict["success"]
     assert verdict["why"].startswith("unfit hand: state zero moves the flex motors")
+
+
+def test_the_judge_sees_where_the_hand_really_was_not_the_pose_sent(bottle_hand):
+    """The hand hangs on the arm by a weld: the judge's hand pose is the flange body's, read
+    at the frame with the bottle's, while the pose sent to the arm runs ahead of it."""
+    seen: list[np.ndarray] = []
+
+    def follow(tick, data) -> None:
+        body = data.model.body("flange").id
+        seen.append(np.concatenate([data.xpos[body], data.xquat[body]]))
+
+    result = run_trial(task("water_bottle"), bottle_hand, EMPTY_SEED, follow=follow)
+    assert result.hand_pose.shape == (len(result.ticks), 7)
+    np.testing.assert_allclose(result.hand_pose, np.array(seen))
+    sent = np.array([t.flange for t in result.ticks])
+    lead = np.linalg.norm(sent[:, :3] - result.hand_pose[:, :3], axis=1)
+    assert lead.max() > 0.002, "the arm moved, so the pose sent was ahead of the hand"
+    assert np.median(lead) < 0.001, "at rest the hand is where it was sent"

@@ -60,6 +60,8 @@ def test_the_log_has_the_community_fields_and_agrees_with_the_processing(egg_run
         # what replaying it on the hand needs: every joint position, and where the mount was
         assert trial["qpos"].shape[0] == n and trial["mount_pose"].shape == (n, 7)
         np.testing.assert_allclose(np.linalg.norm(trial["mount_pose"][:, 3:], axis=1), 1.0)
+        assert trial["hand_pose"].shape == (n, 7)
+        np.testing.assert_allclose(np.linalg.norm(trial["hand_pose"][:, 3:], axis=1), 1.0)
         fingers = list(trial["p_max"].attrs["fingers"])
         logged = trial["p_max"][()]
         assert bool(trial.attrs["success"]) == report["verdicts"][0]["success"]

@@ -16,6 +16,8 @@ Each group holds:
 - ``qpos`` (N, nq): MuJoCo's joint positions of the hand and the scene, and ``mount_pose``
   (N, 7): where the mount was at that frame (``flange_pose`` is the pose sent, reached over the
   next frame): with the design and the seed, they pose every body (the Studio replays them);
+- ``hand_pose`` (N, 7): where the hand's root really was at that frame, read with
+  ``object_pose`` (the judges measure slip between the two);
 - attributes ``task``, ``hand``, ``seed``, ``success``, ``why``, ``failed_state``,
   ``thresholds`` (JSON) and ``values`` (JSON: this trial's random draws).
 """
@@ -66,6 +68,8 @@ def _write_trial(group: object, result: TrialResult) -> None:
     if len(result.qpos) == len(ticks):
         group.create_dataset("qpos", data=result.qpos, compression="gzip")
         group.create_dataset("mount_pose", data=result.mount_pose)
+    if len(result.hand_pose) == len(ticks):
+        group.create_dataset("hand_pose", data=result.hand_pose)
 
 
 def write_log(path: Path, results: list[TrialResult]) -> None:

@@ -46,7 +46,7 @@ class TrialRecord:
     times: NDArray[np.float64]
     states: list[str]
     object_pose: NDArray[np.float64]  # per frame: x, y, z, qw, qx, qy, qz (m)
-    flange: NDArray[np.float64]  # per frame: the same for the arm's flange
+    flange: NDArray[np.float64]  # per frame: the same for the hand's root, where it really was
     p_max: NDArray[np.float64]  # per frame and finger
     outcome: str | None  # the controller's end: "success", "failure" or None (out of time)
     why: str

@@ -55,6 +55,8 @@ class TrialResult:
     # per frame: MuJoCo's joint positions (hand and scene), and where the mount really was
     qpos: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 0)))
     mount_pose: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 7)))
+    # per frame: where the hand's root really was, read with the object's pose (the judges' frame)
+    hand_pose: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 7)))
 
     def summary(self) -> dict[str, object]:
         return {
@@ -134,6 +136,10 @@ def trial_setup(task: Task, hand: HandFiles, seed: int, machine: Machine) -> Tri
     return TrialSetup(spec.compile(), scene, to_flange)
 
 
+def _has_body(model: mujoco.MjModel, name: str) -> bool:
+    return int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)) >= 0
+
+
 def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = None,
               watch: Watcher | None = None, follow: Follower | None = None
               ) -> TrialResult:  # fmt: skip
@@ -159,11 +165,16 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
     started, cpu = time.perf_counter(), time.process_time()
     logged = model.body(scene.object_body).id  # looked up once: the loop runs 11 times a second
     arm = int(model.body("mount").mocapid[0])
+    # The hand's root as it really is (welded scenes hang it on a free "flange"), read at the
+    # same instant as the object: the pose sent leads it by up to a frame (12 mm in a shake).
+    root = model.body("flange" if _has_body(model, "flange") else "mount").id
+    held_by = []
     while True:
         ticks.append(controller.tick(dt))
         poses.append(np.concatenate([sim.data.xpos[logged], sim.data.xquat[logged]]))
         qpos.append(sim.data.qpos.copy())
         mounts.append(np.concatenate([sim.data.mocap_pos[arm], sim.data.mocap_quat[arm]]))
+        held_by.append(np.concatenate([sim.data.xpos[root], sim.data.xquat[root]]))
         if watch is not None:
             watch(model, sim.data)
         if follow is not None:
@@ -175,7 +186,7 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
         times=np.array([t.time for t in ticks]),
         states=[t.state for t in ticks],
         object_pose=np.array(poses),
-        flange=np.array([t.flange for t in ticks]),
+        flange=np.array(held_by),
         p_max=np.array([t.p_max for t in ticks]),
         outcome=controller.outcome,
         why=controller.why,
@@ -211,4 +222,5 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
         cpu_s=time.process_time() - cpu,
         qpos=np.array(qpos),
         mount_pose=np.array(mounts),
+        hand_pose=record.flange,
     )
