@@ -2,10 +2,11 @@
 software WebGL), as `.ci/run` installs it. Each step is checked in the design file or the files on
 disk, and a screenshot of each mode is checked not blank.
 
-Clicks land where the tab's own camera (as the browser reports it to the server) projects the
-part, handle or stitch, so they hit what a designer would click. Every wait is on a condition,
-with a generous limit (the suite runs two at a time on two shared cores): a click on a part is
-made again until the tab has selected it, since the scene may still be on its way."""
+Clicks land where the tab's own camera (as the browser reports it to the server, once it has
+stopped moving) projects the part, handle or stitch, so they hit what a designer would click; a
+handle is pressed only where the tab's picture shows it. Every wait is on a condition, with a
+generous limit (the suite runs two at a time on two shared cores): a click on a part is made
+again until the tab has selected it, since the scene may still be on its way."""
 
 from __future__ import annotations
 
@@ -19,6 +20,7 @@ import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -117,11 +119,26 @@ def _camera(view: TabView):
     return client.camera
 
 
-def _on_screen(view: TabView, point_mm: np.ndarray) -> tuple[float, float]:
-    """Where a point of the hand (mm) is in a tab (pixels; OpenCV camera axes)."""
+def _settled_camera(view: TabView, still: float = 0.5) -> SimpleNamespace:
+    """A tab's camera once the browser has said nothing new of it for ``still`` seconds (the
+    browser reports each change; a camera on its way to a new framing is not yet where the
+    picture will be), as it was at that moment."""
+    camera = _camera(view)
+    _wait(lambda: time.time() - camera.update_timestamp >= still, "the tab's camera to settle")
+    return SimpleNamespace(
+        position=np.array(camera.position), wxyz=np.array(camera.wxyz), fov=float(camera.fov),
+        image_width=camera.image_width, image_height=camera.image_height,
+    )  # fmt: skip
+
+
+def _on_screen(
+    view: TabView, point_mm: np.ndarray, camera: SimpleNamespace | None = None
+) -> tuple[float, float]:
+    """Where a point of the hand (mm) is in a tab (pixels; OpenCV camera axes), as the tab's
+    ``camera`` (by default its latest) sees it."""
     import viser.transforms as tf
 
-    camera = _camera(view)
+    camera = _camera(view) if camera is None else camera
     local = tf.SO3(camera.wxyz).as_matrix().T @ (point_mm * SCALE - camera.position)
     focal = (camera.image_height / 2) / np.tan(camera.fov / 2)
     x = camera.image_width / 2 + focal * local[0] / local[2]
@@ -129,7 +146,9 @@ def _on_screen(view: TabView, point_mm: np.ndarray) -> tuple[float, float]:
     return float(x), float(y)
 
 
-def _visible(view: TabView, candidates: np.ndarray, owner: str) -> np.ndarray:
+def _visible(
+    view: TabView, candidates: np.ndarray, owner: str, camera: SimpleNamespace | None = None
+) -> np.ndarray:
     """The first of ``candidates`` (mm) that a tab sees unhidden, on ``owner`` (a part's
     piece name, or "cover"), found by casting the camera's rays at everything it draws."""
     import trimesh
@@ -141,7 +160,7 @@ def _visible(view: TabView, candidates: np.ndarray, owner: str) -> np.ndarray:
     names = list(pieces)
     scene = trimesh.util.concatenate([pieces[n] for n in names])
     owners = np.repeat(np.arange(len(names)), [len(pieces[n].faces) for n in names])
-    eye = _camera(view).position / SCALE
+    eye = (_camera(view) if camera is None else camera).position / SCALE
     rays = trimesh.ray.ray_triangle.RayMeshIntersector(scene)
     for first in range(0, len(candidates), 64):  # a few at a time: the first seen is enough
         batch = candidates[first : first + 64]
@@ -160,6 +179,7 @@ def _click_part(page, view: TabView, node: str) -> None:
     in the browser yet), and wait for the page to say so."""
     deadline = time.time() + SLOW
     while True:
+        assert not view.closed, "the tab's connection closed (it came back as a new tab)"
         state = view.state
         mesh = next(m for m in view.cache.meshes(state.assembly, state.shape.points)
                     if m.node == f"{node} body")  # fmt: skip
@@ -167,7 +187,9 @@ def _click_part(page, view: TabView, node: str) -> None:
         # points a little inside the part, nearest its centre first: the ray meets its surface
         candidates = centre + 0.9 * (mesh.vertices - centre)
         candidates = candidates[np.argsort(np.linalg.norm(mesh.vertices - centre, axis=1))]
-        page.mouse.click(*_on_screen(view, _visible(view, candidates, f"{node} body")))
+        camera = _settled_camera(view)
+        seen = _visible(view, candidates, f"{node} body", camera)
+        page.mouse.click(*_on_screen(view, seen, camera))
         clicked = time.time()
         while view.selected != node and time.time() < min(clicked + 10, deadline):
             time.sleep(0.1)
@@ -177,29 +199,73 @@ def _click_part(page, view: TabView, node: str) -> None:
     page.get_by_text(f"Selected {node}").wait_for(timeout=SLOW * 1000)
 
 
-def _grab(page, view: TabView, vertex: int) -> tuple[np.ndarray, np.ndarray]:
-    """Press the mouse on a handle's x arrow and start dragging it outward (from the other
-    points), again until the tab says the drag began (the handle may not be drawn yet):
-    (where the mouse went down, the screen direction outward, one pixel long)."""
+X_ARROW = np.array([255.0, 32.0, 96.0])  # the colour viser's handles draw their x arrow in
+AWAY = (VIEW["width"] / 2, 4.0)  # the view's top edge: the mouse hovers on no handle there
+
+
+def _drawn_arrow(picture: Path, origin: np.ndarray, tip: np.ndarray) -> np.ndarray | None:
+    """Where a tab's screenshot shows a handle's x arrow near where the camera puts it (from
+    ``origin`` to ``tip``, pixels): the arrow's pixel nearest 0.7 of the way along, or None
+    if the picture shows no arrow there (not drawn yet, or hidden)."""
+    from PIL import Image
+
+    pixels = np.asarray(Image.open(picture).convert("RGB"), dtype=float)
+    length = float(np.linalg.norm(tip - origin))
+    reach = max(4.0, 0.3 * length)  # pixels off the line that still count as the arrow
+    ys, xs = np.nonzero(np.linalg.norm(pixels - X_ARROW, axis=2) < 70.0)
+    found = np.stack([xs, ys], axis=1).astype(float)
+    along = (found - origin) @ (tip - origin) / length**2  # 0 at the origin, 1 at the tip
+    foot = origin + np.clip(along, 0.3, 1.0)[:, None] * (tip - origin)  # past the centre's clutter
+    on_arrow = found[
+        (along > 0.3) & (along < 1.05) & (np.linalg.norm(found - foot, axis=1) < reach)
+    ]
+    if not len(on_arrow):
+        return None
+    aim = origin + 0.7 * (tip - origin)
+    return np.asarray(on_arrow[np.argmin(np.linalg.norm(on_arrow - aim, axis=1))] + 0.5)
+
+
+def _grab(page, view: TabView, vertex: int, evidence: Path) -> tuple[np.ndarray, np.ndarray]:
+    """Press the mouse on a handle's x arrow, held, until the tab says the drag began:
+    (where the mouse went down, the screen direction outward from the other points, one pixel
+    long). The press is made only where a screenshot (kept in ``evidence``) shows the arrow,
+    near where the tab's settled camera puts it, and made again until the drag begins (the
+    handle may not be drawn yet). It is made with Shift held and not moved until the drag
+    began, so a press that misses is harmless: a part's click takes no modifier (the press
+    selects nothing), the camera turns only on a move, and the handle drags the same."""
     state = view.state
     deadline = time.time() + SLOW
+    tries: list[str] = []
     while True:
+        assert not view.closed, f"the tab's connection closed (it came back as a new tab); {tries}"
+        assert vertex in view.shape.handles, f"the handle of {vertex} is gone; {tries}"
+        _wait(lambda: view.shape.dragging is None, "the last drag to end")
+        camera = _settled_camera(view)
         start = state.shape.points[vertex]
-        outward = 1.0 if start[0] > state.shape.points[:, 0].mean() else -1.0
         size = view.shape.sizes[vertex] / SCALE  # mm: the handle's arrow length
-        grip = np.array(_on_screen(view, start + np.array([0.7 * size, 0.0, 0.0])))
-        along = grip - np.array(_on_screen(view, start))
-        along *= outward / np.linalg.norm(along)
-        page.mouse.move(*grip)
-        page.mouse.down()
-        page.mouse.move(*(grip + along), steps=2)
-        pressed = time.time()
-        while view.shape.dragging != vertex and time.time() < min(pressed + 10, deadline):
-            time.sleep(0.1)
-        if view.shape.dragging == vertex:
-            return grip, along
-        page.mouse.up()  # it missed the handle (and may have turned the view a little)
-        assert time.time() < deadline, "the handle was never grabbed"
+        origin = np.array(_on_screen(view, start, camera))
+        tip = np.array(_on_screen(view, start + np.array([size, 0.0, 0.0]), camera))
+        page.mouse.move(*AWAY)  # a handle under the mouse is drawn in its hover colour
+        picture = evidence / f"grab-{vertex}-{len(tries) + 1}.png"
+        page.screenshot(path=str(picture))
+        grip = _drawn_arrow(picture, origin, tip)
+        tries.append(f"{picture.name}: the arrow from {origin.round(1)} to {tip.round(1)} "
+                     f"(camera at {camera.position.round(4)}), drawn at {grip}")  # fmt: skip
+        if grip is not None:
+            page.mouse.move(*grip)
+            page.keyboard.down("Shift")
+            page.mouse.down()
+            pressed = time.time()
+            while view.shape.dragging is None and time.time() < min(pressed + 10, deadline):
+                time.sleep(0.1)
+            page.keyboard.up("Shift")
+            if view.shape.dragging == vertex:
+                outward = 1.0 if start[0] > state.shape.points[:, 0].mean() else -1.0
+                return grip, outward * (tip - origin) / np.linalg.norm(tip - origin)
+            tries[-1] += f", dragging {view.shape.dragging}"
+            page.mouse.up()  # it missed (or took a handle in front): nothing moved
+        assert time.time() < deadline, f"the handle was never grabbed: {tries}"
+        time.sleep(0.5)
 
 
 def _choose_rule(page, rule: str, preview: str, option: str | None = None) -> None:
@@ -278,7 +344,7 @@ def test_reshape_sense_undo_save_and_export_a_paper_hand(browser, tmp_path):
             state.shape.points[v] * SCALE - camera.position))  # fmt: skip
         start = state.shape.points[vertex].copy()
         outward = 1.0 if start[0] > state.shape.points[:, 0].mean() else -1.0  # from the others
-        grip, along = _grab(page, view, vertex)
+        grip, along = _grab(page, view, vertex, tmp_path)
         for step in range(1, 7):
             page.mouse.move(*(grip + 2.0 * step * along), steps=2)
         page.mouse.up()

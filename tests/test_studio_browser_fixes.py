@@ -144,7 +144,7 @@ def test_a_drag_is_one_edit_and_a_refusal_shows_while_the_handle_is_held(browser
         start = state.shape.points[vertex].copy()
         outward = 1.0 if start[0] > state.shape.points[:, 0].mean() else -1.0
         steps = len(state.undo_stack)
-        grip, along = _grab(page, view, vertex)
+        grip, along = _grab(page, view, vertex, tmp_path)
         made = 0
         for step in range(1, 40):  # outward, slowly, until the tip would meet its neighbour
             mark = state.current
