@@ -72,6 +72,7 @@ def _open(browser, url: str, studio: Studio | None = None):
     tab has said where its camera is."""
     known = set(studio.views) if studio is not None else set()
     page = browser.new_page(viewport=VIEW)
+    page.set_default_timeout(SLOW * 1000)  # a click waits as long as any other wait here
     page.goto(url)
     page.wait_for_selector("canvas", timeout=SLOW * 1000)
     page.get_by_text("handloom Studio").first.wait_for(timeout=SLOW * 1000)
