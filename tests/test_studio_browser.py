@@ -200,7 +200,7 @@ def _click_part(page, view: TabView, node: str) -> None:
     page.get_by_text(f"Selected {node}").wait_for(timeout=SLOW * 1000)
 
 
-X_ARROW = np.array([255.0, 32.0, 96.0])  # the colour viser's handles draw their x arrow in
+X_ARROW = np.array([255.0, 32.0, 96.0])  # #ff2060: a handle's x arrow (drei's PivotControls)
 AWAY = (VIEW["width"] / 2, 4.0)  # the view's top edge: the mouse hovers on no handle there
 
 
