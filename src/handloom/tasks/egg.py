@@ -22,6 +22,7 @@ import mujoco
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from handloom.tasks.arm_weld import hang_on_weld, start_on_arm
 from handloom.tasks.scene import HandInfo, Scene, TrialRecord, Verdict
 
 RADIUS = 0.0225  # m, the egg's half width
@@ -35,18 +36,23 @@ SLIP = 0.010  # m
 PLACED = 0.02  # m
 TABLE_TOP = 0.0
 YAW_DEG = 0.0  # the egg's long axis, turned from the scene's x about z
+NOSLIP_ITERATIONS = 10
 
 
 class _Watch:
     """The largest normal force on the egg over the trial, and when."""
 
     def __init__(self) -> None:
+        self.started = False
         self.egg_geom = -1
         self.peak = 0.0
         self.peak_time = 0.0
         self._force = np.zeros(6)
 
     def __call__(self, data: mujoco.MjData) -> None:
+        if not self.started:
+            start_on_arm(data)  # the free flange starts where the runner put the arm, at rest
+            self.started = True
         if self.egg_geom < 0:
             self.egg_geom = int(data.model.geom("egg").id)
         n = data.ncon
@@ -61,6 +67,14 @@ class _Watch:
 
 def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scene:
     mass = float(rng.uniform(*MASS))
+    # A hand fixed to the moved (mocap) body has no velocity in MuJoCo, so its pads' friction
+    # never acts on the egg: a pinch slid up the shell and left it on the table, whatever the
+    # friction. Hung from the arm on a weld, the pads carry the egg (tasks/arm_weld.py).
+    hang_on_weld(spec)
+    # Friction as a cone, not MuJoCo's default pyramid, with its no-slip pass: a light egg in a
+    # soft-contact pinch otherwise creeps out under its own weight (egg scene only).
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    spec.option.noslip_iterations = NOSLIP_ITERATIONS
     dx, dy = (float(v) for v in rng.uniform(-POSITION_JITTER, POSITION_JITTER, 2))
     spec.worldbody.add_geom(
         name="table", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.3, 0.3, 0.01],
@@ -97,7 +111,10 @@ def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scen
             return Verdict(False, f"the egg was never lifted {LIFT * 100:g} cm (highest "
                                   f"{(z.max() - rest) * 1000:.0f} mm)")  # fmt: skip
         # While up, the egg's place in the flange's frame must not change (no slip, no drop).
-        flange = record.flange[up]
+        # The arm's pose as it really was at each frame (the flange sent leads a moving arm by
+        # a frame: 11 mm at the shake's 0.13 m/s), if the runner recorded it.
+        arm = record.mount_pose if len(record.mount_pose) == len(up) else record.flange
+        flange = arm[up]
         turn = Rotation.from_quat(flange[:, [4, 5, 6, 3]])
         held = turn.inv().apply(record.object_pose[up, :3] - flange[:, :3])
         slip = float(np.linalg.norm(held - held[0], axis=1).max())

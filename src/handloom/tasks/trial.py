@@ -131,6 +131,9 @@ def trial_setup(task: Task, hand: HandFiles, seed: int, machine: Machine) -> Tri
     x, y, z, w = turn.as_quat()
     mount = spec.body("mount")
     mount.pos, mount.quat = position.tolist(), [w, x, y, z]
+    flange = spec.body("flange")  # a hand hung from the arm on a weld (tasks/arm_weld.py)
+    if flange is not None:  # starts there too, not where the design put it for one step
+        flange.pos, flange.quat = position.tolist(), [w, x, y, z]
     return TrialSetup(spec.compile(), scene, to_flange)
 
 
@@ -179,6 +182,7 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
         p_max=np.array([t.p_max for t in ticks]),
         outcome=controller.outcome,
         why=controller.why,
+        mount_pose=np.array(mounts),
     )
     failed = None
     if controller.outcome == "success":
