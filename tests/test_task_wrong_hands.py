@@ -1,5 +1,6 @@
 """The issue's two wrong hands are turned away before any physics, for what they lack: the
-wing-screw finger from the egg (one sensorised finger where the machine counts three) and the
+wing-screw finger from the egg (a rigid finger, where the machine spreads and closes two
+knuckles) and the
 egg hand from the scissors (no flexing joint but each finger's outermost, so no thumb that flexes
 apart from its tip). The same checks let each task's own paper hand through, so the refusals
 come from the hands, not from the checks."""
@@ -38,7 +39,11 @@ def _fingers(hand: HandFiles) -> list[str]:
 @pytest.mark.parametrize(
     ("name", "wrong", "lacks"),
     [
-        ("egg", "wing_screw", r"state close needs 3 sensorised fingers; the hand has 1 \(finger\)"),
+        (
+            "egg",
+            "wing_screw",
+            r"state zero moves the motor k3; it has none$",
+        ),
         ("scissors", "egg", r"moves the flex_proximal motors; the hand has none"),
     ],
 )
@@ -56,7 +61,9 @@ def test_the_wrong_hand_is_refused_for_what_it_lacks_and_its_own_hand_is_not(nam
 def test_the_egg_hand_flexes_only_at_its_fingertips_so_it_has_no_scissors_thumb():
     hand = _driven(_hand("egg"))
     flex = motors_of(hand, "flex")
-    assert len(flex) >= 4  # it does flex its fingers: what it lacks is a proximal flex joint
+    # its outer fingers flex (the inner two sweep in the palm's plane, to pinch): what it lacks
+    # is a proximal flex joint
+    assert len(flex) == 2
     assert motors_of(hand, "flex_distal") == flex and motors_of(hand, "flex_proximal") == []
     scissors = _driven(_hand("scissors"))
     assert motors_of(scissors, "flex_proximal")  # the paper's scissors hand: its thumb's joint

@@ -1,6 +1,7 @@
-"""A short real trial of the egg task in MuJoCo, through the command line: its log is the
-schema the docs give and agrees with the tactile processing, its plot is a real PNG, and a
-wrong hand (the wing screw's single finger) is turned away with the reason."""
+"""A short real trial of the egg task in MuJoCo, through the command line: the paper's egg hand
+picks the egg up, shakes it and puts it back without breaking it, its log is the schema the docs
+give and agrees with the tactile processing, its plot is a real PNG, and a wrong hand (the wing
+screw's single finger) is turned away with the reason."""
 
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ from PIL import Image
 from typer.testing import CliRunner
 
 from handloom.cli import app
+from handloom.tasks import egg
 from handloom.tasks.hand_model import hand_files
 from handloom.tasks.machine import shipped_machine_text
 from handloom.tasks.tactile import TactileProcessor, patches
@@ -41,6 +43,16 @@ def test_the_run_reports_trials_successes_and_each_verdict(egg_run):
     verdict = report["verdicts"][0]
     assert verdict["seed"] == 0 and verdict["why"]
     assert verdict["states"][0] == "zero" and verdict["states"][-1] in ("done", "fail")
+
+
+def test_the_paper_hand_picks_up_shakes_and_puts_back_the_egg_far_below_its_breaking_force(egg_run):
+    _, report = egg_run
+    verdict = report["verdicts"][0]
+    assert verdict["success"], verdict["why"]
+    assert verdict["states"] == ["zero", "approach", "close", "squeeze", "lift", "shake",
+                                 "lower", "release", "retreat", "done"]  # fmt: skip
+    peak = float(re.search(r"peak force ([\d.]+) N", verdict["why"]).group(1))
+    assert 1.0 < peak < egg.BREAKING_FORCE / 2  # pressed enough to hold it, nowhere near 25 N
 
 
 def test_the_log_has_the_community_fields_and_agrees_with_the_processing(egg_run):
@@ -84,7 +96,8 @@ def test_a_hand_with_one_finger_is_turned_away_from_the_egg_with_the_reason():
     assert result.exit_code == 0, result.output
     report = json.loads(result.stdout)
     assert report["successes"] == 0
-    assert re.search(r"needs 3 sensorised fingers; the hand has 1", report["verdicts"][0]["why"])
+    assert re.search(r"state zero moves the motor k3; it has none$",
+                     report["verdicts"][0]["why"])  # fmt: skip
 
 
 def test_a_changed_machine_file_is_the_one_that_runs(tmp_path):

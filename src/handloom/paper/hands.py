@@ -30,17 +30,18 @@ def _s(rule: str, at: str, **options: str | int) -> Step:
     return Step(rule=rule, at=at, **options)  # type: ignore[arg-type]
 
 
-def _egg_finger(knuckle: str, first: int) -> list[Step]:
-    """Rf3, Rf9, Rf10, Rf8, Rf12, Rf10, Rf8, Rf12, Rf11: a fork with two jointed fingertips."""
+def _egg_finger(knuckle: str, first: int, turns: tuple[int, int]) -> list[Step]:
+    """Rf3, Rf9, Rf10, Rf8, Rf12, Rf10, Rf8, Rf12, Rf11: a fork with two jointed fingertips,
+    their joints turned by ``turns``."""
     body, b1, q1, b2, q2 = first, first + 1, first + 2, first + 4, first + 5
     return [
         _s("Rf3", knuckle),
         _s("Rf9", f"B{body}", branches=2),
         _s("Rf10", f"F{body}"),
-        _s("Rf8", f"B{b1}", turn=0),
+        _s("Rf8", f"B{b1}", turn=turns[0]),
         _s("Rf12", f"Q{q1}"),
         _s("Rf10", f"F{body}"),
-        _s("Rf8", f"B{b2}", turn=0),
+        _s("Rf8", f"B{b2}", turn=turns[1]),
         _s("Rf12", f"Q{q2}"),
         _s("Rf11", f"F{body}"),
     ]
@@ -84,8 +85,11 @@ EGG = PaperHand(
         _s("Rp4", "C4", side="up"),
         _s("Rp7", "C4"),
         _s("Rp7", "C1"),
-        *_egg_finger("k3", 6),
-        *_egg_finger("k5", 13),
+        # The two inner fingers (j10 on k3's fork, j14 on k5's) are turned to sweep toward
+        # each other in the palm's plane, so their pads face across the egg: the knuckles
+        # spread them over it and close them on its sides. The outer two flex (turn 0).
+        *_egg_finger("k3", 6, (0, 90)),
+        *_egg_finger("k5", 13, (270, 0)),
         _s("Rf2", "P"),
     ),
 )

@@ -104,9 +104,8 @@ def unfit(machine: Machine, fingers: list[str], hand: Hand) -> str | None:
             if group in GROUPS and group != "all" and not motors_of(hand, group):
                 return f"state {name} moves the {group} motors; the hand has none"
             if group not in (*GROUPS, *hand.motors):
-                return (
-                    f"state {name} moves the motor {group}; the hand's are {', '.join(hand.motors)}"
-                )
+                has = f"the hand's are {', '.join(hand.motors)}" if hand.motors else "it has none"
+                return f"state {name} moves the motor {group}; {has}"
     return None
 
 
