@@ -143,7 +143,10 @@ def test_show_json_has_the_documented_fields(tmp_path):
     assert summary["fingers"] == 4
     assert summary["key"].startswith("w(up:c(left:c(up:k(finger:f2(")
     types = [j["type"] for j in summary["joints"]]
-    assert types == ["knuckle adduction"] * 2 + ["pin flexion"] * 4
+    # the inner two fingers (j10, j14) turned to sweep in the palm's plane, to pinch the egg
+    assert types == ["knuckle adduction"] * 2 + ["pin flexion"] + ["pin ab/adduction"] * 2 + [
+        "pin flexion"
+    ]
 
 
 def test_show_text_and_lock(tmp_path):

@@ -43,8 +43,9 @@ SOLID4 = "s(distal:s(distal:s(distal:s)))"
 SCISSORS_MIDDLE = "n(finger@90:j(distal:l(distal@270:j(distal:a(distal:t)))))"
 SCISSORS_POINTER = "n(finger@270:j(distal:l(distal@90:j(distal:a(distal:t)))))"
 KEYS = {
-    "egg": f"w(up:c(left:c(up:k(finger:f2(branch0:{TIP},branch1:{TIP}))),"
-    f"right:c(up:k(finger:f2(branch0:{TIP},branch1:{TIP})))));p",
+    # the two inner fingers turned to face each other across the egg (90 and 270)
+    "egg": f"w(up:c(left:c(up:k(finger:f2(branch0:{TIP},branch1@90:{TIP}))),"
+    f"right:c(up:k(finger:f2(branch0@270:{TIP},branch1:{TIP})))));p",
     "wing_screw": "w(up:k(finger:s(distal:s(distal:s))));p",
     "water_bottle": f"w(up:c(up:c(up:k(finger:{SOLID4}),left:c,right:c),"
     f"left:n(finger:j(distal:l(distal:{SOLID4}))),right:n(finger:j(distal:l(distal:{SOLID4})))));p",
