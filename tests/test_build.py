@@ -170,13 +170,12 @@ def test_identical_parts_are_counted_and_mirror_images_are_not(tmp_path: Path) -
         for r in csv.DictReader((tmp_path / "bom.csv").open())
         if r["kind"] == "printed"
     }
-    # The two forked fingers are one part twice, and so are their matching tips.
-    assert (
-        rows["segment-k3"]["quantity"] == "2"
-        and "segment-k3, segment-k5" in rows["segment-k3"]["notes"]
-    )
-    assert rows["segment-j7"]["quantity"] == "2" and rows["segment-j10"]["quantity"] == "2"
-    assert "segment-k5" not in rows and "segment-j14" not in rows
+    # The two forks are mirror images (their inner fingers' joints turn 90° and 270°, to pinch
+    # the egg), and so are the inner fingers: a row each.
+    for item in ("segment-k3", "segment-k5", "segment-j10", "segment-j14"):
+        assert rows[item]["quantity"] == "1", item
+    # The knuckles' straps are one shape: one row, counted.
+    assert int(rows["strap-k3"]["quantity"]) > 1 and "one shape for" in rows["strap-k3"]["notes"]
 
 
 def test_same_shape_is_up_to_rotation_not_reflection() -> None:
@@ -204,9 +203,13 @@ def test_joints_report_how_far_they_really_turn() -> None:
 
     egg = assemble(PAPER_HANDS["egg"].design())
     ranges = free_ranges(egg, print_parts(egg))
-    # Every pin joint flexes its whole range: its square ends clear the plates and the bar.
-    for joint in ("j7", "j10", "j14", "j17"):
+    # The outer fingers flex their whole range: a pin's square ends clear the plates and the bar.
+    for joint in ("j7", "j17"):
         assert ranges[joint] == (0.0, 90.0)
+    # The inner two, turned to sweep toward each other in the palm's plane, stop part-way.
+    for joint in ("j10", "j14"):
+        low, high = ranges[joint]
+        assert low == 0.0 and 5 < high < 60
     # The two forked fingers hit each other when their knuckles turn toward each other.
     low, high = ranges["k3"]
     assert -30 < low < -1 and high == 30.0
