@@ -85,23 +85,3 @@ def test_the_wrist_turns_along_the_shorter_arc_as_scipy_does(u):
     ours = Rotation.from_quat(_slerp(a.as_quat(), b.as_quat(), u))  # x, y, z, w here
     theirs = Slerp([0, 1], Rotation.concatenate([a, b]))(u)
     assert (ours * theirs.inv()).magnitude() < 1e-9
-
-
-def test_slip_is_measured_against_where_the_arm_was_not_the_pose_sent_a_frame_ahead():
-    scene, _, _ = _scene()
-    start = np.array([scene.values["egg_dx_m"], scene.values["egg_dy_m"], egg.RADIUS])
-    lift = np.concatenate([np.zeros(5), np.linspace(0, 0.08, 10), np.full(10, 0.08),
-                           np.linspace(0.08, 0, 10)])  # fmt: skip
-    record = _record(lift, np.zeros((len(lift), 3)), start, start)
-    # A shake: the arm and the egg in it swing ±20 mm along x together; the pose the controller
-    # sent at each frame is where the arm gets one frame later, 12 mm ahead while it moves.
-    swing = np.zeros(len(lift))
-    swing[16:24] = 0.02 * np.sin(np.linspace(0, 2 * np.pi, 8))
-    record.object_pose[:-1, 0] += swing[:-1]
-    record.mount_pose = record.flange.copy()
-    record.mount_pose[:, 0] += swing
-    sent = np.roll(swing, -1)
-    record.flange[:, 0] += sent
-    assert scene.judge(record).success
-    record.mount_pose = np.zeros((0, 7))  # not recorded: the sent pose is all there is
-    assert "in the hand while lifted" in scene.judge(record).why

@@ -111,10 +111,7 @@ def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scen
             return Verdict(False, f"the egg was never lifted {LIFT * 100:g} cm (highest "
                                   f"{(z.max() - rest) * 1000:.0f} mm)")  # fmt: skip
         # While up, the egg's place in the flange's frame must not change (no slip, no drop).
-        # The arm's pose as it really was at each frame (the flange sent leads a moving arm by
-        # a frame: 11 mm at the shake's 0.13 m/s), if the runner recorded it.
-        arm = record.mount_pose if len(record.mount_pose) == len(up) else record.flange
-        flange = arm[up]
+        flange = record.flange[up]
         turn = Rotation.from_quat(flange[:, [4, 5, 6, 3]])
         held = turn.inv().apply(record.object_pose[up, :3] - flange[:, :3])
         slip = float(np.linalg.norm(held - held[0], axis=1).max())

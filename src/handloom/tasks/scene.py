@@ -50,9 +50,6 @@ class TrialRecord:
     p_max: NDArray[np.float64]  # per frame and finger
     outcome: str | None  # the controller's end: "success", "failure" or None (out of time)
     why: str
-    # per frame: where the arm's mount really was (the flange above is the pose the controller
-    # sent at that frame, which the arm reaches one frame later: it leads a moving hand)
-    mount_pose: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 7)))
 
 
 @dataclass

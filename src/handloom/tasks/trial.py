@@ -192,7 +192,6 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
         p_max=np.array([t.p_max for t in ticks]),
         outcome=controller.outcome,
         why=controller.why,
-        mount_pose=np.array(mounts),
     )
     failed = None
     if controller.outcome == "success":
