@@ -15,6 +15,9 @@ from handloom.tasks.scene import HandInfo, TrialRecord
 
 def _scene():
     spec = mujoco.MjSpec()
+    # The scene hangs the hand's root (the body the runner moves) on a weld: a stand-in root.
+    mount = spec.worldbody.add_body(name="mount", mocap=True, pos=[0, 0, 0.3])
+    mount.add_geom(size=[0.01, 0, 0], mass=0.1, contype=0, conaffinity=0)
     scene = egg.build(spec, HandInfo("h", {"points": []}), np.random.default_rng(4))
     model = spec.compile()  # the scene MuJoCo accepts on its own
     data = mujoco.MjData(model)

@@ -106,9 +106,8 @@ def unfit(machine: Machine, fingers: list[str], hand: Hand) -> str | None:
             if group in GROUPS and group != "all" and not motors_of(hand, group):
                 return f"state {name} moves the {group} motors; the hand has none"
             if group not in (*GROUPS, *hand.motors):
-                return (
-                    f"state {name} moves the motor {group}; the hand's are {', '.join(hand.motors)}"
-                )
+                has = f"the hand's are {', '.join(hand.motors)}" if hand.motors else "it has none"
+                return f"state {name} moves the motor {group}; {has}"
     return None
 
 
@@ -133,6 +132,9 @@ def trial_setup(task: Task, hand: HandFiles, seed: int, machine: Machine) -> Tri
     x, y, z, w = turn.as_quat()
     mount = spec.body("mount")
     mount.pos, mount.quat = position.tolist(), [w, x, y, z]
+    flange = spec.body("flange")  # a hand hung from the arm on a weld (tasks/arm_weld.py)
+    if flange is not None:  # starts there too, not where the design put it for one step
+        flange.pos, flange.quat = position.tolist(), [w, x, y, z]
     return TrialSetup(spec.compile(), scene, to_flange)
 
 
