@@ -1,6 +1,7 @@
 """The Studio's Simulate mode in a real browser (Playwright, Debian's chromium, headless): the egg
 task runs on the egg hand to its verdict while the hand plays in the page, and the sensing
-points' colours, as the browser draws them, change while the fingers close."""
+points' colours, as the browser draws them, are warmer while the egg is held than as the pads
+begin to close."""
 
 from __future__ import annotations
 
@@ -80,30 +81,35 @@ def test_the_egg_task_runs_to_its_verdict_and_the_pressure_colours_change(browse
         page.get_by_role("tab", name="Simulate").click()
         page.get_by_role("button", name="Run").click()
         panel = view.simulate
-        # played to the end: the verdict and why, and the fingers closed on the egg
-        page.get_by_text(re.compile(r"Verdict: FAIL seed 0: failed in state close")).wait_for(
-            timeout=120_000
-        )
+        # played to the end: the verdict and why
+        page.get_by_text(re.compile(r"Verdict: success seed 0: picked up, shaken and put back")
+                         ).wait_for(timeout=120_000)  # fmt: skip
         _wait(lambda: not panel.playing, "the playback to end")
         recording = panel.recording
         assert recording is not None and panel.shown == recording.count() - 1
-        assert [s for _, s in recording.transitions] == ["zero", "approach", "close", "fail"]
-        wanted_end, seen_end = _dots_drawn(page, view, tmp_path / "closed.png")
+        states = [s for _, s in recording.transitions]
+        assert states[:4] == ["zero", "approach", "close", "squeeze"] and states[-1] == "done"
+        assert "shake" in states
         page.locator(".uplot").first.scroll_into_view_if_needed()  # the plot and the verdict
         time.sleep(0.5)
         _not_blank(page, tmp_path / "simulate.png", "studio-simulate.png")
-        # back to where the fingers began to close, with the frame slider's keys: no point
-        # feels much yet
+        # with the frame slider's keys: to the shake, the egg held between the pads, then back
+        # to where the pads began to close, when no point feels much yet
+        held = next(k for k in range(recording.count()) if recording.frame(k).state == "shake")
         closing = next(k for k in range(recording.count()) if recording.frame(k).state == "close")
         thumb = page.locator(f'[role="slider"][aria-valuemax="{recording.count() - 1}"]').first
         thumb.focus()
         page.keyboard.press("Home")
         _wait(lambda: panel.shown == 0, "the slider to go to the first frame")
-        for _ in range(closing):
+        for _ in range(held):
             page.keyboard.press("ArrowRight")
+        _wait(lambda: panel.shown == held, "the slider to reach the shake")
+        wanted_end, seen_end = _dots_drawn(page, view, tmp_path / "held.png")
+        for _ in range(held - closing):
+            page.keyboard.press("ArrowLeft")
         _wait(lambda: panel.shown == closing, "the slider to reach the closing start")
         assert panel.shown == closing and recording.frame(closing).state == "close"
-        assert recording.frame(recording.count() - 1).time > recording.frame(panel.shown).time + 2
+        assert recording.frame(held).time > recording.frame(panel.shown).time + 2
         deadline = time.time() + 60
         while True:  # the browser redraws the closing start a moment later
             wanted_start, seen_start = _dots_seen(page, view, tmp_path / "closing.png")
@@ -112,12 +118,12 @@ def test_the_egg_task_runs_to_its_verdict_and_the_pressure_colours_change(browse
             if not np.array_equal(np.sort(seen_start, axis=0), np.sort(seen_end, axis=0)):
                 break
             time.sleep(1.0)
-    # the server sent warmer colours once the fingers had closed than as they began to
+    # the server sent warmer colours while the egg was held than as the pads began to close
     assert len(wanted_start) >= 10 and len(wanted_end) >= 10, "too few sensing points in view"
     warm_start = wanted_start[:, 0] - wanted_start[:, 2]  # red less blue: 0 at rest's blue
     warm_end = wanted_end[:, 0] - wanted_end[:, 2]
     assert (warm_end > WARM).sum() > (warm_start > WARM).sum(), (warm_start, warm_end)
-    # and the browser drew them: once closed, dots in the colours sent (seen through the
+    # and the browser drew them: while held, dots in the colours sent (seen through the
     # see-through parts, so not every dot matches), and back at the closing start it redrew
     # them (which dots show depends on the pose and the parts in front, so no dot-by-dot match)
     drawn_end = np.linalg.norm(seen_end - wanted_end, axis=1) < DRAWN

@@ -63,23 +63,26 @@ def test_a_task_log_plays_on_the_hand_as_the_trial_had_it(studio, logged):
     with h5py.File(logged / "egg.h5") as f:
         trial = f["seed_3"]
         n, why = len(trial["ts"]), str(trial.attrs["why"])
-        objects, mounts = trial["object_pose"][()], trial["mount_pose"][()]
+        objects, hands = trial["object_pose"][()], trial["hand_pose"][()]
         p_max = trial["p_max"][()]
     assert recording.count() == n
-    assert why in panel.verdict.content and "FAIL seed 3" in panel.verdict.content
+    assert why in panel.verdict.content and "success seed 3" in panel.verdict.content
     assert panel.view is not None
     model = recording.model
     egg, palm = model.body("egg").id, model.body("palm").id
-    assert model.body_parentid[palm] == model.body("mount").id  # the palm hangs from the mount
+    # the palm hangs from the flange, the free body the egg scene welds to the arm
+    assert model.body_parentid[palm] == model.body("flange").id
     for k in (0, n // 2, n - 1):
         panel.show(k)
         assert panel.slider.value == k
-        # the bodies' frames, as sent to the browser, are where the trial had them
-        np.testing.assert_allclose(panel.view.frames[egg].position, objects[k, :3], atol=1e-6)
+        # the bodies' frames, as sent to the browser, are where the trial had them (the log's
+        # poses are MuJoCo's after a step, reckoned at the step's start: one 2 ms step behind
+        # the qpos the playback poses from, some micrometres while the egg rides in the hand)
+        np.testing.assert_allclose(panel.view.frames[egg].position, objects[k, :3], atol=1e-4)
         turn = np.zeros(9)
-        mujoco.mju_quat2Mat(turn, mounts[k, 3:])
-        palm_at = mounts[k, :3] + turn.reshape(3, 3) @ model.body_pos[palm]
-        np.testing.assert_allclose(panel.view.frames[palm].position, palm_at, atol=1e-6)
+        mujoco.mju_quat2Mat(turn, hands[k, 3:])
+        palm_at = hands[k, :3] + turn.reshape(3, 3) @ model.body_pos[palm]
+        np.testing.assert_allclose(panel.view.frames[palm].position, palm_at, atol=1e-4)
         # the pressure shown is the log's frame processed as the controller processed it
         frame = recording.frame(k)
         mine = [frame.pressure[p.rows, p.columns].max() for p in recording.tactile.patches]
@@ -132,7 +135,7 @@ def test_a_hand_the_task_turns_away_is_told_why_in_one_line(tmp_path):
         panel.task_choice.value = "egg"
         panel._background(panel.start)(None)
         _wait(lambda: panel.line.content.startswith("**Refused:**"), "the refusal")
-        assert "unfit hand: state close needs 3 sensorised fingers" in panel.line.content
+        assert "unfit hand: state zero moves the motor k3; it has none" in panel.line.content
         assert "\n" not in panel.line.content
     finally:
         made.stop()
