@@ -255,12 +255,12 @@ def test_a_motor_turns_toward_its_goal_at_its_speed_and_moves_its_spool_by_the_a
     10 mm per radian."""
     hand = _hand("egg")
     motor = exported("egg").model.motors[0]
-    hand.set_motor_goals({motor.joint: 0.5})
+    hand.set_motor_goals({motor.joint: 0.3})  # inside the knuckle's free range, and its cables'
     hand.step(0.05)
     assert hand.motor_angles()[motor.joint] < motor.speed_limit * 0.05 + 0.01
     hand.step(0.5)
     angle = hand.motor_angles()[motor.joint]
-    assert angle == pytest.approx(0.5, abs=0.02)
+    assert angle == pytest.approx(0.3, abs=0.02)
     spool = float(hand.data.joint(f"motor-{motor.joint}-spool").qpos[0])
     assert spool == pytest.approx(angle * 0.010, rel=1e-4)  # angle is read a step before
     assert motor.radius == 0.010 and motor.torque_limit == pytest.approx(4.1 * 2.0 / 2.3)

@@ -28,6 +28,9 @@ def test_flex_curls_toward_the_sensors_and_spread_opens_outward(name, tmp_path):
         body = int(joint.bodyid[0])
         low, high = hand.motor_range(motor)
         turn = 0.1 if hand.motor_role(motor) == "flex" else 0.1 * hand.outward(motor)
+        sign = 1.0
+        if not low <= turn <= high:  # a turned finger that can only sweep inward (the egg's)
+            turn, sign = -turn, -1.0
         data.qpos[:] = 0
         mujoco.mj_kinematics(model, data)
         mujoco.mj_comPos(model, data)
@@ -45,6 +48,14 @@ def test_flex_curls_toward_the_sensors_and_spread_opens_outward(name, tmp_path):
             if abs(cosine) < 0.2:  # a finger on the middle line: no outward, the sign is kept
                 assert hand.outward(motor) == 1.0
             else:
-                assert cosine > 0, f"{name} {motor}: spread > 0 turns it away from the middle"
-    assert sensors  # the sensors these hands' pads face are on +z (sim/touch.py)
-    assert all(data.site_xmat[i].reshape(3, 3)[2, 2] > 0.5 for i in sensors)
+                why = f"{name} {motor}: spread > 0 turns it away from the middle"
+                assert sign * cosine > 0, why
+    # the sensors on a finger that flexes face +z (sim/touch.py); a finger turned to sweep in
+    # the palm's plane (the egg's inner two: a spread joint beyond a knuckle) faces that way
+    assert sensors
+    sweeps = any(hand.motor_role(m) == "spread"
+                 and model.body_parentid[model.joint(m).bodyid[0]] != palm
+                 for m in hand.motors)  # fmt: skip
+    for i in sensors:
+        facing = data.site_xmat[i].reshape(3, 3)[2, 2]
+        assert facing > 0.5 or (sweeps and abs(facing) < 0.3), model.site(i).name
