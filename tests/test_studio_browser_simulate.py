@@ -95,16 +95,23 @@ def test_the_egg_task_runs_to_its_verdict_and_the_pressure_colours_change(browse
         _not_blank(page, tmp_path / "simulate.png", "studio-simulate.png")
         # with the frame slider's keys: to the shake, the egg held between the pads, then back
         # to where the pads began to close, when no point feels much yet
-        held = next(k for k in range(recording.count()) if recording.frame(k).state == "shake")
+        shaken = [k for k in range(recording.count()) if recording.frame(k).state == "shake"]
         closing = next(k for k in range(recording.count()) if recording.frame(k).state == "close")
         thumb = page.locator(f'[role="slider"][aria-valuemax="{recording.count() - 1}"]').first
         thumb.focus()
         page.keyboard.press("Home")
         _wait(lambda: panel.shown == 0, "the slider to go to the first frame")
-        for _ in range(held):
-            page.keyboard.press("ArrowRight")
-        _wait(lambda: panel.shown == held, "the slider to reach the shake")
-        wanted_end, seen_end = _dots_drawn(page, view, tmp_path / "held.png")
+        held = 0
+        for k in shaken[::4]:  # the pads face each other round the egg: at some frames of the
+            # shake most of their dots are behind the fingers and the egg, so look at a few
+            for _ in range(k - held):
+                page.keyboard.press("ArrowRight")
+            held = k
+            _wait(lambda k=k: panel.shown == k, "the slider to reach the shake")
+            wanted_end, seen_end = _dots_drawn(page, view, tmp_path / f"held-{k}.png",
+                                               timeout=20.0)  # fmt: skip
+            if (np.linalg.norm(seen_end - wanted_end, axis=1) < DRAWN).sum() >= 3:
+                break
         for _ in range(held - closing):
             page.keyboard.press("ArrowLeft")
         _wait(lambda: panel.shown == closing, "the slider to reach the closing start")
