@@ -303,7 +303,8 @@ def test_grow_a_paper_hand_by_clicking_with_two_tabs_open(browser, tmp_path):
         view = _newest(studio)
         _click_part(page, view, "S4")  # the open end of the finger, green
         _choose_rule(page, "Rf15 at S4", "turns S4 into s4")
-        assert view.grammar.preview_handles, "the preview is drawn"
+        # (a preview asked for again, by the options' list, clears and redraws it: wait for it)
+        _wait(lambda: bool(view.grammar.preview_handles), "the preview to be drawn")
         _not_blank(page, tmp_path / "grammar-preview.png")
         page.get_by_role("button", name="Apply rule").click()
         page.get_by_text(re.compile("applied Rf15")).wait_for(timeout=SLOW * 1000)
