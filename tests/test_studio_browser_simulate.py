@@ -93,6 +93,9 @@ def test_the_egg_task_runs_to_its_verdict_and_the_pressure_colours_change(browse
         page.locator(".uplot").first.scroll_into_view_if_needed()  # the plot and the verdict
         time.sleep(0.5)
         _not_blank(page, tmp_path / "simulate.png", "studio-simulate.png")
+        # at the end, the browser has drawn the dots in the colours sent (seen through the
+        # see-through parts, so not every dot matches)
+        wanted_last, seen_last = _dots_drawn(page, view, tmp_path / "end.png")
         # with the frame slider's keys: to the shake, the egg held between the pads, then back
         # to where the pads began to close, when no point feels much yet
         shaken = [k for k in range(recording.count()) if recording.frame(k).state == "shake"]
@@ -101,17 +104,11 @@ def test_the_egg_task_runs_to_its_verdict_and_the_pressure_colours_change(browse
         thumb.focus()
         page.keyboard.press("Home")
         _wait(lambda: panel.shown == 0, "the slider to go to the first frame")
-        held = 0
-        for k in shaken[::4]:  # the pads face each other round the egg: at some frames of the
-            # shake most of their dots are behind the fingers and the egg, so look at a few
-            for _ in range(k - held):
-                page.keyboard.press("ArrowRight")
-            held = k
-            _wait(lambda k=k: panel.shown == k, "the slider to reach the shake")
-            wanted_end, seen_end = _dots_drawn(page, view, tmp_path / f"held-{k}.png",
-                                               timeout=20.0)  # fmt: skip
-            if (np.linalg.norm(seen_end - wanted_end, axis=1) < DRAWN).sum() >= 3:
-                break
+        held = shaken[len(shaken) // 2]
+        for _ in range(held):
+            page.keyboard.press("ArrowRight")
+        _wait(lambda: panel.shown == held, "the slider to reach the shake")
+        wanted_end, seen_end = _dots_seen(page, view, tmp_path / "held.png")
         for _ in range(held - closing):
             page.keyboard.press("ArrowLeft")
         _wait(lambda: panel.shown == closing, "the slider to reach the closing start")
@@ -133,7 +130,7 @@ def test_the_egg_task_runs_to_its_verdict_and_the_pressure_colours_change(browse
     # and the browser drew them: while held, dots in the colours sent (seen through the
     # see-through parts, so not every dot matches), and back at the closing start it redrew
     # them (which dots show depends on the pose and the parts in front, so no dot-by-dot match)
-    drawn_end = np.linalg.norm(seen_end - wanted_end, axis=1) < DRAWN
-    assert drawn_end.sum() >= 3, drawn_end.sum()
+    drawn_last = np.linalg.norm(seen_last - wanted_last, axis=1) < DRAWN
+    assert drawn_last.sum() >= 3, drawn_last.sum()
     assert len(seen_start) >= 10 and (seen_start.std(axis=0) > 0).any()
     assert not np.array_equal(np.sort(seen_start, axis=0), np.sort(seen_end, axis=0))
