@@ -6,14 +6,33 @@ STAMP := $(VENV)/.installed
 DEMO := build/demo
 HANDS := egg wing_screw water_bottle scissors
 
-.PHONY: setup demo test lint typecheck unit bench examples docs reference-dat clean
+.PHONY: setup demo test lint typecheck unit bench examples docs reference-dat clean lock
 
-$(STAMP): pyproject.toml
+LOCK := requirements/lock.txt
+UV := uv==0.13.15
+
+# The environment is installed from the lock: every dependency, direct and indirect, at the
+# exact version and hash that the suite passed with (pyproject.toml's ranges are for users who
+# `pip install` the package into an environment of their own).
+$(STAMP): pyproject.toml $(LOCK)
+	rm -rf $(VENV)
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[dev]'
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --require-hashes --no-deps -r $(LOCK)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	$(BIN)/python -m pip check
 	touch $(STAMP)
 
 setup: $(STAMP)
+
+# Refresh the lock: the newest releases inside pyproject.toml's ranges, for every platform, with
+# hashes; then a fresh environment from it and the whole suite. Commit the lock only if it passes.
+lock:
+	$(PYTHON) -m venv $(VENV)-lock
+	$(VENV)-lock/bin/python -m pip install --quiet --disable-pip-version-check '$(UV)'
+	$(VENV)-lock/bin/uv pip compile pyproject.toml requirements/build.in --extra dev --universal \
+	  --python-version 3.11 --generate-hashes --upgrade --custom-compile-command "make lock" -o $(LOCK)
+	rm -rf $(VENV)-lock
+	$(MAKE) test
 
 # The main job on the shipped examples: each paper hand written, summarized, drawn and built
 # into its fabrication package (parts to print, bill of materials, assembly sheet).
@@ -66,4 +85,4 @@ reference-dat: $(STAMP)
 	cd tests && ../$(BIN)/python regenerate_reference_dat.py
 
 clean:
-	rm -rf $(VENV) build .pytest_cache .mypy_cache .ruff_cache .hypothesis
+	rm -rf $(VENV) $(VENV)-lock build .pytest_cache .mypy_cache .ruff_cache .hypothesis
