@@ -52,7 +52,7 @@ def test_every_direct_dependency_is_locked_inside_its_range() -> None:
     pins = locked_pins(LOCK.read_text())
     for requirement in project_requirements():
         name = canonicalize_name(requirement.name)
-        assert name in pins, f"{requirement} is in pyproject.toml but not in {LOCK.name}: run make lock"
+        assert name in pins, f"{requirement} is in pyproject.toml, not in {LOCK.name}: make lock"
         assert requirement.specifier.contains(pins[name], prereleases=True), (
             f"{LOCK.name} pins {name}=={pins[name]}, outside pyproject.toml's {requirement}: "
             "run make lock"
