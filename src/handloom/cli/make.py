@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 from typing import Annotated
 
@@ -67,11 +68,15 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Build a complete design: parts/*.stl, hand.glb, bom.csv, assembly.md, report.json;
         with sensor covers, knit/*.k, knit/*.dat, knit/*.svg and sensor_map.json."""
+        from handloom.files import staged_folder
         from handloom.make.build import build
+        from handloom.make.package import check_package_folder
 
         out, err = consoles()
-        if output.exists() and not output.is_dir():
-            fail(f"{output}: exists and is not a folder")
+        try:
+            check_package_folder(output, path)
+        except HandloomError as error:
+            fail(str(error))
         if printer not in PRINTERS:
             fail(f"unknown printer '{printer}': choose one of {', '.join(PRINTERS)}")
         if flange != "none" and flange not in FLANGES:
@@ -103,33 +108,37 @@ def register(app: typer.Typer) -> None:
                         tasks[what] = bar.add_task(what, total=total)
                     bar.update(tasks[what], completed=done, total=total)
 
-                result = build(
-                    design,
-                    output,
-                    printer=PRINTERS[printer],
-                    slice_parts=slice_,
-                    pictures=pictures,
-                    title=path.stem,
-                    progress=tell,
-                    shape=shape,
-                    sensors=record.sensors,
-                    check_knitting=check_knitting,
-                    flange=None if flange == "none" else flange,
-                )
-                model = None
-                if sim:
-                    from handloom.cli.sim import default_cache
-                    from handloom.sim.in_build import write_build_sim
-
-                    model = write_build_sim(
-                        result,
-                        shape,
-                        record.sensors,
-                        title=path.stem,
+                # Built whole beside the folder and swapped in at the end: a build that fails
+                # (or is stopped) leaves the folder as it was.
+                with staged_folder(output) as staging:
+                    result = build(
+                        design,
+                        staging,
+                        printer=PRINTERS[printer],
+                        slice_parts=slice_,
                         pictures=pictures,
-                        cache=default_cache(),
+                        title=path.stem,
                         progress=tell,
+                        shape=shape,
+                        sensors=record.sensors,
+                        check_knitting=check_knitting,
+                        flange=None if flange == "none" else flange,
                     )
+                    model = None
+                    if sim:
+                        from handloom.cli.sim import default_cache
+                        from handloom.sim.in_build import write_build_sim
+
+                        model = write_build_sim(
+                            result,
+                            shape,
+                            record.sensors,
+                            title=path.stem,
+                            pictures=pictures,
+                            cache=default_cache(),
+                            progress=tell,
+                        )
+                result = replace(result, directory=output)
         except HandloomError as error:
             fail(str(error))
         except OSError as error:

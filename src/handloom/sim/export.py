@@ -7,8 +7,6 @@ only then renamed into place; on any error the old folder is left as it was.
 
 from __future__ import annotations
 
-import shutil
-import tempfile
 from dataclasses import replace
 from pathlib import Path
 
@@ -16,7 +14,7 @@ import mujoco
 import trimesh
 
 from handloom.errors import HandloomError
-from handloom.files import write_bytes_atomic, write_text_atomic
+from handloom.files import staged_folder, write_bytes_atomic, write_text_atomic
 from handloom.sim.mjcf import hull_file, mesh_file, mjcf
 from handloom.sim.model import SimModel
 from handloom.sim.urdf import urdf
@@ -73,23 +71,10 @@ def settle(model: SimModel, folder: Path) -> tuple[SimModel, dict[str, float]]:
 def write_sim(model: SimModel, directory: Path) -> Path:
     """Write ``model`` into ``directory`` (replacing what was there) and return the MJCF's path."""
     directory = Path(directory)
-    directory.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{directory.name}.", dir=directory.parent))
-    try:
+    with staged_folder(directory) as staging:
         _write_meshes(model, staging / MESHES)
         settled, lengths = settle(model, staging)
         write_text_atomic(staging / MJCF_NAME, mjcf(settled, lengths))
         _compile(staging / MJCF_NAME)
         write_text_atomic(staging / URDF_NAME, urdf(settled))
-        old = None
-        if directory.exists():
-            old = directory.with_name(f".{directory.name}.old")
-            shutil.rmtree(old, ignore_errors=True)
-            directory.rename(old)
-        staging.rename(directory)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
     return directory / MJCF_NAME

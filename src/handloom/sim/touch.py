@@ -13,7 +13,7 @@ and at least :data:`FOOTPRINT_PITCHES` stitch pitches (the stitch that holds the
 each side, what a press on a point itself spreads over). Its depth reaches 2 mm either side of
 the surface, so a contact on the collision hull (up to about a millimetre proud of a rounded
 edge) or on the cover lies in it. A point over a joint (its node's parts are two bodies) has a
-site on each, summed into its one channel.
+site on each, summed into its one channel. A plain cover (no sensing stitches) has no sites.
 """
 
 from __future__ import annotations
@@ -79,6 +79,8 @@ def touch_sites(sensor_map: dict[str, Any], bodies: tuple[SimBody, ...]) -> tupl
     footprint: dict[int, tuple[np.ndarray, float, float]] = {}
     for cover in covers:
         mine = [i for i, p in enumerate(sensor_map["points"]) if p["cover"] == cover]
+        if not mine:  # a plain cover (no sensing stitches) has no sites
+            continue
         positions = np.array([sensor_map["points"][i]["position"] for i in mine], float) * MM
         normals = np.array([sensor_map["points"][i]["normal"] for i in mine], float)
         normals /= np.linalg.norm(normals, axis=1)[:, None]

@@ -3,14 +3,18 @@ knitting files, sensor map) and the simulation model (``sim/``) into a folder, a
 build` writes them, with progress; the checks' problems and warnings are listed in the panel.
 
 The folder is checked before anything is built (a path under a file, a folder that cannot be
-written), and the box starts at an absolute path beside the design, so it is plain where the
-package goes."""
+written, a folder that holds other files than a package or holds the design), the package is
+built whole beside it and swapped in at the end (a failed export leaves it as it was), and the
+box starts at an absolute path beside the design, so it is plain where the package goes."""
 
 from __future__ import annotations
 
 import os
 from pathlib import Path
 
+from handloom.errors import HandloomError
+from handloom.files import staged_folder
+from handloom.make.package import check_package_folder
 from handloom.studio.panel_host import PanelHost
 from handloom.studio.state import StudioError, Update
 
@@ -60,7 +64,13 @@ class MakePanel:
             design, shape, sensors = state.current.design, state.shape, state.current.sensors
             title = state.path.stem if state.path is not None else "hand"
             folder = self.studio.confined(self.folder.value, "folder")
+            root = self.studio.root
+            source = None if state.path is None else (root / state.path if root else state.path)
         check_folder(folder)
+        try:
+            check_package_folder(folder, source)
+        except HandloomError as error:
+            raise StudioError(str(error)) from None
         self.progress.visible = True
 
         def tell(what: str, done: int, total: int) -> None:
@@ -68,20 +78,23 @@ class MakePanel:
             self.progress.value = 100.0 * done / max(total, 1)  # type: ignore[misc]
 
         try:
-            result = build(
-                design, folder, shape=shape, sensors=sensors,
-                progress=tell, title=title,
-                check_knitting=bool(self.check_knitting.value),
-            )  # fmt: skip
-            if self.with_sim.value:
-                from handloom.sim.collision import default_cache
-                from handloom.sim.export import write_sim
-                from handloom.sim.from_design import build_sim_model
+            # Built whole beside the folder and swapped in at the end (as the CLI's build): an
+            # export that fails leaves the folder as it was.
+            with staged_folder(folder) as staging:
+                result = build(
+                    design, staging, shape=shape, sensors=sensors,
+                    progress=tell, title=title,
+                    check_knitting=bool(self.check_knitting.value),
+                )  # fmt: skip
+                if self.with_sim.value:
+                    from handloom.sim.collision import default_cache
+                    from handloom.sim.export import write_sim
+                    from handloom.sim.from_design import build_sim_model
 
-                tell("simulation model", 0, 1)
-                model = build_sim_model(result, shape, sensors, title, default_cache())
-                write_sim(model, folder / "sim")
-                tell("simulation model", 1, 1)
+                    tell("simulation model", 0, 1)
+                    model = build_sim_model(result, shape, sensors, title, default_cache())
+                    write_sim(model, staging / "sim")
+                    tell("simulation model", 1, 1)
         except OSError as error:
             self.report.content = f"**Export failed:** {error.filename or folder}: {error.strerror}"
             raise StudioError(

@@ -1,0 +1,115 @@
+"""Every package whole or not at all: a build (or a simulation export) that fails part-way, or is
+stopped, leaves its folder as it was; a rebuild replaces the old package whole; a folder that
+holds anything else is never replaced."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from conftest import ROOT
+from handloom.cli import app
+from handloom.errors import HandloomError
+from handloom.files import staged_folder
+from handloom.sim import in_build
+
+runner = CliRunner()
+WING = ROOT / "examples" / "wing_screw.json"
+FAST = ("--no-pictures", "--no-check-knitting")
+
+
+def run(*args: str | Path, code: int = 0) -> str:
+    result = runner.invoke(app, [str(a) for a in args], catch_exceptions=False)
+    assert result.exit_code == code, result.output
+    return result.output
+
+
+def _tree(folder: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(folder)): p.read_bytes() for p in folder.rglob("*") if p.is_file()}
+
+
+def _late_failure(monkeypatch: pytest.MonkeyPatch, error: BaseException) -> None:
+    """The build's last stage (the simulation's section of the sheet) raises ``error``."""
+
+    def fail(*args: object, **kwargs: object) -> None:
+        raise error
+
+    monkeypatch.setattr(in_build, "simulation_section", fail)
+
+
+def test_staged_folder_swaps_in_on_success_and_leaves_the_target_on_any_failure(tmp_path):
+    target = tmp_path / "package"
+    with staged_folder(target) as staging:
+        (staging / "a.txt").write_text("first")
+    assert _tree(target) == {"a.txt": b"first"}
+    assert target.stat().st_mode & 0o777 == 0o777 & ~_umask()  # not mkdtemp's private mode
+    for error in (RuntimeError("late"), KeyboardInterrupt()):
+        with pytest.raises(type(error)), staged_folder(target) as staging:
+            (staging / "b.txt").write_text("half")
+            raise error
+        assert _tree(target) == {"a.txt": b"first"}
+    with staged_folder(target) as staging:
+        (staging / "b.txt").write_text("second")
+    assert _tree(target) == {"b.txt": b"second"}  # replaced whole: a.txt is gone
+    assert [p.name for p in tmp_path.iterdir()] == ["package"]  # no staging folder left
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def test_a_build_that_fails_late_leaves_no_folder_and_an_old_package_whole(tmp_path, monkeypatch):
+    out = tmp_path / "wing"
+    _late_failure(monkeypatch, HandloomError("the simulation broke"))
+    assert "the simulation broke" in run("build", WING, "-o", out, *FAST, code=1)
+    assert list(tmp_path.iterdir()) == []  # no folder, no staging folder
+    monkeypatch.undo()
+
+    run("build", WING, "-o", out, *FAST)
+    (out / "parts" / "stale.stl").write_bytes(b"from an older build")
+    before = _tree(out)
+    assert {"report.json", "sensor_map.json", "sim/hand.xml"} <= set(before)
+    for error in (HandloomError("the simulation broke"), KeyboardInterrupt()):
+        _late_failure(monkeypatch, error)
+        runner.invoke(app, [str(a) for a in ("build", WING, "-o", out, *FAST)])
+        monkeypatch.undo()
+        assert _tree(out) == before, type(error)
+    assert [p.name for p in tmp_path.iterdir()] == ["wing"]
+
+    run("build", WING, "-o", out, *FAST)  # a rebuild replaces the package whole
+    after = _tree(out)
+    assert "parts/stale.stl" not in after and set(after) == set(before) - {"parts/stale.stl"}
+    assert json.loads(after["report.json"])["problems"] == []
+
+
+def test_a_folder_that_is_not_a_package_is_refused_before_anything_is_built(tmp_path):
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("keep me")
+    output = run("build", WING, "-o", mine, *FAST, code=1)
+    assert "is not a package (no report.json)" in output
+    assert _tree(mine) == {"notes.txt": b"keep me"}
+    design = mine / "hand.json"
+    design.write_bytes(WING.read_bytes())
+    (mine / "report.json").write_text("{}")  # even a package's folder, if the design is in it
+    assert "holds the design file" in run("build", design, "-o", mine, *FAST, code=1)
+    assert set(_tree(mine)) == {"notes.txt", "hand.json", "report.json"}
+
+
+def test_sim_export_that_fails_leaves_the_old_folder(tmp_path, monkeypatch):
+    from handloom.sim import export
+
+    out = tmp_path / "sim"
+    run("sim", "export", WING, "-o", out)
+    before = _tree(out)
+    monkeypatch.setattr(export, "urdf", lambda model: (_ for _ in ()).throw(KeyboardInterrupt()))
+    stopped = runner.invoke(app, ["sim", "export", str(WING), "-o", str(out)])
+    assert stopped.exit_code != 0  # Ctrl-C: click says "Aborted!"
+    assert _tree(out) == before
+    assert [p.name for p in tmp_path.iterdir()] == ["sim"]
