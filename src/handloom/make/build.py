@@ -255,8 +255,12 @@ def _cover_rows(covers: list[CoverKnit]) -> list[BomRow]:
             file=f"knit/{k.file_stem('rows')}.dat; knit/{k.file_stem('columns')}.dat",
             notes=(
                 f"two layers, {len(k.mesh.courses)} courses, {k.mesh.loop_count} stitches each; "
-                f"{len(k.matrix.rows)} rows × {len(k.matrix.columns)} columns of sensing fibre, "
-                f"{len(k.matrix.points)} sensing points"
+                + (
+                    f"{len(k.matrix.rows)} rows × {len(k.matrix.columns)} columns of sensing "
+                    f"fibre, {len(k.matrix.points)} sensing points"
+                    if k.matrix.points
+                    else "plain: no sensing stitches, so no sensing fibre and nothing to wire"
+                )
             ),
         )
         for k in covers

@@ -42,7 +42,8 @@ def _write_trial(group: object, result: TrialResult) -> None:
     group.attrs.update({
         "task": result.task, "hand": result.hand, "seed": result.seed,
         "success": result.verdict.success, "why": result.verdict.why,
-        "failed_state": result.failed_state or "", "thresholds": json.dumps(result.thresholds),
+        "failed_state": result.failed_state or "", "refused": result.refused or "",
+        "thresholds": json.dumps(result.thresholds),
         "values": json.dumps(result.values),
     })  # fmt: skip
     if not ticks:  # the hand was unfit: nothing ran

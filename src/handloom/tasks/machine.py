@@ -166,3 +166,40 @@ def shipped_machine_text(task: str) -> str:
 
 def shipped_machine(task: str) -> Machine:
     return parse_machine(shipped_machine_text(task), f"handloom/tasks/data/{task}.toml")
+
+
+def _who(t: Transition) -> str:
+    """The fingers a touch transition waits for, in words."""
+    if not t.fingers:
+        if t.count is None:
+            return "every sensorised finger"
+        return "one sensorised finger" if t.count == 1 else f"{t.count} sensorised fingers"
+    names = ", ".join(t.fingers)
+    if t.count is None or t.count >= len(t.fingers):
+        return f"both {' and '.join(t.fingers)}" if len(t.fingers) == 2 else f"all of {names}"
+    return f"{'one' if t.count == 1 else t.count} of {names}"
+
+
+def machine_needs(machine: Machine) -> str:
+    """What ``machine`` reads and moves of a hand, in words, from its own data (so what
+    ``task list`` says cannot drift from what the trial checks): the fingers each touch
+    transition waits for, and the motors and groups its states move."""
+    waits: dict[str, list[str]] = {}  # what is waited for → the states that wait for it
+    for name, state in machine.states.items():
+        for t in state.next:
+            if t.when == "fingers_over":
+                waits.setdefault(f"{_who(t)} over the {t.threshold} threshold", []).append(name)
+    said = [
+        f"state {states[0]} waits for {what}"
+        if len(states) == 1
+        else f"states {', '.join(states)} wait for {what}"
+        for what, states in waits.items()
+    ]
+    moved = list(dict.fromkeys(m for s in machine.states.values() for m in (*s.motors, *s.ramp)))
+    motors = [m for m in moved if m not in GROUPS]
+    groups = [g for g in moved if g in GROUPS and g != "all"]
+    moves = [f"the motor{'s' if len(motors) > 1 else ''} {', '.join(motors)}"] if motors else []
+    moves += [f"the {', '.join(groups)} motors"] if groups else []
+    if moves:
+        said.append(f"it moves {' and '.join(moves)}")
+    return "; ".join(said)

@@ -10,7 +10,7 @@ import numpy as np
 
 from handloom.errors import HandloomError
 from handloom.tasks.egg import build as build_egg
-from handloom.tasks.machine import Machine, shipped_machine
+from handloom.tasks.machine import Machine, machine_needs, shipped_machine
 from handloom.tasks.scene import HandInfo, Scene
 from handloom.tasks.scissors import build as build_scissors
 from handloom.tasks.water_bottle import build as build_water_bottle
@@ -27,11 +27,17 @@ class UnknownTask(HandloomError):
 class Task:
     name: str
     summary: str
-    needs: str  # what a hand needs to do it, in words
+    hand: str  # the hand it was written for, in words; what its machine reads is its data's
     build: Builder
 
     def machine(self) -> Machine:
         return shipped_machine(self.name)
+
+    @property
+    def needs(self) -> str:
+        """What a hand needs to do it: the hand in words, then what its machine file reads and
+        moves (from the machine itself, so the two cannot disagree)."""
+        return f"{self.hand}; its machine: {machine_needs(self.machine())}"
 
 
 def _tasks() -> dict[str, Task]:
@@ -39,8 +45,8 @@ def _tasks() -> dict[str, Task]:
         "egg": Task(
             "egg",
             "pick a hen's egg off a table, shake it, put it back, without breaking it",
-            "sensorised fingers that close around a 45 × 60 mm egg (the paper's: four, 3 must "
-            "feel it)",
+            "sensorised fingers that close around a 45 × 60 mm egg (the paper's hand waited for "
+            "three of its four fingers; this hand pinches with its two inner ones)",
             build_egg,
         ),
         "wing_screw": Task(
@@ -53,9 +59,8 @@ def _tasks() -> dict[str, Task]:
         "water_bottle": Task(
             "water_bottle",
             "weigh a water bottle on two fingers; pour it if full, drop it in a bin if empty",
-            "two lower fingers, sensorised (covers lower-left and lower-right), that cradle an "
-            "80 × 280 mm bottle lying across them, and motors j12 (flex) and k5 (spread) as the "
-            "paper's bottle hand has",
+            "two lower fingers, sensorised, that cradle an 80 × 280 mm bottle lying across them, "
+            "with a flexing and a spreading motor, as the paper's bottle hand has",
             build_water_bottle,
         ),
         "scissors": Task(

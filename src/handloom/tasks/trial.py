@@ -8,7 +8,7 @@ runs out. The scene's judge then says whether the task was done, and why not.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import mujoco
@@ -40,7 +40,7 @@ class TrialResult:
     hand: str
     seed: int
     verdict: Verdict
-    failed_state: str | None  # the state the machine failed in, if it did
+    failed_state: str | None  # the state the machine failed in, if it did (None if refused)
     fingers: list[str]
     motors: list[str]
     thresholds: dict[str, float]
@@ -57,6 +57,8 @@ class TrialResult:
     mount_pose: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 7)))
     # per frame: where the hand's root really was, read with the object's pose (the judges' frame)
     hand_pose: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 7)))
+    # why the hand was turned away before any state ran (no physics), if it was
+    refused: str | None = None
 
     def summary(self) -> dict[str, object]:
         return {
@@ -64,6 +66,7 @@ class TrialResult:
             "success": self.verdict.success,
             "why": self.verdict.why,
             "failed_state": self.failed_state,
+            "refused": self.refused,
             "states": [s for _, s in self.transitions],
             "simulated_s": round(self.simulated_s, 2),
             "values": {k: round(v, 4) for k, v in self.values.items()},
@@ -86,9 +89,11 @@ def flange_for(scene: Scene, grasp_point: NDArray[np.float64]) -> Callable[[Wayp
     return to_flange
 
 
-def unfit(machine: Machine, fingers: list[str], hand: Hand) -> str | None:
+def unfit(
+    machine: Machine, fingers: list[str], hand: Hand, plain: Sequence[str] = ()
+) -> str | None:
     """Why a hand with these sensorised fingers (and ``hand``'s motors) cannot run ``machine``
-    at all, or None."""
+    at all, or None; ``plain`` are its covers with no sensing stitches, named as such."""
     for name, state in machine.states.items():
         for t in state.next:
             if t.when.startswith("fingers_") and (t.count or 1) > len(fingers):
@@ -98,9 +103,15 @@ def unfit(machine: Machine, fingers: list[str], hand: Hand) -> str | None:
                 )
             missing = [f for f in t.fingers or () if f not in fingers]
             if missing:
+                unsensed = [f for f in missing if f in plain]
+                why = (
+                    f" ({', '.join(unsensed)}: a cover with no sensing stitches)"
+                    if unsensed
+                    else ""
+                )
                 return (
-                    f"state {name} reads the fingers {', '.join(missing)}; the hand's are "
-                    f"{', '.join(fingers)}"
+                    f"state {name} reads the fingers {', '.join(missing)}{why}; the hand's "
+                    f"sensorised fingers are {', '.join(fingers) or 'none'}"
                 )
         for group in (*state.ramp, *state.motors):
             if group in GROUPS and group != "all" and not motors_of(hand, group):
@@ -154,12 +165,14 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
     sim = SimHand(model, NoiseModel(seed=seed))
     driven = TaskSimHand(sim, scene.monitor)
     tactile = TactileProcessor(patches(hand.sensor_map), machine.baseline_frames)
-    cannot = unfit(machine, tactile.fingers, driven)
-    if cannot is not None:
+    plain = [str(c["name"]) for c in hand.sensor_map["covers"]
+             if str(c["name"]) not in tactile.fingers]  # fmt: skip
+    cannot = unfit(machine, tactile.fingers, driven, plain)
+    if cannot is not None:  # refused before any state ran: no state failed
         return TrialResult(task.name, hand.name, seed, Verdict(False, f"unfit hand: {cannot}"),
-                           machine.start, tactile.fingers, driven.motors,
+                           None, tactile.fingers, driven.motors,
                            dict(machine.thresholds), [], np.zeros((0, 7)), [], scene.values,
-                           0.0, time.perf_counter() - started)  # fmt: skip
+                           0.0, time.perf_counter() - started, refused=cannot)  # fmt: skip
     controller = Controller(machine, driven, tactile, to_flange)
     dt = 1.0 / machine.frame_rate_hz
     ticks, poses, qpos, mounts = [], [], [], []
