@@ -130,6 +130,33 @@ def test_a_thin_wall_fails_the_wall_check() -> None:
     assert any("thin" in p for p in report.problems)
 
 
+def test_a_surface_that_touches_itself_along_an_edge_is_not_a_closed_2_manifold() -> None:
+    """Two cubes that share one edge, alone or joined by a slab over both into one body: the
+    solid's own mesh keeps that edge's vertices apart (closed), but the STL a slicer reads joins
+    them, and there the edge is shared by four faces. A cube beside it passes."""
+    printer = PRINTERS["markforged-mark-two"]
+    cubes = solids.union(
+        [solids.box((0, 0, 0), (10, 10, 10)), solids.box((10, 10, 0), (20, 20, 10))]
+    )
+    bridged = solids.union([cubes, solids.box((0, 0, 10), (20, 20, 15))])
+    for solid, bodies in ((cubes, 2), (bridged, 1)):
+        mesh = trimesh.Trimesh(*_arrays(solid), process=False)
+        assert mesh.is_watertight  # as the solid holds it: why the check passed such a part
+        report = check_part("touching", solid, mesh, printer)
+        assert not report.watertight and not report.is_volume
+        assert report.shared_edges >= 1 and report.open_edges == 0
+        assert report.bodies == bodies
+        assert any(
+            p.startswith("not watertight: not a closed 2-manifold as its STL holds it (")
+            and "shared by more than two faces" in p
+            for p in report.problems
+        ), report.problems
+    cube = solids.box((0, 0, 0), (10, 10, 10))
+    sound = check_part("cube", cube, trimesh.Trimesh(*_arrays(cube), process=False), printer)
+    assert sound.watertight and sound.winding_consistent and sound.is_volume
+    assert sound.problems == [] and sound.shared_edges == sound.open_edges == 0
+
+
 def test_a_channel_with_a_sound_wall_passes_but_a_thin_lid_does_not() -> None:
     block = solids.box((0, 0, 0), (20, 20, 10))
     channel = solids.subtract(block, [solids.cylinder((5, -1, 2.1), (5, 21, 2.1), 0.9)])

@@ -1,8 +1,16 @@
 """Is a printed part printable? Watertight, manifold, consistently wound, positive volume, one
-body, walls no thinner than the minimum, and it fits the printer laid flat."""
+body, walls no thinner than the minimum, and it fits the printer laid flat.
+
+The surface checks are made on the mesh as its STL file holds it, laid as it is written: float32
+positions, and the vertices at one position joined into one, as any reader (a slicer) joins
+them. A solid's own mesh keeps apart the vertices where its surface touches itself (two walls
+meeting along an edge or at a point), so it is closed there while the file is not: such an
+edge is shared by four faces once read back.
+"""
 
 from __future__ import annotations
 
+import io
 from dataclasses import dataclass
 from itertools import combinations
 
@@ -38,12 +46,25 @@ class PartReport:
     voids: tuple[float, ...]  # mm³ of each sealed void (a shell of negative volume)
     min_wall: float  # mm, the thinnest wall the samples found
     orientation: Orientation | None
+    shared_edges: int = 0  # edges of the written surface in more than two faces
+    open_edges: int = 0  # edges of the written surface in one face only
 
     @property
     def problems(self) -> list[str]:
         found = []
         if not self.watertight:
-            found.append("not watertight")
+            where = []
+            if self.shared_edges:
+                where.append(
+                    f"{self.shared_edges} edge(s) shared by more than two faces, where the "
+                    "surface touches itself along an edge"
+                )
+            if self.open_edges:
+                where.append(f"{self.open_edges} edge(s) on one face only, a hole in it")
+            found.append(
+                "not watertight: not a closed 2-manifold as its STL holds it"
+                + (f" ({'; '.join(where)})" if where else "")
+            )
         if not self.winding_consistent:
             found.append("inconsistent winding")
         if not self.is_volume:
@@ -64,21 +85,43 @@ class PartReport:
         return found
 
 
+def as_written(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
+    """``mesh`` as read back from its STL file: float32 positions, coincident vertices joined."""
+    data = mesh.export(file_type="stl")
+    assert isinstance(data, bytes)
+    loaded = trimesh.exchange.stl.load_stl(io.BytesIO(data))
+    return trimesh.Trimesh(vertices=loaded["vertices"], faces=loaded["faces"], process=True)
+
+
+def edge_uses(mesh: trimesh.Trimesh) -> tuple[int, int]:
+    """How many edges of ``mesh`` are in more than two faces, and how many in one only."""
+    _, uses = np.unique(mesh.edges_sorted, axis=0, return_counts=True)
+    return int((uses > 2).sum()), int((uses == 1).sum())
+
+
 def check_part(
     name: str, solid: manifold3d.Manifold, mesh: trimesh.Trimesh, printer: Printer
 ) -> PartReport:
     shells = [float(b.volume()) for b in solid.decompose()]
     shells = [v for v in shells if abs(v) > INTERSECTION_TOLERANCE]  # booleans' round-off
+    orientation = lay_flat(mesh, printer)
+    laid = mesh.copy()
+    if orientation is not None:  # as the build writes it
+        laid.apply_transform(orientation.transform)
+    written = as_written(laid)
+    shared, open_ = edge_uses(written)
     return PartReport(
         name=name,
-        watertight=bool(mesh.is_watertight),
-        winding_consistent=bool(mesh.is_winding_consistent),
-        is_volume=bool(mesh.is_volume),
+        watertight=bool(written.is_watertight),
+        winding_consistent=bool(written.is_winding_consistent),
+        is_volume=bool(written.is_volume),
         volume=float(solid.volume()),
         bodies=len(shells),
         voids=tuple(-v for v in shells if v < 0),
         min_wall=wall_thickness(mesh),
-        orientation=lay_flat(mesh, printer),
+        orientation=orientation,
+        shared_edges=shared,
+        open_edges=open_,
     )
 
 
