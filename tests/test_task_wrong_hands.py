@@ -54,6 +54,11 @@ def test_the_wrong_hand_is_refused_for_what_it_lacks_and_its_own_hand_is_not(nam
     assert result.verdict.why.startswith("unfit hand: ")
     assert re.search(lacks, result.verdict.why), result.verdict.why
     assert result.ticks == [] and result.simulated_s == 0.0  # no physics ran
+    assert result.failed_state is None  # refused before any state ran: none failed
+    assert result.verdict.why == f"unfit hand: {result.refused}"
+    summary = result.summary()
+    assert summary["failed_state"] is None and summary["refused"] == result.refused
+    assert summary["states"] == []
     own = _hand(name)
     assert unfit(chosen.machine(), _fingers(own), _driven(own)) is None
 

@@ -7,7 +7,12 @@ import re
 
 import pytest
 
-from handloom.tasks.machine import TaskFileError, parse_machine, shipped_machine_text
+from handloom.tasks.machine import (
+    TaskFileError,
+    machine_needs,
+    parse_machine,
+    shipped_machine_text,
+)
 from handloom.tasks.registry import tasks
 
 GOOD = """
@@ -74,3 +79,21 @@ def test_the_shipped_egg_machine_is_a_file_a_user_can_copy_and_change():
     text = shipped_machine_text("egg")
     changed = parse_machine(re.sub(r"(?m)^grasp = [\d.]+", "grasp = 30.0", text), "mine.toml")
     assert changed.thresholds["grasp"] == 30.0
+
+
+def test_what_a_task_needs_is_read_from_its_machine_so_a_changed_machine_changes_it():
+    text = shipped_machine_text("egg")
+    said = machine_needs(parse_machine(text, "egg.toml"))
+    assert said == (
+        "state close waits for both finger2 and finger3 over the grasp threshold; "
+        "it moves the motors k3, k5"
+    )
+    three = text.replace(
+        'count = 2, fingers = ["finger2", "finger3"] }',
+        'count = 3, fingers = ["finger1", "finger2", "finger3", "finger4"] }',
+    )
+    assert three != text
+    assert machine_needs(parse_machine(three, "mine.toml")).startswith(
+        "state close waits for 3 of finger1, finger2, finger3, finger4 over the grasp threshold"
+    )
+    assert tasks()["egg"].needs.endswith(said)

@@ -117,7 +117,17 @@ def test_task_list_names_the_tasks_and_what_they_need():
     result = runner.invoke(app, ["task", "list", "--json"])
     assert result.exit_code == 0
     listed = {t["task"]: t for t in json.loads(result.stdout)}
-    assert "egg" in listed and listed["egg"]["needs"]
+    assert set(listed) == {"egg", "wing_screw", "water_bottle", "scissors"}
+    # what the egg's machine waits for, said from the machine: two fingers, not the paper's four
+    assert (
+        "state close waits for both finger2 and finger3 over the grasp threshold"
+        in (listed["egg"]["needs"])
+    )
+    assert "it moves the motors k3, k5" in listed["egg"]["needs"]
+    assert (
+        "one of lower-left, lower-right over the full threshold"
+        in (listed["water_bottle"]["needs"])
+    )
 
 
 def test_an_unknown_task_is_named():

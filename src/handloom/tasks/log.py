@@ -18,8 +18,9 @@ Each group holds:
   next frame): with the design and the seed, they pose every body (the Studio replays them);
 - ``hand_pose`` (N, 7): where the hand's root really was at that frame, read with
   ``object_pose`` (the judges measure slip between the two);
-- attributes ``task``, ``hand``, ``seed``, ``success``, ``why``, ``failed_state``,
-  ``thresholds`` (JSON) and ``values`` (JSON: this trial's random draws).
+- attributes ``task``, ``hand``, ``seed``, ``success``, ``why``, ``failed_state`` (empty when
+  the hand was turned away), ``refused`` (why, else empty), ``thresholds`` (JSON) and
+  ``values`` (JSON: this trial's random draws).
 """
 
 from __future__ import annotations
