@@ -113,3 +113,12 @@ def test_sim_export_that_fails_leaves_the_old_folder(tmp_path, monkeypatch):
     assert stopped.exit_code != 0  # Ctrl-C: click says "Aborted!"
     assert _tree(out) == before
     assert [p.name for p in tmp_path.iterdir()] == ["sim"]
+
+
+def test_the_working_folder_is_never_replaced(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    for target in (".", str(tmp_path.parent)):
+        assert "is the working folder or holds it" in run(
+            "build", WING, "-o", target, *FAST, code=1
+        )
+    assert list(tmp_path.iterdir()) == []

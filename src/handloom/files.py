@@ -107,8 +107,8 @@ def staged_folder(target: Path) -> Iterator[Path]:
     """A fresh hidden folder beside ``target`` to write a whole package into; when the block
     ends normally it replaces ``target`` (:func:`swap_folder_into_place`), and on any exception,
     Ctrl-C included, it is removed and ``target`` is left as it was."""
-    target = Path(target)
-    parent = target.parent if str(target.parent) else Path(".")
+    target = Path(target).resolve()  # "out/." is "out"; through a link, the folder it names
+    parent = target.parent
     parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".staging", dir=parent))
     try:

@@ -28,11 +28,18 @@ class NotAPackageFolder(HandloomError):
 
 
 def check_package_folder(folder: Path, design: Path | None = None) -> None:
-    """Refuse, before anything is built, a folder a build must not replace: a file, a folder
-    holding files that are not a package (no ``report.json``), or one that holds ``design``."""
+    """Refuse, before anything is built, a folder a build must not replace: a file, the working
+    folder (or one holding it), a folder holding files that are not a package (no
+    ``report.json``), or one that holds ``design``."""
     folder = Path(folder)
     if folder.exists() and not folder.is_dir():
         raise NotAPackageFolder(f"{folder}: exists and is not a folder")
+    here = Path.cwd().resolve()
+    if folder.resolve() == here or folder.resolve() in here.parents:
+        raise NotAPackageFolder(
+            f"{folder}: is the working folder or holds it; a build replaces its folder whole, "
+            "so build into a new folder inside it (-o NAME)"
+        )
     if design is not None and folder.resolve() in Path(design).resolve().parents:
         raise NotAPackageFolder(
             f"{folder}: holds the design file {design}; a build replaces its folder whole, "
