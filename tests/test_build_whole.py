@@ -95,6 +95,9 @@ def test_a_folder_that_is_not_a_package_is_refused_before_anything_is_built(tmp_
     output = run("build", WING, "-o", mine, *FAST, code=1)
     assert "is not a package (no report.json)" in output
     assert _tree(mine) == {"notes.txt": b"keep me"}
+    output = run("sim", "export", WING, "-o", mine, code=1)
+    assert "is not a simulation export (no hand.xml)" in output
+    assert _tree(mine) == {"notes.txt": b"keep me"}
     design = mine / "hand.json"
     design.write_bytes(WING.read_bytes())
     (mine / "report.json").write_text("{}")  # even a package's folder, if the design is in it

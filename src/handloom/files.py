@@ -57,6 +57,35 @@ def write_text_atomic(path: Path, text: str) -> None:
     write_bytes_atomic(path, text.encode("utf-8"))
 
 
+class FolderRefused(HandloomError):
+    """A folder that writing a whole package would replace, and must not."""
+
+
+def check_replaceable_folder(folder: Path, mark: str, what: str, keep: Path | None = None) -> None:
+    """Refuse a folder that a whole package (``what``, with ``mark`` at its top) must not
+    replace: a file, the working folder or one holding it, a folder that holds files but not
+    ``mark`` (someone else's), or one that holds ``keep`` (the design it is made from)."""
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise FolderRefused(f"{folder}: exists and is not a folder")
+    resolved, here = folder.resolve(), Path.cwd().resolve()
+    if resolved == here or resolved in here.parents:
+        raise FolderRefused(
+            f"{folder}: is the working folder or holds it; the {what} replaces its folder "
+            "whole, so write it into a new folder inside it (-o NAME)"
+        )
+    if keep is not None and resolved in Path(keep).resolve().parents:
+        raise FolderRefused(
+            f"{folder}: holds the design file {keep}; the {what} replaces its folder whole, so "
+            "write it into another folder"
+        )
+    if folder.is_dir() and any(folder.iterdir()) and not (folder / mark).is_file():
+        raise FolderRefused(
+            f"{folder}: holds files but is not a {what} (no {mark}); the {what} replaces its "
+            f"folder whole, so write it into a new or empty folder, or over a {what}"
+        )
+
+
 # Linux's renameat2(2) flag that swaps two paths in one step; elsewhere two renames do it.
 _RENAME_EXCHANGE = 2
 _AT_FDCWD = -100

@@ -73,13 +73,13 @@ def export_command(
 ) -> None:
     """Write DIR/hand.xml (MuJoCo), DIR/hand.urdf and DIR/meshes/*.stl for a complete design;
     on any error nothing is written."""
-    from handloom.sim.export import write_sim
+    from handloom.files import check_replaceable_folder
+    from handloom.sim.export import MJCF_NAME, write_sim
     from handloom.sim.model import SimModel
 
     out, _ = consoles()
-    if output.exists() and not output.is_dir():
-        fail(f"{output}: exists and is not a folder")
     try:
+        check_replaceable_folder(output, MJCF_NAME, "simulation export", path)
         if video is not None:
             from handloom.sim.video import check_target
 

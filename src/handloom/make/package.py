@@ -7,7 +7,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from handloom.errors import HandloomError
+from handloom.files import check_replaceable_folder
 from handloom.knit.programs import CoverKnit
 from handloom.knit.virtual_machine import MachineRun
 from handloom.make.bom import BomRow
@@ -23,33 +23,10 @@ Progress = Callable[[str, int, int], None]  # (what, done, total)
 PACKAGE_MARK = "report.json"  # every package has it at its top, written by every build
 
 
-class NotAPackageFolder(HandloomError):
-    """A build replaces its folder whole, so it refuses a folder that holds something else."""
-
-
 def check_package_folder(folder: Path, design: Path | None = None) -> None:
-    """Refuse, before anything is built, a folder a build must not replace: a file, the working
-    folder (or one holding it), a folder holding files that are not a package (no
-    ``report.json``), or one that holds ``design``."""
-    folder = Path(folder)
-    if folder.exists() and not folder.is_dir():
-        raise NotAPackageFolder(f"{folder}: exists and is not a folder")
-    here = Path.cwd().resolve()
-    if folder.resolve() == here or folder.resolve() in here.parents:
-        raise NotAPackageFolder(
-            f"{folder}: is the working folder or holds it; a build replaces its folder whole, "
-            "so build into a new folder inside it (-o NAME)"
-        )
-    if design is not None and folder.resolve() in Path(design).resolve().parents:
-        raise NotAPackageFolder(
-            f"{folder}: holds the design file {design}; a build replaces its folder whole, "
-            "so build into another folder"
-        )
-    if folder.is_dir() and any(folder.iterdir()) and not (folder / PACKAGE_MARK).is_file():
-        raise NotAPackageFolder(
-            f"{folder}: holds files but is not a package (no {PACKAGE_MARK}); a build replaces "
-            "its folder whole, so build into a new or empty folder, or a package's own"
-        )
+    """Refuse, before anything is built, a folder a build must not replace (see
+    :func:`~handloom.files.check_replaceable_folder`)."""
+    check_replaceable_folder(folder, PACKAGE_MARK, "package", design)
 
 
 @dataclass(frozen=True)
