@@ -12,6 +12,7 @@ import pytest
 from typer.testing import CliRunner
 
 from conftest import ROOT
+from handloom import files
 from handloom.cli import app
 from handloom.errors import HandloomError
 from handloom.files import staged_folder
@@ -41,7 +42,12 @@ def _late_failure(monkeypatch: pytest.MonkeyPatch, error: BaseException) -> None
     monkeypatch.setattr(in_build, "simulation_section", fail)
 
 
-def test_staged_folder_swaps_in_on_success_and_leaves_the_target_on_any_failure(tmp_path):
+@pytest.mark.parametrize("exchange", [True, False], ids=["renameat2", "two-renames"])
+def test_staged_folder_swaps_in_on_success_and_leaves_the_target_on_any_failure(
+    tmp_path, monkeypatch, exchange
+):
+    if not exchange:  # as on a system without renameat2's exchange
+        monkeypatch.setattr(files, "_exchange", lambda a, b: False)
     target = tmp_path / "package"
     with staged_folder(target) as staging:
         (staging / "a.txt").write_text("first")
