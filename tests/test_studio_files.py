@@ -50,6 +50,20 @@ def test_export_under_a_file_is_refused_before_anything_is_built(egg, tmp_path):
     assert sorted(tmp_path.rglob("*")) == before
 
 
+def test_export_never_replaces_a_folder_of_other_files_or_the_designs(egg, tmp_path):
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("keep me")
+    before = sorted(tmp_path.rglob("*"))
+    for folder, said in ((mine, "is not a package (no report.json)"),
+                         (tmp_path, "holds the design file")):  # fmt: skip
+        egg.make.folder.value = str(folder)
+        assert not egg.do(egg.make.export, locked=False)
+        assert said in egg.message.content
+    assert sorted(tmp_path.rglob("*")) == before
+    assert (mine / "notes.txt").read_text() == "keep me"
+
+
 def test_a_file_that_is_not_a_design_is_refused_in_one_line(egg, tmp_path):
     report = tmp_path / "report.json"
     report.write_text(json.dumps({"parts": [], "bom": [], "checks": {}, "knitting": [],

@@ -67,7 +67,7 @@ class PartReport:
             )
         if not self.winding_consistent:
             found.append("inconsistent winding")
-        if not self.is_volume:
+        if not self.is_volume and self.watertight:  # an open surface is said above
             found.append("not a closed volume")
         if self.volume <= 0:
             found.append(f"volume {self.volume:.3g} mm³ is not positive")
