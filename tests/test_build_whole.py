@@ -131,3 +131,16 @@ def test_the_working_folder_is_never_replaced(tmp_path, monkeypatch):
             "build", WING, "-o", target, *FAST, code=1
         )
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_build_whose_checks_fail_is_still_written_whole_and_exits_1(tmp_path, monkeypatch):
+    from handloom.make import build as make_build
+
+    problem = "the servo of j99 runs into palm on its track (1 mm³)"  # as a box check says
+    monkeypatch.setattr(make_build, "box_problems", lambda box, solids: [problem])
+    out = tmp_path / "wing"
+    printed = run("build", WING, "-o", out, *FAST, code=1)
+    assert f"check failed: {problem}" in " ".join(printed.split())
+    assert json.loads((out / "report.json").read_text())["problems"] == [problem]
+    assert (out / "sim" / "hand.xml").is_file() and (out / "sensor_map.json").is_file()
+    assert [p.name for p in tmp_path.iterdir()] == ["wing"]
