@@ -7,6 +7,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from handloom.files import check_replaceable_folder
 from handloom.knit.programs import CoverKnit
 from handloom.knit.virtual_machine import MachineRun
 from handloom.make.bom import BomRow
@@ -18,6 +19,14 @@ from handloom.parts.palm_split import PartSplit
 from handloom.parts.print_parts import PartsResult
 
 Progress = Callable[[str, int, int], None]  # (what, done, total)
+
+PACKAGE_MARK = "report.json"  # every package has it at its top, written by every build
+
+
+def check_package_folder(folder: Path, design: Path | None = None) -> None:
+    """Refuse, before anything is built, a folder a build must not replace (see
+    :func:`~handloom.files.check_replaceable_folder`)."""
+    check_replaceable_folder(folder, PACKAGE_MARK, "package", design)
 
 
 @dataclass(frozen=True)

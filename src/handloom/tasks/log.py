@@ -18,8 +18,9 @@ Each group holds:
   next frame): with the design and the seed, they pose every body (the Studio replays them);
 - ``hand_pose`` (N, 7): where the hand's root really was at that frame, read with
   ``object_pose`` (the judges measure slip between the two);
-- attributes ``task``, ``hand``, ``seed``, ``success``, ``why``, ``failed_state``,
-  ``thresholds`` (JSON) and ``values`` (JSON: this trial's random draws).
+- attributes ``task``, ``hand``, ``seed``, ``success``, ``why``, ``failed_state`` (empty when
+  the hand was turned away), ``refused`` (why, else empty), ``thresholds`` (JSON) and
+  ``values`` (JSON: this trial's random draws).
 """
 
 from __future__ import annotations
@@ -42,7 +43,8 @@ def _write_trial(group: object, result: TrialResult) -> None:
     group.attrs.update({
         "task": result.task, "hand": result.hand, "seed": result.seed,
         "success": result.verdict.success, "why": result.verdict.why,
-        "failed_state": result.failed_state or "", "thresholds": json.dumps(result.thresholds),
+        "failed_state": result.failed_state or "", "refused": result.refused or "",
+        "thresholds": json.dumps(result.thresholds),
         "values": json.dumps(result.values),
     })  # fmt: skip
     if not ticks:  # the hand was unfit: nothing ran
