@@ -17,10 +17,11 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "src" / "handloom"
 # The stages in pipeline order: a module may import from its own stage and from earlier ones.
-# ``errors`` and ``files`` are below everything; the design file sits on the grammar, since a
-# file is a grammar reference and a derivation; the package root is the public API over all.
+# ``errors``, ``files`` and ``discrete`` (rounding) are below everything; the design file sits
+# on the grammar, since a file is a grammar reference and a derivation; the package root is the
+# public API over all.
 STAGES: tuple[tuple[str, ...], ...] = (
-    ("errors", "files"),
+    ("errors", "files", "discrete"),
     ("grammar",),
     ("design_file",),
     ("parts",),

@@ -20,6 +20,7 @@ from typing import Final, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from handloom.discrete import first_least
 from handloom.errors import HandloomError, UnknownNode
 from handloom.parts.assembly import Assembly
 from handloom.shape.cage_map import bind
@@ -310,9 +311,9 @@ def pattern_points_to_hand(
     mesh the pattern was unfolded from, or, given ``knit_mesh`` (its points in another shape,
     such as at rest), at the same place on that."""
     x, y = points[:, 0], points[:, 1]
-    best_stray = np.full(len(points), np.inf)
-    best = np.zeros(len(points), dtype=np.int64)
-    best_u, best_v = np.zeros(len(points)), np.zeros(len(points))
+    n = len(pattern.patches)
+    strays = np.full((len(points), n), np.inf)  # mm outside each patch (0 inside)
+    us, vs = np.zeros((len(points), n)), np.zeros((len(points), n))
     for i, patch in enumerate(pattern.patches):
         (x0, y0), (x1, _), (x2, y2), (x3, _) = patch.flat
         if y2 - y0 <= 1e-12:
@@ -321,10 +322,20 @@ def pattern_points_to_hand(
         left, right = x0 + v * (x3 - x0), x1 + v * (x2 - x1)
         width = right - left
         u = np.where(np.abs(width) > 1e-12, (x - left) / np.where(width == 0, 1, width), 0.5)
-        stray = np.maximum.reduce([np.zeros_like(u), -u, u - 1, -v, v - 1])
-        better = stray < best_stray
-        best[better], best_stray[better] = i, stray[better]
-        best_u[better], best_v[better] = u[better], v[better]
+        across, up = np.abs(width), y2 - y0
+        strays[:, i] = np.maximum.reduce(
+            [np.zeros_like(u), -u * across, (u - 1) * across, -v * up, (v - 1) * up]
+        )
+        us[:, i], vs[:, i] = u, v
+
+    def what(row: int) -> str:
+        return f"cover {pattern.cover.name}: the patch of the point {points[row].tolist()}"
+
+    # a point on the line between two patches (a stitch centred on the edge of a side) is a
+    # tie: it goes to the first patch, whichever side of the line the last bit puts it
+    best = first_least(strays, what)
+    rows = np.arange(len(points))
+    best_u, best_v = us[rows, best], vs[rows, best]
     u, v = np.clip(best_u, 0, 1)[:, None], np.clip(best_v, 0, 1)[:, None]
     if knit_mesh is None:
         quads = np.array([p.quad for p in pattern.patches])[best]  # (n, 4, 3)

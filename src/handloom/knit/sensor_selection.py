@@ -7,14 +7,9 @@ columns: rows × columns fibres make exactly rows × columns sensing points.
 
 from __future__ import annotations
 
-import math
-
+from handloom.discrete import half_up
 from handloom.knit.cover import CoverError
 from handloom.knit.stitch_mesh import StitchMesh
-
-
-def _nearest(value: float) -> int:
-    return math.floor(value + 0.5)  # halves up, not to even: a grid stays symmetric
 
 
 def grid_selection(
@@ -40,13 +35,14 @@ def grid_selection(
     lo, hi = min(s.course for s in region), max(s.course for s in region)
     if hi - lo + 1 < rows:
         raise CoverError(f"cover {name}: the {side} side has only {hi - lo + 1} courses")
-    courses = [lo + _nearest((i + 0.5) * (hi - lo) / rows) for i in range(rows)]
+    # in whole numbers, halves up (not to even: a grid stays symmetric)
+    courses = [lo + half_up((2 * i + 1) * (hi - lo), 2 * rows) for i in range(rows)]
     middle = courses[len(courses) // 2]
     across = sorted(s.needle for s in region if s.course == middle)
     left, right = across[0], across[-1]
     if right - left + 1 < columns:
         raise CoverError(f"cover {name}: the {side} side is only {right - left + 1} stitches wide")
-    needles = [left + _nearest((j + 0.5) * (right - left) / columns) for j in range(columns)]
+    needles = [left + half_up((2 * j + 1) * (right - left), 2 * columns) for j in range(columns)]
     chosen = []
     for course in courses:
         for needle in needles:

@@ -15,13 +15,13 @@ hand (position and outward normal) through the pattern's patches.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Final, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
+from handloom.discrete import TOLERANCE, exceeds, nearest
 from handloom.knit.cover import CoverError, Pattern, pattern_points_to_hand
 from handloom.knit.shaping import MAX_RACK, Course, course_faces, shape_edges, shaped_needles
 
@@ -104,11 +104,18 @@ class StitchMesh:
         return out
 
 
-def _course_span(pattern: Pattern, y: float) -> tuple[float, float]:
+def _course_span(pattern: Pattern, y: float, course: int = 0) -> tuple[float, float]:
+    name = pattern.cover.name
     spans = []
-    for patch in pattern.patches:
+    for index, patch in enumerate(pattern.patches):
         (x0, y0), (x1, _), (x2, y2), (x3, _) = patch.flat
-        if y0 - 1e-9 <= y <= y2 + 1e-9 and y2 > y0:
+        if y2 - y0 <= TOLERANCE:
+            continue
+
+        def what(end: str, index: int = index) -> str:
+            return f"cover {name}: course {course} ({y:.3f} mm up), the {end} of patch {index}"
+
+        if not exceeds(y0, y, lambda: what("bottom")) and not exceeds(y, y2, lambda: what("top")):
             v = (y - y0) / (y2 - y0)
             spans.append((x0 + v * (x3 - x0), x1 + v * (x2 - x1)))
     if not spans:
@@ -116,7 +123,7 @@ def _course_span(pattern: Pattern, y: float) -> tuple[float, float]:
     spans.sort()
     left, right = spans[0]
     for a, b in spans[1:]:
-        if a > right + 1e-6:
+        if exceeds(a, right, f"cover {name}: course {course}, a gap at {right:.3f} mm across"):
             raise CoverError(
                 f"cover {pattern.cover.name}: at {y:.1f} mm up the pattern the course would be "
                 "in two pieces; a cover's courses must each be one piece"
@@ -150,10 +157,15 @@ def stitch_mesh(pattern: Pattern, gauge: Gauge | None = None) -> StitchMesh:
     gauge = gauge or Gauge()
     w = gauge.stitch_width
     height = pattern.height
-    count = max(2, round(height / gauge.course_height))
+    name = pattern.cover.name
+    count = max(2, nearest(height, gauge.course_height, f"cover {name}: its course count"))
     h = height / count
-    spans = [_course_span(pattern, (k + 0.5) * h) for k in range(count)]
-    targets = [(math.floor(a / w + 0.5), math.floor(b / w + 0.5) - 1) for a, b in spans]
+    spans = [_course_span(pattern, (k + 0.5) * h, k) for k in range(count)]
+    targets = [
+        (nearest(a, w, f"cover {name}: course {k}, its left edge"),
+         nearest(b, w, f"cover {name}: course {k}, its right edge") - 1)
+        for k, (a, b) in enumerate(spans)
+    ]  # fmt: skip
     narrow = next((k for k, (a, b) in enumerate(targets) if b - a < 1), None)
     if narrow is not None:
         raise CoverError(
