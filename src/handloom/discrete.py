@@ -132,7 +132,7 @@ def first_least(
     :data:`TOLERANCE` of the row's least: a tie goes to the earliest candidate."""
     costs = np.asarray(costs, dtype=np.float64)
     least = costs.min(axis=1, keepdims=True)
-    chosen = np.argmax(costs <= least + TOLERANCE, axis=1).astype(np.int64)
+    chosen: NDArray[np.int64] = np.argmax(costs <= least + TOLERANCE, axis=1).astype(np.int64)
     if _watching.get() is not None:
         # a candidate near the edge of the tie band falls in or out of it under a perturbation
         near = np.abs(costs - (least + TOLERANCE)) < MARGIN

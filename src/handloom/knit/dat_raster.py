@@ -24,6 +24,7 @@ from typing import Final
 import numpy as np
 from numpy.typing import NDArray
 
+from handloom.discrete import half_up
 from handloom.errors import HandloomError
 from handloom.knit.carriage_pass import LEFT, NONE, RIGHT, Pass
 from handloom.knit.knitout_header import Header
@@ -90,7 +91,7 @@ class _Canvas:
 def _position(header: Header, first: int, last: int) -> int:
     slots = last - first + 1
     if header.position == "Center":
-        return math.floor((header.width - slots) / 2 + 0.5)
+        return half_up(header.width - slots, 2)
     if header.position == "Keep":
         if first > 0 and last <= header.width:
             return first

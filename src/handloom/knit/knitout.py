@@ -185,7 +185,7 @@ def _inlay_row(p: _Program, row: Row, course: Course, busy: set[int], interval: 
     held = [n for n in tucks if n not in busy]
     if not held:  # the whole span is being shaped: hold it on the nearest quiet needle
         quiet = [n for n in range(course.left, course.right + 1) if n not in busy]
-        held = [min(quiet, key=lambda n: abs(n - (lo + hi) / 2))] if quiet else tucks[:1]
+        held = [min(quiet, key=lambda n: abs(2 * n - lo - hi))] if quiet else tucks[:1]  # exact
     tucks = held
     p.op("inhook 2")
     for n in tucks:

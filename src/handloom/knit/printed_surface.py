@@ -18,6 +18,7 @@ import numpy as np
 import trimesh
 from numpy.typing import NDArray
 
+from handloom.discrete import first_least
 from handloom.knit.cover import Array, Pattern, pattern_points_to_hand
 from handloom.parts.assembly import Assembly
 from handloom.parts.print_parts import print_parts
@@ -51,17 +52,24 @@ class PrintedSurface:
         holding = [(nodes, mesh) for nodes, mesh in self.parts if node in nodes]
         if not holding:
             raise ValueError(f"no printed part holds {node}")
-        best = np.full(len(rest_points), np.inf)
-        on_rest = np.zeros_like(rest_points)
-        rest_normals = np.zeros_like(rest_points)
-        part_of = np.zeros(len(rest_points), dtype=np.int64)
-        for i, (_, mesh) in enumerate(holding):
-            closest, distance, triangle = trimesh.proximity.closest_point(  # type: ignore[no-untyped-call]
-                mesh, rest_points
-            )
-            nearer = distance < best
-            best[nearer], on_rest[nearer], part_of[nearer] = distance[nearer], closest[nearer], i
-            rest_normals[nearer] = mesh.face_normals[triangle[nearer]]
+        found = [
+            trimesh.proximity.closest_point(mesh, rest_points)  # type: ignore[no-untyped-call]
+            for _, mesh in holding
+        ]
+        # a point as near two parts (where they meet) goes to the first, whatever the last bit
+        part_of = first_least(
+            np.column_stack([distance for _, distance, _ in found]),
+            lambda row: f"cover point {rest_points[row].tolist()} of {node}: its printed part",
+        )
+        rows = np.arange(len(rest_points))
+        on_rest = np.stack([closest for closest, _, _ in found], axis=1)[rows, part_of]
+        rest_normals = np.stack(
+            [
+                mesh.face_normals[triangle]
+                for (_, mesh), (_, _, triangle) in zip(holding, found, strict=True)
+            ],
+            axis=1,
+        )[rows, part_of]
         positions, normals = on_rest.copy(), rest_normals.copy()
         if self.shape is not None:
             for i, (nodes, _) in enumerate(holding):

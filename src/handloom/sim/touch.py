@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 import trimesh
 
+from handloom.discrete import first_least_of
 from handloom.sim.model import MM, SimBody, SimModelError, SimTouch
 
 HALF_DEPTH = 2 * MM
@@ -39,13 +40,13 @@ def _pitch(cover: dict[str, Any]) -> float:
 
 
 def _nearest_body(position: np.ndarray, candidates: list[SimBody]) -> SimBody:
-    best, distance = candidates[0], np.inf
-    for body in candidates:
-        query = trimesh.proximity.ProximityQuery(body.mesh)
-        d = float(abs(query.signed_distance((position - body.origin)[None])[0]))
-        if d < distance:
-            best, distance = body, d
-    return best
+    distances = [
+        float(abs(trimesh.proximity.ProximityQuery(body.mesh).signed_distance(
+            (position - body.origin)[None])[0]))
+        for body in candidates
+    ]  # fmt: skip
+    # a point as near two bodies (on a joint) goes to the first, whatever the last bit
+    return candidates[first_least_of(distances, f"the body of the touch site at {position}")]
 
 
 def _footprints(
