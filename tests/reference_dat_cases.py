@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from handloom.design_file import CoverRecord, load_design
+from handloom.discrete import Rounding, watch
 from handloom.grammar.random_derivation import random_design
 from handloom.grammar.rules import reference_grammar
 from handloom.knit.cover import CoverError, knit_points
@@ -112,10 +113,18 @@ def property_cover(seed: int, sides: tuple[str, ...], gauge: tuple[int, int]) ->
     raise CoverError(f"random design {seed}: no chain takes a {'+'.join(sides)} cover")
 
 
-@cache
 def handloom_programs() -> tuple[tuple[str, str], ...]:
     """(case name, knitout) of every program handloom writes that the reference data holds."""
-    return tuple(_handloom_programs())
+    return knitted_cases()[0]
+
+
+@cache
+def knitted_cases() -> tuple[tuple[tuple[str, str], ...], tuple[Rounding, ...]]:
+    """The programs of :func:`handloom_programs`, and every rounding their knitting made near
+    its flip point (``handloom.discrete.watch``): made once for both."""
+    with watch() as found:
+        programs = tuple(_handloom_programs())
+    return programs, tuple(found)
 
 
 def _handloom_programs() -> Iterator[tuple[str, str]]:
