@@ -23,6 +23,7 @@ from handloom.discrete import (
     floor_index,
     half_up,
     nearest,
+    to_decimals,
     watch,
 )
 from handloom.knit.cover import Pattern, knit_points, unfold
@@ -91,6 +92,14 @@ def test_watching_names_a_value_at_its_flip_point_and_nothing_else():
     assert outside == []
 
 
+def test_values_written_to_the_files_decimals_are_noted_only_on_their_last_bits():
+    with watch() as found:
+        written = to_decimals([1.2345674, 1.0000005, 30.0], 6, "$.shape.cage.t9")
+    assert written.tolist() == [1.234567, 1.000001, 30.0]  # as numpy writes them
+    assert [f.what for f in found] == ["$.shape.cage.t9 [1]"]
+    assert found[0].boundary == pytest.approx(1.0000005)
+
+
 # --- shipped examples and reference programs: stable, not only equal ---------------------------
 
 
@@ -101,9 +110,10 @@ def _unstable(found: list[Any]) -> str:
 
 
 def test_the_shipped_examples_and_reference_programs_sit_clear_of_every_flip_point():
-    """Every value the paper hands' recipes round (shape, sensing grid) and every value the
-    knitting of the shipped examples and of the reference DAT cases rounds is more than MARGIN
-    from where its rounding flips: a patch release or another processor cannot move it."""
+    """Every value the paper hands' recipes round (the shape's edits and the cage written to the
+    file's decimals, the sensing grid) and every value the knitting of the shipped examples and
+    of the reference DAT cases rounds sits clear of where its rounding flips (MARGIN; LAST_BITS
+    for the file's decimals): a patch release or another processor cannot move it."""
     with watch() as found:
         for name, hand in PAPER_HANDS.items():
             design = hand.design()

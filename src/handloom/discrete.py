@@ -29,10 +29,14 @@ from dataclasses import dataclass
 from typing import Final
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 TOLERANCE: Final = 1e-6  # mm: values this close to a rounding boundary are on it (a tie)
 MARGIN: Final = 1e-7  # mm: a value this close to a flip point is unstable (see watch)
+# mm: a value written to a file's decimal places flips only if its last bits move it this far
+# (a perturbation of MARGIN would flip one in ten written to 1e-6 mm; the file's last digit is
+# no stitch)
+LAST_BITS: Final = 1e-10
 
 Label = str | Callable[[], str]
 
@@ -115,6 +119,24 @@ def exceeds(value: float, limit: float, what: Label = "a value") -> bool:
     if _watching.get() is not None and abs(value - flip) < MARGIN:
         _note(what, value, limit, flip, "above" if value > flip else "not above")
     return value > flip
+
+
+def to_decimals(
+    values: ArrayLike, decimals: int, what: str | Callable[[int], str] = "value"
+) -> NDArray[np.float64]:
+    """``values`` (mm) written to ``decimals`` places, as the design file stores them (numpy's
+    rounding, which scales, rounds halves to even and scales back). Watched, a value within
+    :data:`LAST_BITS` of half-way between two written values is noted."""
+    array = np.asarray(values, dtype=np.float64)
+    written: NDArray[np.float64] = np.round(array, decimals)
+    if _watching.get() is not None:
+        half = 0.5 * 10.0**-decimals
+        flat, out = array.reshape(-1), written.reshape(-1)
+        for i in np.flatnonzero(np.abs(np.abs(flat - out) - half) < LAST_BITS):
+            boundary = float(out[i] + np.copysign(half, flat[i] - out[i]))
+            label = what(int(i)) if callable(what) else f"{what} [{int(i)}]"
+            _note(label, float(flat[i]), boundary, boundary, repr(float(out[i])))
+    return written
 
 
 def half_up(numerator: int, denominator: int) -> int:

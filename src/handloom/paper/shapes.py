@@ -11,6 +11,7 @@ from collections.abc import Callable
 import numpy as np
 
 from handloom.design_file import ShapeRecord
+from handloom.discrete import to_decimals
 from handloom.grammar.design import Design
 from handloom.parts.assembly import Assembly, assemble
 from handloom.shape.control_points import Shape, rest_shape
@@ -60,7 +61,9 @@ def _egg_edits(assembly: Assembly) -> tuple[Edit, ...]:
                 continue
             at_end = (points[vertex] - origin) @ along > tip_length / 2
             share = 1.0 if at_end else adapter_length / (adapter_length + tip_length)
-            x, y, z = (round(float(c), 6) for c in points[vertex] + EGG_FLARE * share * toward)
+            moved = points[vertex] + EGG_FLARE * share * toward
+            where = f"egg flare: {tip.name}'s vertex {int(vertex)}"
+            x, y, z = (float(c) for c in to_decimals(moved, 6, where))
             edits.append(Edit("move", vertex=int(vertex), to=(x, y, z)))
     return tuple(edits)
 
@@ -84,7 +87,7 @@ def _water_bottle_edits(assembly: Assembly) -> tuple[Edit, ...]:
             edits.append(Edit("lengthen", part=f"s{n}", by=BOTTLE_LENGTHEN))
         for step, n in enumerate(finger, start=1):
             lean = np.radians(BOTTLE_TURN * step)
-            offset = round(float(length * np.tan(lean)), 2)
+            offset = float(to_decimals(length * np.tan(lean), 2, f"s{n}'s shear"))
             edits.append(Edit("shear", part=f"s{n}", by=offset, direction="through"))
     return tuple(edits)
 

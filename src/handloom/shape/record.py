@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from handloom.design_file import EditRecord, ShapeRecord
+from handloom.discrete import to_decimals
 from handloom.errors import DesignFileError
 from handloom.grammar.design import ROOT
 from handloom.parts.assembly import Assembly
@@ -87,9 +88,13 @@ def record_from_shape(
     cage = {}
     for node_id in shape.moved(assembly):
         index = assembly.cage.index[node_id]
-        cage[assembly.placed[node_id].name] = tuple(
-            (float(x), float(y), float(z)) for x, y, z in np.round(shape.points[index], 6)
-        )
+        name = assembly.placed[node_id].name
+
+        def what(i: int, name: str = name) -> str:
+            return f"$.shape.cage.{name}: vertex {i // 3}, {'xyz'[i % 3]}"
+
+        written = to_decimals(shape.points[index], 6, what)
+        cage[name] = tuple((float(x), float(y), float(z)) for x, y, z in written)
     records = tuple(
         EditRecord(
             op=e.op,
