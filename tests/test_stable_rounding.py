@@ -73,6 +73,10 @@ def test_whole_number_grids_round_halves_up_exactly():
 def test_the_least_of_candidates_within_the_tolerance_is_the_first():
     costs = np.array([[0.0, 0.0], [1e-12, 0.0], [0.0, 1e-12], [2 * TOLERANCE, 0.0], [3.0, 1.0]])
     assert first_least(costs).tolist() == [0, 0, 0, 1, 1]
+    # a preference decides among ties only: the middle side of three (left, palmar, right)
+    prefer = np.array([11.0, 0.0])
+    assert first_least(costs, prefer=prefer).tolist() == [1, 1, 1, 1, 1]
+    assert first_least(np.array([[0.0, 2 * TOLERANCE]]), prefer=prefer).tolist() == [0]
 
 
 def test_watching_names_a_value_at_its_flip_point_and_nothing_else():

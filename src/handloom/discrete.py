@@ -10,7 +10,8 @@ operations, which a library's patch release or the processor changes.
 So every rounding here has a stated tolerance, :data:`TOLERANCE` (1e-6 mm: the design file
 keeps cage vertices to 1e-6 mm, far finer than a yarn or a printer can tell). A value within it
 of a boundary *is on* the boundary, and a tie goes one fixed way: up (to the larger index) when
-rounding, to the first candidate when choosing the least. A result then only flips where a value
+rounding, to the caller's preference and then the first candidate when choosing the least.
+A result then only flips where a value
 is :data:`TOLERANCE` short of a boundary (its *flip point*), where nothing in the geometry puts
 it: inputs perturbed by far less than the tolerance give the same stitches, needles and programs.
 
@@ -148,13 +149,20 @@ def half_up(numerator: int, denominator: int) -> int:
 
 
 def first_least(
-    costs: NDArray[np.float64], what: Callable[[int], str] | None = None
+    costs: NDArray[np.float64],
+    what: Callable[[int], str] | None = None,
+    prefer: NDArray[np.float64] | None = None,
 ) -> NDArray[np.int64]:
-    """For each row of ``costs`` (n, m; mm), the first column whose cost is within
-    :data:`TOLERANCE` of the row's least: a tie goes to the earliest candidate."""
+    """For each row of ``costs`` (n, m; mm), the column whose cost is within :data:`TOLERANCE`
+    of the row's least; among such ties the one of least ``prefer`` (m,), if given, and then the
+    earliest."""
     costs = np.asarray(costs, dtype=np.float64)
     least = costs.min(axis=1, keepdims=True)
-    chosen: NDArray[np.int64] = np.argmax(costs <= least + TOLERANCE, axis=1).astype(np.int64)
+    tied = costs <= least + TOLERANCE
+    if prefer is not None:
+        rank = np.where(tied, np.asarray(prefer, dtype=np.float64)[None, :], np.inf)
+        tied &= rank <= rank.min(axis=1, keepdims=True)
+    chosen: NDArray[np.int64] = np.argmax(tied, axis=1).astype(np.int64)
     if _watching.get() is not None:
         # a candidate near the edge of the tie band falls in or out of it under a perturbation
         near = np.abs(costs - (least + TOLERANCE)) < MARGIN

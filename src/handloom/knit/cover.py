@@ -332,8 +332,10 @@ def pattern_points_to_hand(
         return f"cover {pattern.cover.name}: the patch of the point {points[row].tolist()}"
 
     # a point on the line between two patches (a stitch centred on the edge of a side) is a
-    # tie: it goes to the first patch, whichever side of the line the last bit puts it
-    best = first_least(strays, what)
+    # tie, whichever side of the line the last bit puts it: it goes to the patch nearer the
+    # middle of the pattern across (the palmar side of left, palmar, right), then the first
+    middle = np.array([abs(float(p.flat[:, 0].mean())) for p in pattern.patches])
+    best = first_least(strays, what, prefer=middle)
     rows = np.arange(len(points))
     best_u, best_v = us[rows, best], vs[rows, best]
     u, v = np.clip(best_u, 0, 1)[:, None], np.clip(best_v, 0, 1)[:, None]

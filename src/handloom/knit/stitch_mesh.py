@@ -133,12 +133,13 @@ def _course_span(pattern: Pattern, y: float, course: int = 0) -> tuple[float, fl
 
 
 def _refuse_lagging(
-    pattern: Pattern, courses: list[Course], spans: list[tuple[float, float]], h: float
+    pattern: Pattern, courses: list[Course], spans: list[tuple[float, float]], h: float, w: float
 ) -> None:
     """Refuse a cover whose knitting cannot keep within a stitch of its pattern's width (spans
     in needles): the shape changes faster than the edges can be shaped."""
     for course, (left, right) in zip(courses, spans, strict=True):
-        if abs(course.count - (right - left)) <= 1:
+        off = f"cover {pattern.cover.name}: course {course.index}, its width off the pattern's"
+        if not exceeds(abs(course.count - (right - left)) * w, w, off):
             continue
         k = course.index
         gap = {"left": course.left - left, "right": right - (course.right + 1)}
@@ -174,7 +175,7 @@ def stitch_mesh(pattern: Pattern, gauge: Gauge | None = None) -> StitchMesh:
         )
     offset = NEEDLE_MARGIN - min(t[0] for t in targets)
     courses = shape_edges([(a + offset, b + offset) for a, b in targets])
-    _refuse_lagging(pattern, courses, [(a / w + offset, b / w + offset) for a, b in spans], h)
+    _refuse_lagging(pattern, courses, [(a / w + offset, b / w + offset) for a, b in spans], h, w)
     widest = max(c.right for c in courses) + NEEDLE_MARGIN
     if widest > BED_NEEDLES:
         raise CoverError(
