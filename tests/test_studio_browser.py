@@ -226,17 +226,36 @@ def _drawn_arrow(picture: Path, origin: np.ndarray, tip: np.ndarray) -> np.ndarr
     return np.asarray(on_arrow[np.argmin(np.linalg.norm(on_arrow - aim, axis=1))] + 0.5)
 
 
+# whether the page gave the mouse to a 3D handle: drei's gizmos capture the pointer on the
+# canvas in their own pointerdown (a press on a part, or on nothing, captures nothing); the
+# mouse is Chromium's pointer 1
+HELD_BY_A_HANDLE = (
+    "() => [...document.querySelectorAll('canvas')].some(c => c.hasPointerCapture(1))"
+)
+LOOKS = 3  # screenshots that must miss the arrow (past SLOW) before it is called never drawn
+PRESSES = 4  # presses where the arrow is drawn that may take no handle before the test fails
+
+
 def _grab(page, view: TabView, vertex: int, evidence: Path) -> tuple[np.ndarray, np.ndarray]:
     """Press the mouse on a handle's x arrow, held, until the tab says the drag began:
     (where the mouse went down, the screen direction outward from the other points, one pixel
     long). The press is made only where a screenshot (kept in ``evidence``) shows the arrow,
-    near where the tab's settled camera puts it, and made again until the drag begins (the
-    handle may not be drawn yet). It is made with Shift held and not moved until the drag
-    began, so a press that misses is harmless: a part's click takes no modifier (the press
-    selects nothing), the camera turns only on a move, and the handle drags the same."""
+    near where the tab's settled camera puts it (looked at again until it does: the handle may
+    not be drawn yet). It is made with Shift held and not moved until the drag began, so a
+    press that misses is harmless: a part's click takes no modifier (the press selects
+    nothing), the camera turns only on a move, and the handle drags the same.
+
+    Whether a press took a handle is asked of the page once the browser has handled it (a
+    handle holds the pointer), not guessed from the server's silence after a fixed time: on a
+    loaded machine the drag's start reaches the server seconds after the press, and a press
+    given up too soon is let go and made again, each try (a screenshot takes 15-25 s at a load
+    of 12 on two cores) as slow as the last. A press that took the handle is waited for at
+    the server (its drag's start) as long as any other wait; the arrow is looked for at least
+    ``LOOKS`` times, however slow each look."""
     state = view.state
     deadline = time.time() + SLOW
     tries: list[str] = []
+    presses = 0
     while True:
         assert not view.closed, f"the tab's connection closed (it came back as a new tab); {tries}"
         assert vertex in view.shape.handles, f"the handle of {vertex} is gone; {tries}"
@@ -252,21 +271,28 @@ def _grab(page, view: TabView, vertex: int, evidence: Path) -> tuple[np.ndarray,
         grip = _drawn_arrow(picture, origin, tip)
         tries.append(f"{picture.name}: the arrow from {origin.round(1)} to {tip.round(1)} "
                      f"(camera at {camera.position.round(4)}), drawn at {grip}")  # fmt: skip
-        if grip is not None:
-            page.mouse.move(*grip)
-            page.keyboard.down("Shift")
-            page.mouse.down()
-            pressed = time.time()
-            while view.shape.dragging is None and time.time() < min(pressed + 10, deadline):
-                time.sleep(0.1)
-            page.keyboard.up("Shift")
+        if grip is None:  # not drawn yet, or not where the camera puts it
+            assert time.time() < deadline or len(tries) < LOOKS, (
+                f"the handle's arrow was never drawn where the camera puts it: {tries}"
+            )
+            time.sleep(0.5)
+            continue
+        page.mouse.move(*grip)
+        page.keyboard.down("Shift")
+        page.mouse.down()  # returns once the page has handled the press
+        held = page.evaluate(HELD_BY_A_HANDLE)
+        page.keyboard.up("Shift")
+        if held:
+            _wait(lambda: view.shape.dragging is not None, "the drag's start at the server")
             if view.shape.dragging == vertex:
                 outward = 1.0 if start[0] > state.shape.points[:, 0].mean() else -1.0
                 return grip, outward * (tip - origin) / np.linalg.norm(tip - origin)
-            tries[-1] += f", dragging {view.shape.dragging}"
-            page.mouse.up()  # it missed (or took a handle in front): nothing moved
-        assert time.time() < deadline, f"the handle was never grabbed: {tries}"
-        time.sleep(0.5)
+            tries[-1] += f", took the handle of {view.shape.dragging}"
+        else:
+            tries[-1] += ", the press took no handle"
+        page.mouse.up()  # it missed (or took a handle in front): nothing moved
+        presses += 1
+        assert presses < PRESSES, f"the handle was never grabbed: {tries}"
 
 
 def _choose_rule(page, rule: str, preview: str, option: str | None = None) -> None:
