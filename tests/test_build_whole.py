@@ -9,8 +9,8 @@ import os
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
 
+from cli_helpers import run, runner
 from conftest import ROOT
 from handloom import files
 from handloom.cli import app
@@ -18,15 +18,8 @@ from handloom.errors import HandloomError
 from handloom.files import staged_folder
 from handloom.sim import in_build
 
-runner = CliRunner()
 WING = ROOT / "examples" / "wing_screw.json"
 FAST = ("--no-pictures", "--no-check-knitting")
-
-
-def run(*args: str | Path, code: int = 0) -> str:
-    result = runner.invoke(app, [str(a) for a in args], catch_exceptions=False)
-    assert result.exit_code == code, result.output
-    return result.output
 
 
 def _tree(folder: Path) -> dict[str, bytes]:

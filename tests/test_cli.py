@@ -6,19 +6,10 @@ import json
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
 
+from cli_helpers import run
 from conftest import ROOT
-from handloom.cli import app
 from handloom.design_file import load_design
-
-runner = CliRunner()
-
-
-def run(*args: str | Path, code: int = 0) -> str:
-    result = runner.invoke(app, [str(a) for a in args], catch_exceptions=False)
-    assert result.exit_code == code, result.output
-    return result.output
 
 
 @pytest.mark.parametrize("name", ["egg", "wing_screw", "water_bottle", "scissors"])

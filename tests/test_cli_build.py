@@ -11,19 +11,10 @@ import numpy as np
 import pytest
 import trimesh
 from PIL import Image
-from typer.testing import CliRunner
 
+from cli_helpers import run
 from conftest import ROOT
-from handloom.cli import app
 from handloom.make.slicer import SlicerError, find_slicer, parse_gcode_estimates
-
-runner = CliRunner()
-
-
-def run(*args: str | Path, code: int = 0) -> str:
-    result = runner.invoke(app, [str(a) for a in args], catch_exceptions=False)
-    assert result.exit_code == code, result.output
-    return result.output
 
 
 def test_build_writes_the_package_and_reports_progress(tmp_path: Path) -> None:

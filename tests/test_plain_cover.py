@@ -7,21 +7,12 @@ from __future__ import annotations
 
 import csv
 import json
-from pathlib import Path
 
 import mujoco
-from typer.testing import CliRunner
 
-from handloom.cli import app
+from cli_helpers import run
 
-runner = CliRunner()
 PLAIN = ("finger2", "finger3")
-
-
-def run(*args: str | Path, code: int = 0) -> str:
-    result = runner.invoke(app, [str(a) for a in args], catch_exceptions=False)
-    assert result.exit_code == code, result.output
-    return result.output
 
 
 def test_a_plain_cover_builds_simulates_and_a_task_that_reads_it_is_refused(tmp_path):

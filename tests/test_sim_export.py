@@ -5,14 +5,12 @@ from __future__ import annotations
 
 import csv
 import json
-from pathlib import Path
 
 import mujoco
 import pytest
-from typer.testing import CliRunner
 
+from cli_helpers import run
 from conftest import ROOT
-from handloom.cli import app
 from handloom.grammar.design import empty_design
 from handloom.grammar.rules import reference_grammar
 from handloom.make.build import IncompleteDesign
@@ -23,18 +21,10 @@ from handloom.sim.from_design import design_sim_model
 from handloom.sim.model import SimModelError
 from sim_hands import design_of
 
-runner = CliRunner()
-
 
 @pytest.fixture(autouse=True)
 def _cache_in_tmp(tmp_path, monkeypatch):
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
-
-
-def run(*args: str | Path, code: int = 0) -> str:
-    result = runner.invoke(app, [str(a) for a in args], catch_exceptions=False)
-    assert result.exit_code == code, result.output
-    return result.output
 
 
 def test_sim_export_writes_mjcf_urdf_and_meshes(tmp_path):
