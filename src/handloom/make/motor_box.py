@@ -6,19 +6,44 @@ The geometry is ``parts/box_layout.py`` (where the servos and cables go) and
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import trimesh
 
 from handloom.make.bom import BomRow
 from handloom.make.render import GREY, YELLOW, Colour
+from handloom.parts import solids
 from handloom.parts.assembly import Assembly
-from handloom.parts.box_layout import BoxCable, BoxLayout, bend_radii, cable_path, layout_box
-from handloom.parts.box_solids import box_solids, servo_envelope, split_box, swept_envelope
+from handloom.parts.box_layout import (
+    FACE_Y,
+    BoxCable,
+    BoxLayout,
+    bend_radii,
+    cable_path,
+    layout_box,
+)
+from handloom.parts.box_mount import (
+    IN_PLANE,
+    NECK_DROP,
+    TIER_GAP,
+    BoxMount,
+    jog_path,
+    min_depth,
+    neck_solid,
+)
+from handloom.parts.box_solids import (
+    BoxSolids,
+    box_solids,
+    servo_envelope,
+    swept_envelope,
+    wrist_holes,
+)
+from handloom.parts.box_split import split_box
 from handloom.parts.cable_checks import blocked_cables
 from handloom.parts.cables import Cable
 from handloom.parts.checks import INTERSECTION_TOLERANCE, intersections, lay_flat
+from handloom.parts.component_geometry import PALM_Z
 from handloom.parts.dimensions import DIMENSIONS, Printer
 from handloom.parts.frames import apply
 from handloom.parts.motor_specs import (
@@ -53,32 +78,66 @@ class MotorBox:
     servos: dict[str, Solid]  # each servo with its spool at rest, by joint
     swept: dict[str, Solid]  # each servo over its whole travel
     turns: tuple[float, ...]  # each spool's horn screws, turned
-    placement: np.ndarray  # the wrist's frame → the hand's
+    placement: np.ndarray  # the box's frame (the layout's) → the hand's
+    mount: BoxMount  # the box's frame in the wrist's: under the wrist face, or behind the palm
+    wrist: np.ndarray  # the wrist's frame → the hand's
 
 
 def _moved(solid: Solid, placement: np.ndarray) -> Solid:
     return solid.transform(np.asarray(placement)[:3, :].tolist())
 
 
+def _hand_vertices(parts: PartsResult, from_hand: np.ndarray) -> np.ndarray:
+    """Every vertex of the hand's printed parts, in the wrist's frame."""
+    points = [np.asarray(p.solid.to_mesh().vert_properties)[:, :3] for p in parts.parts]
+    return apply(from_hand, np.vstack(points)) if points else np.zeros((0, 3))
+
+
+def _bounds(made: BoxSolids) -> tuple[np.ndarray, np.ndarray]:
+    boxes = np.array([s.bounding_box() for s in (made.box, *made.spools, *made.straps)])
+    return boxes[:, :3].min(axis=0), boxes[:, 3:].max(axis=0)
+
+
+def _in_the_way(hand: np.ndarray, made: BoxSolids) -> bool:
+    """Does any of the hand reach into the box laid right under the wrist face?"""
+    lo, hi = _bounds(made)
+    inside = np.all((hand > lo + 0.01) & (hand < hi - 0.01), axis=1)
+    return bool(np.any(inside & (hand[:, 1] < FACE_Y - 0.01)))
+
+
 def motor_box(assembly: Assembly, parts: PartsResult, flange: Flange, printer: Printer) -> MotorBox:
-    """The box for the design: one servo per driven joint, in the wrist's frame moved to where
-    the wrist is; cut in two halves pinned together if it does not fit ``printer`` whole."""
+    """The box for the design: one servo per driven joint, right under the wrist face or, where
+    the hand reaches down there, in a tier behind the palm on a neck (``parts/box_mount``);
+    cut into as many pieces as ``printer`` needs, pinned together."""
     wrist = next(p for p in assembly.placed.values() if p.node.parent is None)
-    to_hand = np.asarray(wrist.placement, dtype=np.float64)
-    from_hand = np.asarray(np.linalg.inv(to_hand), dtype=np.float64)
+    to_wrist_hand = np.asarray(wrist.placement, dtype=np.float64)
+    from_hand = np.asarray(np.linalg.inv(to_wrist_hand), dtype=np.float64)
     local = tuple(
         Cable(c.joint, c.side, apply(from_hand, c.path), c.nodes) for c in parts.routing.cables
     )
     joints = [j.node for j in assembly.joints if j.driven]
     layout = layout_box(joints, local)
     made = box_solids(layout, flange)
+    mount = IN_PLANE
+    hand = _hand_vertices(parts, from_hand)
+    if _in_the_way(hand, made):
+        first = BoxMount(NECK_DROP, min_depth())
+        jog = float(np.linalg.norm(np.diff(jog_path(0.0, 0.0, first), axis=0), axis=1).sum())
+        layout = layout_box(joints, local, extra_length=2 * jog)
+        made = box_solids(layout, flange)
+        top = float(_bounds(made)[1][2])
+        lowest = float(hand[:, 2].min()) if len(hand) else -PALM_Z
+        mount = BoxMount(NECK_DROP, max(min_depth(), top - lowest + TIER_GAP))
+        neck = _moved(neck_solid(mount, wrist_holes()), np.linalg.inv(mount.matrix()))
+        made = replace(made, box=solids.union([made.box, neck]))
+    to_hand = to_wrist_hand @ mount.matrix()
     named = [PrintPart(BOX_PART, _moved(made.box, to_hand), (BOX_PART,))]
     pins: list[Solid] = []
     if lay_flat(to_trimesh(made.box), printer) is None:
-        left, right, local_pins = split_box(made.box, layout, flange)
+        pieces, local_pins = split_box(made.box, layout, flange, printer)
         named = [
-            PrintPart(f"{BOX_PART}-left", _moved(left, to_hand), (BOX_PART,)),
-            PrintPart(f"{BOX_PART}-right", _moved(right, to_hand), (BOX_PART,)),
+            PrintPart(f"{BOX_PART}-{name}", _moved(piece, to_hand), (BOX_PART,))
+            for name, piece in pieces
         ]
         pins = [_moved(p, to_hand) for p in local_pins]
     for motor, strap, spool in zip(layout.motors, made.straps, made.spools, strict=True):
@@ -92,7 +151,8 @@ def motor_box(assembly: Assembly, parts: PartsResult, flange: Flange, printer: P
         for side in ("flexor", "extensor"):
             c = cable_path(motor, side)
             name = KNUCKLE_SIDES[side] if motor.joint in named_as else side
-            cables.append(BoxCable(c.joint, name, apply(to_hand, c.path), c.anchor_points))
+            path = apply(to_wrist_hand, through_neck(c.path, mount))
+            cables.append(BoxCable(c.joint, name, path, c.anchor_points))
     return MotorBox(
         flange,
         layout,
@@ -103,7 +163,19 @@ def motor_box(assembly: Assembly, parts: PartsResult, flange: Flange, printer: P
         {m.joint: _moved(swept_envelope(m, layout), to_hand) for m in layout.motors},
         made.screw_circle_turns,
         to_hand,
+        mount,
+        to_wrist_hand,
     )
+
+
+def through_neck(path: np.ndarray, mount: BoxMount) -> np.ndarray:
+    """A cable's way in the box's frame, into the wrist's frame and on through the neck to
+    the palm's wrist face."""
+    moved = apply(mount.matrix(), path)
+    if not mount.tiered:
+        return moved
+    jog = jog_path(float(path[-1, 0]), float(path[-1, 2]), mount)
+    return np.vstack([moved[:-1], jog])
 
 
 def box_problems(box: MotorBox, hand: dict[str, Solid]) -> list[str]:
@@ -152,7 +224,7 @@ def box_problems(box: MotorBox, hand: dict[str, Solid]) -> list[str]:
 
 def _hand_from_box(box: MotorBox, far: BoxCable) -> np.ndarray:
     """``far``'s path past its anchor, from the wrist's frame into the hand's."""
-    return apply(box.placement, far.path[far.anchor_points :])
+    return apply(box.wrist, through_neck(far.path, box.mount)[far.anchor_points :])
 
 
 def _overlaps(solid: Solid, others: dict[str, Solid], exclude: str) -> list[tuple[str, float]]:

@@ -121,12 +121,23 @@ def _planes(per_side: int) -> tuple[list[float], float]:
     if pitch < BOX.cable_pitch_min:
         most = 2 * (int(2 * reach / BOX.cable_pitch_min) + 1) // 2
         raise BoxLayoutError(
-            f"{2 * count} cables on one side of the wrist's {D.mount_cable_hole:g} mm cable "
+            f"{count} cables on one side of the wrist's {D.mount_cable_hole:g} mm cable "
             f"hole: at most {most} fit side by side on each of its two guide edges "
             f"({BOX.cable_pitch_min:g} mm apart), so the box drives at most {most} joints; "
             "lock some joints"
         )
     return [(k - (count - 1) / 2) * pitch for k in range(count)], pitch
+
+
+def most_servos() -> int:
+    """The most servos a box drives: as many per side as the guide edges pass cables."""
+    per_side = 1
+    while True:
+        try:
+            _planes(per_side + 1)
+        except BoxLayoutError:
+            return 2 * per_side
+        per_side += 1
 
 
 def travel_for(loop_length: float) -> float:
@@ -354,11 +365,15 @@ def _apart(motor: MotorPlace) -> MotorPlace:
 
 
 def layout_box(
-    joints: list[str], cables: tuple[Cable, ...], max_radius: float = 400.0
+    joints: list[str],
+    cables: tuple[Cable, ...],
+    max_radius: float = 400.0,
+    extra_length: float = 0.0,
 ) -> BoxLayout:
     """The tightest fan of one servo per driven joint (``joints`` in order, alternately left
     and right of the guide) whose tracks clear each other and the wrist plate and whose
-    cables clear every other track, over every servo's whole travel."""
+    cables clear every other track, over every servo's whole travel. ``extra_length``: what
+    each loop runs outside the box and the hand (both ways through a neck)."""
     if not joints:
         return BoxLayout((), 0.0, BOX.cable_pitch)
     sides = [-1 if i % 2 == 0 else 1 for i in range(len(joints))]
@@ -374,7 +389,7 @@ def layout_box(
         toward = (lip_centre(side) - spool) / radius
         # The loop: both routed cables, both ways through the box, the wrap on the spool.
         through_box = 2 * (radius + GROOVE_RADIUS * math.radians(BOX.wrap_degrees))
-        travel = travel_for(routed.get(joint, 0.0) + through_box)
+        travel = travel_for(routed.get(joint, 0.0) + through_box + extra_length)
         return MotorPlace(
             joint, side, angle, spool, toward, travel, (planes[k], planes[k + per_side])
         )

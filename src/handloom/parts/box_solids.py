@@ -272,30 +272,3 @@ def box_solids(layout: BoxLayout, flange: Flange) -> BoxSolids:
         tuple(s for s, _ in spools),
         tuple(t for _, t in spools),
     )
-
-
-def split_points(layout: BoxLayout, flange: Flange) -> list[tuple[float, float]]:
-    """(y, z) of the dowel pins across the cut of a box split at x = 0: two in the back plate
-    beyond the flange's screws, two in the wrist plate below its cable slot."""
-    back = back_plate_y(layout) - BOX.back_plate / 2
-    zc = flange_centre_z(flange)
-    reach = max(flange.pitch_circle / 2 + 6.0, 14.0)
-    wrist = PLATE_BOTTOM + BOX.wrist_plate / 2
-    return [(back, zc - reach), (back, zc + reach), (wrist, FLOOR_BOTTOM + 8.0),
-            (wrist, (FLOOR_BOTTOM - SLOT_HALF_Z) / 2)]  # fmt: skip
-
-
-def split_box(box: Solid, layout: BoxLayout, flange: Flange) -> tuple[Solid, Solid, list[Solid]]:
-    """The box cut at x = 0 into a left and a right half, with holes for the dowel pins that
-    line them up (the palm's screws and the arm's flange screws hold both halves together)."""
-    depth = D.split_pin_length / 2 + D.split_pin_hole_extra
-    holes, pins = [], []
-    for y, z in split_points(layout, flange):
-        holes.append(solids.cylinder((-depth, y, z), (depth, y, z), D.split_pin_hole_diameter / 2))
-        half = D.split_pin_length / 2
-        pins.append(solids.cylinder((-half, y, z), (half, y, z), D.split_pin_diameter / 2))
-    drilled = solids.subtract(box, holes)
-    big = 1000.0
-    left = drilled ^ solids.box((-big, -big, -big), (0.0, big, big))
-    right = drilled ^ solids.box((0.0, -big, -big), (big, big, big))
-    return left, right, pins

@@ -20,19 +20,26 @@ from handloom.grammar.derivation import (
     check_step,
 )
 from handloom.grammar.design import Design, Step
-from handloom.parts.assembly import Assembly
+from handloom.parts.assembly import Assembly, assemble
+from handloom.parts.box_limits import box_limit
 from handloom.parts.collisions import change_collides
 
 
 class StepCollides(RuleNotApplicable):
-    """The rule applies, but the parts it adds would overlap parts already there."""
+    """The rule applies, but the parts it adds would overlap parts already there, or leave the
+    hand with no motor box that can drive it."""
 
 
 def collision_of(updated: Design, change: Change, assembly: Assembly | None = None) -> str | None:
-    """Why the parts ``change`` made would not fit in ``updated``, or None (``assembly``: the
-    updated design's, if it is already assembled). Also the veto of a random derivation that
-    keeps to what ``rules`` offers."""
-    return change_collides(updated, changed_parts(change), assembly)
+    """Why the parts ``change`` made would not fit in ``updated`` (they collide, or no motor box
+    could drive the hand: ``parts/box_limits``), or None (``assembly``: the updated design's,
+    if it is already assembled). Also the veto of a random derivation that keeps to what
+    ``rules`` offers."""
+    added = changed_parts(change)
+    if not added:
+        return None
+    assembly = assembly or assemble(updated)
+    return change_collides(updated, added, assembly) or box_limit(updated, assembly, added)
 
 
 def refuse_collision(updated: Design, change: Change, assembly: Assembly | None = None) -> None:
