@@ -122,9 +122,7 @@ def _channel(mount: BoxMount) -> Solid:
 def neck_solid(mount: BoxMount, screw_holes: list[tuple[float, float]]) -> Solid:
     """The neck in the wrist frame: its top plate (with the palm's screw holes at (x, z)) and
     the narrow body down to the box's wrist plate, the cable channel cut through both."""
-    plate = solids.box(
-        (-NECK_HALF_X, FACE_Y - NECK_PLATE, -PALM_Z), (NECK_HALF_X, FACE_Y, PALM_Z)
-    )
+    plate = solids.box((-NECK_HALF_X, FACE_Y - NECK_PLATE, -PALM_Z), (NECK_HALF_X, FACE_Y, PALM_Z))
     bottom = BOTTOM_PLANE - mount.depth - CHANNEL_MARGIN - D.min_wall - 2.0
     body = solids.box(
         (-NECK_BODY_HALF_X, FACE_Y - mount.drop - 1.0, bottom),

@@ -2,22 +2,27 @@
 
 The first cut is at x = 0, through the middle of the wrist plate and the back plate, with two
 dowel pins across it in each plate (the palm's four screws and the arm's flange screws then
-hold the two middle pieces). Boxes wider than that still leaves for the printer are cut again,
-at the same distance apart on both sides, outside both plates: there, where only the floor and
-the rim are, each cut is pinned through a **foot** under the floor, a block that straddles the
-cut, as thick as a pin needs, at the front and the back of the floor. Each outer piece is held
-by its pins and a drop of epoxy in each hole.
+hold the two middle pieces). A box that still does not fit is cut again on each side
+**between two neighbouring tracks**: from the rim along the line halfway between them, toward
+the guide, to just short of the tracks' near ends, then round them (an arc about the guide's
+edge) and straight out of the box's open top beside the wrist plate. Such a cut crosses only
+the floor, never a rail, a post or a plate, and so leaves no sliver where a wall meets it at a
+slant. Each cut is pinned through **feet** under the floor: blocks that straddle the cut, as
+thick as a pin needs, two on its straight part and one on its arc; the outer pieces are held by
+their pins and a drop of epoxy in each hole.
 """
 
 from __future__ import annotations
 
-from itertools import pairwise
+import math
+from itertools import combinations, pairwise
 
+import manifold3d
 import numpy as np
 
 from handloom.errors import HandloomError
 from handloom.parts import solids
-from handloom.parts.box_layout import PLATE_BOTTOM, BoxLayout
+from handloom.parts.box_layout import FACE_Y, PLATE_BOTTOM, BoxLayout, footprint, lip_centre
 from handloom.parts.box_solids import (
     FLOOR_BOTTOM,
     PLATE_HALF,
@@ -28,14 +33,14 @@ from handloom.parts.box_solids import (
 from handloom.parts.checks import lay_flat
 from handloom.parts.dimensions import DIMENSIONS as D
 from handloom.parts.dimensions import Printer
-from handloom.parts.motor_specs import BOX, Flange
+from handloom.parts.motor_specs import BOX, SERVO, Flange
 from handloom.parts.print_parts import to_trimesh
 from handloom.parts.solids import Solid
 
+Vec = np.ndarray
 FOOT_HEIGHT = 6.0  # below the floor: a pin's hole with a wall above and below it
-FOOT_WIDTH = 10.0  # along y
-FOOT_INSET = 9.0  # the feet's centres from the floor's front and back, along y
-MOST_PIECES = 12
+FOOT_WIDTH = 10.0  # along the cut
+TRACK_CLEARANCE = 1.0  # the cut from any track's outline, at the least
 BIG = 1000.0
 
 
@@ -54,76 +59,133 @@ def split_points(layout: BoxLayout, flange: Flange) -> list[tuple[float, float]]
             (wrist, (FLOOR_BOTTOM - SLOT_HALF_Z) / 2)]  # fmt: skip
 
 
-def _pin(x: float, y: float, z: float) -> tuple[Solid, Solid]:
-    """A pin across the cut at x, and its hole."""
+def _pin_across(at: Vec, normal: Vec, z: float) -> tuple[Solid, Solid]:
+    """A dowel pin across a cut at ``at`` (x, y), along the cut's ``normal``, and its hole."""
     depth = D.split_pin_length / 2 + D.split_pin_hole_extra
     half = D.split_pin_length / 2
-    hole = solids.cylinder((x - depth, y, z), (x + depth, y, z), D.split_pin_hole_diameter / 2)
-    pin = solids.cylinder((x - half, y, z), (x + half, y, z), D.split_pin_diameter / 2)
+    a, b = (np.array([*(at + s * normal), z]) for s in (-1, 1))
+    c = np.array([*at, z])
+    hole = solids.cylinder(c + (a - c) * depth / 1.0, c + (b - c) * depth / 1.0,
+                           D.split_pin_hole_diameter / 2)  # fmt: skip
+    pin = solids.cylinder(c + (a - c) * half, c + (b - c) * half, D.split_pin_diameter / 2)
     return pin, hole
 
 
-def _floor_span(box: Solid, x: float) -> tuple[float, float]:
-    """The floor's extent along y where the cut at x crosses it (from the box's own faces)."""
-    mesh = to_trimesh(box)
-    section = mesh.section(plane_origin=[x, 0.0, FLOOR_BOTTOM + 1.0], plane_normal=[1, 0, 0])
-    if section is None:
-        raise BoxSplitError(f"the motor box has no floor at x = {x:.0f} mm to pin a cut through")
-    ys = np.asarray(section.vertices)[:, 1]
-    return float(ys.min()), float(ys.max())
+def _foot(at: Vec, normal: Vec) -> tuple[Solid, Solid, Solid]:
+    """A foot under the floor straddling a cut at ``at``: the block, its pin, the pin's hole."""
+    along = np.array([-normal[1], normal[0]])
+    half = D.split_pin_length / 2 + D.split_pin_hole_extra + 3.0
+    corners = [at + sn * half * normal + sa * FOOT_WIDTH / 2 * along
+               for sn in (-1, 1) for sa in (-1, 1)]  # fmt: skip
+    points = [[*c, z] for c in corners for z in (FLOOR_BOTTOM - FOOT_HEIGHT, FLOOR_BOTTOM + 0.01)]
+    pin, hole = _pin_across(at, normal, FLOOR_BOTTOM - FOOT_HEIGHT / 2 + 1.0)
+    return solids.hull(np.array(points)), pin, hole
 
 
-def _outer_cuts(box: Solid, layout: BoxLayout, flange: Flange, pieces_a_side: int) -> list[float]:
-    """The cuts outside both plates (x > 0; mirrored), ``pieces_a_side`` - 1 of them, evenly
-    spaced from the plates' edge to the box's side."""
-    if pieces_a_side <= 1:
-        return []
-    lo, hi = np.asarray(box.bounding_box())[[0, 3]]
-    reach = max(abs(float(lo)), abs(float(hi)))
-    plates = max(flange.outer / 2 + 4.0, PLATE_HALF) + D.split_pin_length / 2 + 2.0
-    step = max(reach / pieces_a_side, (reach - plates) / (pieces_a_side - 1) if reach > plates
-               else 0.0)  # fmt: skip
-    first = max(plates, reach - step * (pieces_a_side - 1))
-    return [first + step * k for k in range(pieces_a_side - 1)]
+def _sector(side: int, angle: float, inner: float) -> tuple[manifold3d.CrossSection, list]:
+    """The floor beyond the cut between two tracks of ``side``: the region past the line at
+    ``angle`` (degrees from straight down, about the guide's edge), outside the arc of radius
+    ``inner`` and on out of the box's top; and where its feet go ((x, y), normal)."""
+    lip = lip_centre(side)
+
+    def at(a: float, r: float) -> Vec:
+        t = math.radians(a)
+        return np.asarray(lip + r * np.array([side * math.sin(t), -math.cos(t)]))
+
+    arc = [at(a, inner) for a in np.linspace(angle, 95.0, 12)]
+    top = FACE_Y + 50.0
+    outline = [at(angle, BIG), *arc, np.array([arc[-1][0], top]), np.array([side * BIG, top]),
+               np.array([side * BIG, -BIG])]  # fmt: skip
+    if side > 0:
+        outline = outline[::-1]
+    region = manifold3d.CrossSection([np.array(outline).tolist()], manifold3d.FillRule.NonZero)
+    t = math.radians(angle)
+    radial = np.array([side * math.sin(t), -math.cos(t)])
+    normal = np.array([-radial[1], radial[0]]) * side
+    middle = math.radians((angle + 95.0) / 2)
+    feet = [(at(angle, inner + f), normal) for f in (12.0, 45.0)]
+    feet.append((at((angle + 95.0) / 2, inner), np.array([side * math.sin(middle),
+                                                         -math.cos(middle)])))  # fmt: skip
+    return region, feet
 
 
-def _cut(
-    box: Solid, middle: list[tuple[float, float]], cuts: list[float]
-) -> tuple[list[Solid], list[Solid]]:
-    """The box with its feet and pin holes, cut at x = 0 (pinned at ``middle``'s (y, z)) and
-    at ±``cuts``: the pieces from -x to +x, and the pins."""
+def _cut_angles(layout: BoxLayout, side: int) -> list[float]:
+    """The angles halfway between neighbouring tracks of ``side``, from the guide outward."""
+    angles = sorted(m.angle for m in layout.motors if m.side == side)
+    return [(a + b) / 2 for a, b in pairwise(angles)]
+
+
+def _inner_radius(layout: BoxLayout) -> float:
+    """Just short of the tracks' near ends."""
+    return layout.radius - SERVO.horn_from_end - 1.0 - 2.0
+
+
+def _clear(region: manifold3d.CrossSection, layout: BoxLayout, flange: Flange) -> bool:
+    """Does the cut's region keep off every track but those wholly inside it, and off both
+    plates?"""
+    grown = region.offset(TRACK_CLEARANCE, manifold3d.JoinType.Round)
+    shrunk = region.offset(-TRACK_CLEARANCE, manifold3d.JoinType.Round)
+    for motor in layout.motors:
+        track = manifold3d.CrossSection([footprint(motor).tolist()], manifold3d.FillRule.NonZero)
+        area = track.area()
+        inside = (track ^ shrunk).area()
+        touches = (track ^ grown).area()
+        if touches > 1e-6 and abs(inside - area) > 1e-6:
+            return False
+    half = max(flange.outer / 2 + 4.0, PLATE_HALF)
+    back = back_plate_y(layout) - BOX.back_plate - 20.0
+    plates = manifold3d.CrossSection.square([2 * half, FACE_Y - back]).translate([-half, back])
+    return bool((plates ^ grown).area() < 1e-6)
+
+
+Pieces = tuple[list[tuple[str, Solid]], list[Solid]]
+
+
+def _pieces(
+    box: Solid, layout: BoxLayout, flange: Flange, cuts: dict[int, tuple[float, ...]]
+) -> Pieces:
+    """The box cut at x = 0 and, on each side, between the tracks at ``cuts[side]``'s angles
+    (ascending): named pieces from -x to +x, and the pins."""
     feet, holes, pins = [], [], []
-    for y, z in middle:
-        pin, hole = _pin(0.0, y, z)
+    for y, z in split_points(layout, flange):
+        pin, hole = _pin_across(np.array([0.0, y]), np.array([1.0, 0.0]), z)
         pins.append(pin)
         holes.append(hole)
-    for sign in (-1, 1):
-        for c in cuts:
-            x = sign * c
-            front, back = _floor_span(box, x)
-            centres = [back - FOOT_INSET, front + FOOT_INSET]
-            if centres[0] - centres[1] < FOOT_WIDTH + 2.0:
-                centres = [(front + back) / 2]
-            for y in centres:
-                half = D.split_pin_length / 2 + D.split_pin_hole_extra + 3.0
-                feet.append(solids.box((x - half, y - FOOT_WIDTH / 2, FLOOR_BOTTOM - FOOT_HEIGHT),
-                                       (x + half, y + FOOT_WIDTH / 2, FLOOR_BOTTOM + 0.01)))
-                pin, hole = _pin(x, y, FLOOR_BOTTOM - FOOT_HEIGHT / 2 + 1.0)
+    inner = _inner_radius(layout)
+    regions: dict[int, list[manifold3d.CrossSection]] = {}
+    for side, angles in cuts.items():
+        regions[side] = []
+        for angle in angles:
+            region, spots = _sector(side, angle, inner)
+            regions[side].append(region)
+            for at, normal in spots:
+                block, pin, hole = _foot(at, normal)
+                feet.append(block)
                 pins.append(pin)
                 holes.append(hole)
     drilled = solids.subtract(solids.union([box, *feet]), holes)
-    edges = [-BIG, *sorted([-c for c in cuts] + [0.0] + list(cuts)), BIG]
-    pieces = [drilled ^ solids.box((a, -BIG, -BIG), (b, BIG, BIG))
-              for a, b in pairwise(edges)]  # fmt: skip
-    return pieces, pins
+    height = (FLOOR_BOTTOM - 100.0, 400.0)
 
+    def prism(region: manifold3d.CrossSection) -> Solid:
+        return manifold3d.Manifold.extrude(region, height[1] - height[0]).translate(
+            [0.0, 0.0, height[0]]
+        )
 
-def piece_names(count: int) -> list[str]:
-    """The pieces' names from -x to +x: ``left`` and ``right`` next to the middle cut, then
-    ``left-2``, ``right-2`` and so on outward."""
-    half = count // 2
-    left = [f"left-{k}" if k > 1 else "left" for k in range(half, 0, -1)]
-    return left + [f"right-{k}" if k > 1 else "right" for k in range(1, half + 1)]
+    named: dict[int, list[tuple[str, Solid]]] = {}
+    for side, name in ((-1, "left"), (1, "right")):
+        half = drilled ^ solids.box(
+            (min(0, side) * BIG, -BIG, -BIG), (max(0, side) * BIG, BIG, BIG)
+        )
+        bands = [prism(r) for r in regions.get(side, [])]
+        outward = []
+        rest = half
+        for k, band in enumerate(bands):
+            piece = rest - band
+            outward.append((name if k == 0 else f"{name}-{k + 1}", piece))
+            rest = rest ^ band
+        outward.append((name if not bands else f"{name}-{len(bands) + 1}", rest))
+        named[side] = outward
+    return named[-1][::-1] + named[1], pins
 
 
 def split_box(
@@ -131,17 +193,37 @@ def split_box(
 ) -> tuple[list[tuple[str, Solid]], list[Solid]]:
     """The box cut into as few pieces as fit ``printer`` (two halves at x = 0 first), with the
     dowel pins that line them up: the named pieces from -x to +x, and the pins."""
-    middle = split_points(layout, flange)
-    for pieces_a_side in range(1, MOST_PIECES // 2 + 1):
-        cuts = _outer_cuts(box, layout, flange, pieces_a_side)
-        pieces, pins = _cut(box, middle, cuts)
-        if all(lay_flat(to_trimesh(p), printer) is not None for p in pieces):
-            return list(zip(piece_names(len(pieces)), pieces, strict=True)), pins
+    inner = _inner_radius(layout)
+    usable = {
+        side: [
+            a
+            for a in _cut_angles(layout, side)
+            if _clear(_sector(side, a, inner)[0], layout, flange)
+        ]
+        for side in (-1, 1)
+    }
+    tried = []
+    for count in range(max(len(v) for v in usable.values()) + 1):
+        for side_cuts in _choices(usable, count):
+            pieces, pins = _pieces(box, layout, flange, side_cuts)
+            if all(lay_flat(to_trimesh(p), printer) is not None for _, p in pieces):
+                return pieces, pins
+            tried.append(len(pieces))
     size = np.ptp(np.asarray(box.bounding_box()).reshape(2, 3), axis=0)
     raise BoxSplitError(
         f"the motor box ({' × '.join(f'{v:.0f}' for v in size)} mm) does not fit the "
-        f"{printer.name} even cut into {MOST_PIECES} pieces: choose a larger printer"
+        f"{printer.name} even cut into {max(tried, default=2)} pieces between its tracks: "
+        "choose a larger printer"
     )
+
+
+def _choices(usable: dict[int, list[float]], count: int) -> list[dict[int, tuple[float, ...]]]:
+    """Up to ``count`` cuts on each side, of those usable, the most even first."""
+    found = []
+    for left in combinations(usable[-1], min(count, len(usable[-1]))):
+        for right in combinations(usable[1], min(count, len(usable[1]))):
+            found.append({-1: left, 1: right})
+    return found
 
 
 __all__ = ["BoxSplitError", "split_box"]
