@@ -272,7 +272,14 @@ def lock(
             f"{target.name} is not a joint; joints are {', '.join(j.node for j in design.joints())}"
         )
     locked = design.locked - {target.id} if unlock else design.locked | {target.id}
-    save(path, replace(design, locked=locked), grammar_ref)
+    changed = replace(design, locked=locked)
+    if unlock:
+        from handloom.parts.box_limits import too_many_servos
+
+        beyond = too_many_servos(changed)
+        if beyond is not None:
+            fail(f"cannot drive {target.name} again: {beyond}")
+    save(path, changed, grammar_ref)
     out().print(f"{target.name} is {'driven' if unlock else 'locked'}")
 
 

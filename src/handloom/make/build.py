@@ -25,6 +25,7 @@ from handloom.make.package import BuildResult, Progress
 from handloom.make.palm_splits import piece_holding, split_oversized, split_report, split_rows
 from handloom.make.slicer import SliceEstimate, slice_part
 from handloom.parts.assembly import Assembly, assemble
+from handloom.parts.box_limits import require_a_motor_box
 from handloom.parts.cable_checks import blocked_cables
 from handloom.parts.checks import PartReport, check_part, intersections
 from handloom.parts.collisions import cage_collisions
@@ -90,6 +91,8 @@ def build(
     pattern and the sensor map are written too. ``flange`` names the arm flange the motor box
     mounts on (``parts/motor_specs.FLANGES``); None builds the hand without its motor box."""
     require_complete(design)
+    if flange is not None:  # refused before anything is built, as `task run` refuses it
+        require_a_motor_box(design, "the design")
     printer = printer or PRINTERS[DEFAULT_PRINTER]
     tell = progress or (lambda what, done, total: None)
     directory = Path(directory)

@@ -8,8 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from handloom.errors import HandloomError
 from handloom.grammar.design import Design
-from handloom.parts.assembly import Assembly
+from handloom.parts.assembly import Assembly, assemble
 from handloom.parts.box_layout import most_servos
 from handloom.parts.box_mount import NECK_DROP, NECK_HALF_X, neck_blocked_by
 from handloom.parts.dimensions import DIMENSIONS as D
@@ -56,3 +57,16 @@ def blocks_the_neck(assembly: Assembly, added: tuple[int, ...]) -> str | None:
 def box_limit(design: Design, assembly: Assembly, added: tuple[int, ...]) -> str | None:
     """Why the hand ``design`` (assembled) cannot get a motor box once ``added`` are there."""
     return too_many_servos(design) or blocks_the_neck(assembly, added)
+
+
+class BeyondTheMotorBox(HandloomError):
+    """A design no motor box can drive: too many driven joints, or a part where its neck goes."""
+
+
+def require_a_motor_box(design: Design, where: str, assembly: Assembly | None = None) -> None:
+    """Raise :class:`BeyondTheMotorBox` (naming ``where``) for a design that no motor box can
+    drive, before anything is built: what ``build`` and ``task run`` refuse alike."""
+    assembly = assembly or assemble(design)
+    reason = box_limit(design, assembly, tuple(assembly.placed))
+    if reason is not None:
+        raise BeyondTheMotorBox(f"{where}: {reason}")

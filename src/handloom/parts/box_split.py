@@ -82,7 +82,9 @@ def _foot(at: Vec, normal: Vec) -> tuple[Solid, Solid, Solid]:
     return solids.hull(np.array(points)), pin, hole
 
 
-def _sector(side: int, angle: float, inner: float) -> tuple[manifold3d.CrossSection, list]:
+def _sector(
+    side: int, angle: float, inner: float
+) -> tuple[manifold3d.CrossSection, list[tuple[Vec, Vec]]]:
     """The floor beyond the cut between two tracks of ``side``: the region past the line at
     ``angle`` (degrees from straight down, about the guide's edge), outside the arc of radius
     ``inner`` and on out of the box's top; and where its feet go ((x, y), normal)."""

@@ -18,6 +18,7 @@ from handloom.knit.programs import knit_covers
 from handloom.knit.sensor_map import sensor_map
 from handloom.make.build import shaped_parts
 from handloom.parts.assembly import assemble
+from handloom.parts.box_limits import require_a_motor_box
 from handloom.parts.joint_ranges import free_ranges
 from handloom.shape.record import shape_from_record
 from handloom.sim.export import write_sim
@@ -72,6 +73,7 @@ def design_hand(design: Design, shape_record: ShapeRecord | None, sensors: Senso
             "only a finished hand can be simulated"
         )
     assembly = assemble(design)
+    require_a_motor_box(design, where, assembly)  # what `build` refuses, before simulating
     shape = shape_from_record(assembly, shape_record, where) if shape_record else None
     assembly, _, parts = shaped_parts(design, shape)
     covers = knit_covers(assembly, shape, sensors, title=name)
