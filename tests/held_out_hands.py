@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from handloom.grammar.derivation import apply_step
 from handloom.grammar.design import Design, Step, empty_design
 from handloom.grammar.rules import reference_grammar
 from handloom.parts.fitting_steps import apply_fitting_step, check_fitting_step
@@ -28,15 +29,19 @@ class Grown:
 
 
 class _Grower:
-    def __init__(self) -> None:
+    def __init__(self, fitting: bool = True) -> None:
         self.design = empty_design(GRAMMAR)
         self.refused: str | None = None
+        self.fitting = fitting  # False: the grammar alone, as a hand-written file may be
 
     def take(self, rule: str, at: str, **options: object) -> list[str]:
         """Apply the step if it is offered; the names of the parts it added."""
         if self.refused is not None:
             return []
         step = Step(rule, at, **options)  # type: ignore[arg-type]
+        if not self.fitting:
+            self.design, change = apply_step(self.design, step)
+            return [self.design.nodes[i].name for i in change.added]
         reason = check_fitting_step(self.design, step)
         if reason is not None:
             self.refused = reason
@@ -77,8 +82,10 @@ def _five_knuckles(g: _Grower, knuckle_rule: tuple[str, str]) -> list[str]:
     return knuckles
 
 
-def five_fingers(joints: tuple[int, ...], turn: int = 0, spreading: bool = False) -> Grown:
-    g = _Grower()
+def five_fingers(
+    joints: tuple[int, ...], turn: int = 0, spreading: bool = False, fitting: bool = True
+) -> Grown:
+    g = _Grower(fitting)
     rules = ("Rp2", "Rp4") if spreading else ("Rp3", "Rp6")
     for knuckle, count in zip(_five_knuckles(g, rules), joints, strict=False):
         g.finger(knuckle, count, turn)

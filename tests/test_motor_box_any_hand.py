@@ -1,0 +1,143 @@
+"""A motor box for every design the grammar offers (issue 23): the held-out random designs that
+ran their servos into the hand now build with every check passing (their box sits behind the
+palm on a neck); the largest hands the box drives (eight driven joints) build on the default
+printer, their box cut into as many pieces as it needs; hands past the box's limit are never
+offered, and ``apply``, ``build`` and ``task run`` say why before any work."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+from typer.testing import CliRunner
+
+import handloom
+from handloom.cli import app
+from handloom.design_file import save_design
+from handloom.grammar.derivation import apply_step
+from handloom.grammar.design import Design, Step
+from handloom.grammar.random_derivation import random_design
+from handloom.knit.finger_covers import cover_every_finger
+from handloom.make.build import build
+from handloom.parts.assembly import assemble
+from handloom.parts.box_layout import bend_radii, layout_box
+from handloom.parts.box_limits import MOST_SERVOS, BeyondTheMotorBox, too_many_servos
+from handloom.parts.box_mount import NECK_DROP, BoxMount, jog_path, min_depth, neck_blocked_by
+from handloom.parts.box_solids import spool_solid
+from handloom.parts.fitting_steps import StepCollides, collision_of
+from handloom.parts.motor_specs import BOX
+from handloom.parts.print_parts import to_trimesh
+from handloom.tasks.hand_model import design_hand
+from held_out_hands import GRAMMAR, HELD_OUT, five_fingers
+
+LIMIT_HANDS = ["five fingers of three joints", "3x3 palm, six fingers", "all turned",
+               "all spreading"]  # fmt: skip
+EIGHT_JOINTS = [name for name in HELD_OUT if name.endswith("eight joints")]
+
+
+def _builds_clean(design: Design, folder: Path) -> handloom.BuildResult:
+    result = build(design, folder, pictures=False, check_knitting=False)
+    assert result.problems == [], result.problems
+    assert result.box is not None
+    return result
+
+
+@pytest.mark.parametrize("seed", [3, 5, 8, 10])
+def test_the_random_designs_that_ran_servos_into_the_hand_build(seed: int, tmp_path: Path) -> None:
+    """``handloom random --seed N``: before, their servos ran into the palm or a finger."""
+    design = random_design(GRAMMAR, seed, size=24, veto=collision_of)
+    result = _builds_clean(design, tmp_path)
+    assert result.box is not None and result.box.mount.tiered  # the hand reaches under the wrist
+    report = (tmp_path / "report.json").read_text()
+    assert '"motor_box"' in report
+
+
+@pytest.mark.parametrize("name", EIGHT_JOINTS)
+def test_the_largest_hands_the_box_drives_build_on_the_default_printer(
+    name: str, tmp_path: Path
+) -> None:
+    grown = HELD_OUT[name]()
+    assert grown.refused is None and grown.design.complete
+    result = _builds_clean(grown.design, tmp_path)
+    box = result.box
+    assert box is not None and len(box.layout.motors) == MOST_SERVOS
+    pieces = [p.name for p in box.parts if p.name.startswith("motor-box")]
+    assert len(pieces) >= 3, pieces  # two halves do not fit the Mark Two: cut between tracks
+    assert len(box.pins) >= 4 + 3 * (len(pieces) - 2)
+
+
+@pytest.mark.parametrize("name", LIMIT_HANDS)
+def test_hands_past_the_box_are_never_offered_and_apply_says_why(name: str) -> None:
+    grown = HELD_OUT[name]()
+    assert grown.refused is not None
+    assert f"at most {MOST_SERVOS}" in grown.refused and "18 cables" in grown.refused
+    assert sum(j.driven for j in grown.design.joints()) == MOST_SERVOS
+
+
+def _nine_joints() -> Design:
+    """A five-finger hand as the grammar alone allows it (a hand-written file may hold it),
+    past the box: nine driven joints."""
+    grown = five_fingers((2, 2, 2, 2, 1), fitting=False)
+    assert grown.design.complete
+    return grown.design
+
+
+def test_apply_build_and_task_run_refuse_a_hand_past_the_box(tmp_path: Path) -> None:
+    design = _nine_joints()
+    assert sum(j.driven for j in design.joints()) == MOST_SERVOS + 1
+    assert too_many_servos(design) is not None
+    with pytest.raises(BeyondTheMotorBox, match="9 driven joints, 18 cables"):
+        build(design, tmp_path / "out")
+    assert not (tmp_path / "out").exists()  # refused before anything is written
+    sensors = cover_every_finger(assemble(design))
+    with pytest.raises(BeyondTheMotorBox, match="at most 8"):
+        design_hand(design, None, sensors, "nine", "nine.json")
+    # The CLI: the step that makes the ninth joint is refused with the reason.
+    grown = HELD_OUT["five fingers of three joints"]()
+    path = tmp_path / "hand.json"
+    save_design(path, grown.design, "reference")
+    with pytest.raises(StepCollides):
+        handloom.apply_step(grown.design, _refused_step(grown.design))
+    step = _refused_step(grown.design)
+    result = CliRunner().invoke(app, ["apply", str(path), step.rule, "--at", step.at])
+    assert result.exit_code == 1 and "at most 8" in result.output, result.output
+
+
+def _refused_step(design: Design) -> Step:
+    from handloom.grammar.derivation import applicable_steps
+
+    for application in applicable_steps(design):
+        updated, change = apply_step(design, application.step)
+        why = collision_of(updated, change)
+        if why is not None and "driven joints" in why:
+            return application.step
+    raise AssertionError("no step past the box")
+
+
+@pytest.mark.parametrize("count", [5, MOST_SERVOS])  # three and four grooves' pairs a side
+def test_every_spool_is_a_closed_two_manifold(count: int) -> None:
+    for extra in (0.0,):  # the paper's 10 mm travel (longer loops: the builds below)
+        layout = layout_box([f"j{i}" for i in range(count)], (), extra_length=extra)
+        for motor in layout.motors:
+            mesh = to_trimesh(spool_solid(motor, layout)[0])
+            edges = trimesh.grouping.unique_rows(mesh.edges_sorted)[1]
+            assert np.all(np.bincount(edges) == 2), motor.joint  # every edge in two faces
+            assert mesh.is_winding_consistent and mesh.is_volume, motor.joint
+
+
+def test_the_neck_bends_every_cable_gently_back_into_its_plane() -> None:
+    mount = BoxMount(NECK_DROP, min_depth() + 15.0)
+    for z in np.linspace(-4.4, 4.4, 9):
+        path = jog_path(1.1, float(z), mount)
+        assert bend_radii(path).min() >= BOX.min_bend_radius
+        assert path[0, 2] == pytest.approx(z - mount.depth) and path[-1, 2] == pytest.approx(z)
+        assert np.allclose(path[:, 0], 1.1)  # each cable stays in its own (y, z) plane
+
+
+def test_a_part_in_the_necks_column_is_named() -> None:
+    clear = {"beside": (np.array([20.0, -60.0, -12.0]), np.array([60.0, -20.0, 12.0]))}
+    assert neck_blocked_by(clear) is None
+    under = {"tip": (np.array([-28.0, -45.0, -12.0]), np.array([2.8, -30.0, 12.0]))}
+    assert neck_blocked_by(under) == "tip"
