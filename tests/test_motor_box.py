@@ -192,23 +192,23 @@ def test_an_unknown_flange_names_the_known_ones() -> None:
 
 
 def test_more_servos_than_the_cable_hole_passes_are_refused() -> None:
-    with pytest.raises(BoxLayoutError, match="lock some joints"):
+    # 12 servos, 6 a side: 12 cables on each guide edge (the message once said 24).
+    with pytest.raises(BoxLayoutError, match=r"^12 cables on one side.*at most 8 fit"):
         layout_box([f"j{i}" for i in range(12)], ())
+    with pytest.raises(BoxLayoutError, match=r"^10 cables on one side"):
+        layout_box([f"j{i}" for i in range(9)], ())
 
 
 @settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow],
           derandomize=True)  # fmt: skip
-@given(st.integers(min_value=0, max_value=2**32 - 1), st.integers(min_value=6, max_value=24))
+@given(st.integers(min_value=0, max_value=2**32 - 1), st.integers(min_value=2, max_value=40))
 def test_random_designs_get_a_box_whose_servos_and_cables_fit(seed: int, size: int) -> None:
+    """Every design ``rules`` offers, of every size ``handloom random`` makes, gets a box that
+    passes every check: none is left over (a hand past the box is never offered)."""
     design: Design = random_design(reference_grammar(), seed, size=size, veto=collision_of)
     assembly = assemble(design)
     parts = print_parts(assembly)
-    try:
-        box = motor_box(assembly, parts, flange_named(DEFAULT_FLANGE), PRINTER)
-    except BoxLayoutError as error:  # only a hand with more loops than the cable hole passes
-        assert "lock some joints" in str(error)
-        assert sum(j.driven for j in assembly.joints) > 8
-        return
+    box = motor_box(assembly, parts, flange_named(DEFAULT_FLANGE), PRINTER)
     assert box_problems(box, {p.name: p.solid for p in parts.parts}) == []
     for cable in box.cables:
         assert bend_radii(cable.path).min() >= BOX.min_bend_radius - 1e-6
@@ -216,6 +216,8 @@ def test_random_designs_get_a_box_whose_servos_and_cables_fit(seed: int, size: i
         if part.name.startswith("spool-") or part.name.startswith("motor-box"):
             report = check_part(part.name, part.solid, part.mesh(), PRINTER)
             assert report.problems == [], part.name
+            mesh = part.mesh()
+            assert mesh.is_volume and mesh.is_winding_consistent, part.name  # closed 2-manifold
 
 
 @pytest.mark.skipif(find_slicer() is None, reason="PrusaSlicer is not installed")

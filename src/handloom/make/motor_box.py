@@ -270,7 +270,9 @@ def box_rows(box: MotorBox) -> list[BomRow]:
                 "pin",
                 len(box.pins),
                 length_mm=DIMENSIONS.split_pin_length,
-                notes="line up the two halves of the motor box (too large to print whole)",
+                notes="line up the two halves of the motor box (too large to print whole)"
+                if sum(p.name.startswith(BOX_PART) for p in box.parts) == 2
+                else "line up the pieces of the motor box (too large to print whole)",
             )
         )
     if f.pin:
@@ -314,11 +316,21 @@ def box_steps(box: MotorBox, picture: bool) -> list[str]:
         "Press the 4 M3 heat-set inserts into the palm's wrist face with a soldering iron "
         "(about 230 °C for Onyx), flush with the face."
     ]
-    if box.pins:
+    pieces = [p.name for p in box.parts if p.name.startswith(BOX_PART)]
+    if box.pins and len(pieces) == 2:
         steps.append(
             f"Join the motor box's two halves: press the {len(box.pins)} dowel pins halfway into "
             "the left half's holes on the cut face and push the right half on (a drop of epoxy "
             "in each hole holds them; the palm's and the flange's screws hold the halves)."
+        )
+    elif box.pins:
+        steps.append(
+            f"Join the motor box's {len(pieces)} pieces ({', '.join(pieces)}): the two middle "
+            "ones at their straight cut (4 dowel pins in the back and wrist plates), then each "
+            "outer piece to its neighbour through the feet under the floor (3 dowel pins a cut), "
+            "a drop of epoxy in every hole; press each pin halfway into one piece and push the "
+            "next on. The palm's and the flange's screws hold the middle pieces, the pins and "
+            "glue the outer ones."
         )
     if box.layout.motors:
         steps.append(
@@ -331,11 +343,20 @@ def box_steps(box: MotorBox, picture: bool) -> list[str]:
                 f"two opposite horn holes, {turn:.0f}° round from the layout's zero) and lay it "
                 "in its track, horn up and toward the palm, pushed right to the front."
             )
-        steps.append(
-            "Pass each joint's two cables down through the wrist's cable hole and the slot in "
-            "the box's wrist plate, then screw the palm's wrist face to the wrist plate: "
-            "4 × M3 × 12 from inside the box into the inserts."
-        )
+        if box.mount.tiered:
+            steps.append(
+                "The box sits behind the palm, on a neck: pass each joint's two cables down "
+                "through the wrist's cable hole, along the neck's channel (each cable keeps its "
+                "place in the bundle through the channel's S-bend) and through the slot in the "
+                "box's wrist plate, then screw the palm's wrist face to the neck's top plate: "
+                "4 × M3 × 12 from under the plate into the inserts."
+            )
+        else:
+            steps.append(
+                "Pass each joint's two cables down through the wrist's cable hole and the slot "
+                "in the box's wrist plate, then screw the palm's wrist face to the wrist plate: "
+                "4 × M3 × 12 from inside the box into the inserts."
+            )
         steps.append(
             "For each cable: lay its end in its spool's anchor slot from the groove, knot it in "
             "the knot pocket, wind it "
@@ -405,6 +426,10 @@ def box_report(box: MotorBox) -> dict[str, object]:
             for c in box.cables
         ],
         "parts": [p.name for p in box.parts],
+        "placement": "behind the palm" if box.mount.tiered else "under the wrist",
+        "neck_drop_mm": round(box.mount.drop, 2),
+        "tier_depth_mm": round(box.mount.depth, 2),
+        "pieces": sum(p.name.startswith(BOX_PART) for p in box.parts),
     }
 
 
