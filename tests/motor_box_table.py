@@ -57,15 +57,24 @@ def build_row(design: Design) -> Row:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cache", type=Path, default=Path("build/box-table.json"))
+    parser.add_argument("--merge", type=Path, nargs="*", default=[], help="more caches to read")
     parser.add_argument("--sizes", default=",".join(map(str, SIZES)))
     parser.add_argument("--seeds", type=int, default=max(SEEDS))
     parser.add_argument("--retry-failed", action="store_true", help="build failed rows again")
     parser.add_argument("--markdown", type=Path, help="write the table here")
+    parser.add_argument(
+        "--cached-only", action="store_true", help="build nothing: rows not built say so"
+    )
     args = parser.parse_args()
-    cache: dict[str, Row] = json.loads(args.cache.read_text()) if args.cache.exists() else {}
+    cache: dict[str, Row] = {}
+    for path in [args.cache, *args.merge]:
+        if path.exists():
+            cache |= json.loads(path.read_text())
 
     def row_for(key: str, make: object) -> Row:
         known = cache.get(key)
+        if args.cached_only:
+            return known or {"motors": "", "builds": False, "why": "not built yet"}
         if known is None or (args.retry_failed and not known.get("builds")):
             assert callable(make)
             cache[key] = make()

@@ -34,7 +34,10 @@ from held_out_hands import GRAMMAR, HELD_OUT, five_fingers
 
 LIMIT_HANDS = ["five fingers of three joints", "3x3 palm, six fingers", "all turned",
                "all spreading"]  # fmt: skip
-EIGHT_JOINTS = [name for name in HELD_OUT if name.endswith("eight joints")]
+# The largest hands the box drives: two of the four here (a minute or two each); the
+# all-turned and all-spreading ones have the same eight-servo box and are built by
+# tests/motor_box_table.py (docs/motor-box.md's table).
+EIGHT_JOINTS = ["five fingers, eight joints", "3x3 palm, six fingers, eight joints"]
 
 
 def _builds_clean(design: Design, folder: Path) -> handloom.BuildResult:
