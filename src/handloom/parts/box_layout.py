@@ -418,9 +418,11 @@ def layout_box(
         for joint, side in zip(joints, sides, strict=True):
             k = rank[side]
             rank[side] += 1
-            motors.append(_apart(place(joint, side, first + k * step, k, radius)))
+            motors.append(place(joint, side, first + k * step, k, radius))
+        # The fit does not depend on how far round the spools the cables are wound, so the
+        # knot pockets are set apart only once the fan fits.
         if max(m.angle for m in motors) <= BOX.max_angle and _fits(motors):
-            return BoxLayout(tuple(motors), radius, pitch)
+            return BoxLayout(tuple(_apart(m) for m in motors), radius, pitch)
         radius += 2.0
     raise BoxLayoutError(
         f"{len(joints)} servos do not fan out round the wrist's cable guide within "
