@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from handloom.parts import solids
-from handloom.parts.box_layout import FACE_Y, HOLE_RADIUS, LOWEST_PLANE
+from handloom.parts.box_layout import FACE_Y, LOWEST_PLANE
 from handloom.parts.component_geometry import PALM_Z
 from handloom.parts.dimensions import DIMENSIONS as D
 from handloom.parts.motor_specs import BOX
@@ -147,11 +147,3 @@ def neck_blocked_by(boxes: dict[str, tuple[Vec, Vec]]) -> str | None:
         if lo[0] < x1 - 1e-6 and hi[0] > x0 + 1e-6 and lo[1] < y1 - 1e-6 and hi[1] > y0 + 1e-6:
             return name
     return None
-
-
-def cable_exit_x(side: int) -> float:
-    """Where across (x) a cable of the guide's ``side`` leaves the box up into the palm."""
-    return float(side * (BOX.guide_slot - BOX.cable_radius))
-
-
-__all__ = ["HOLE_RADIUS", "BoxMount", "jog_path", "neck_solid"]
