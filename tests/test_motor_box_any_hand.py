@@ -10,7 +10,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import trimesh
 from typer.testing import CliRunner
 
 import handloom
@@ -20,12 +19,14 @@ from handloom.grammar.derivation import apply_step
 from handloom.grammar.design import Design, Step
 from handloom.grammar.random_derivation import random_design
 from handloom.knit.finger_covers import cover_every_finger
-from handloom.make.build import build
+from handloom.make.build import build, shaped_parts
+from handloom.make.motor_box import wrist_cables
 from handloom.parts.assembly import assemble
 from handloom.parts.box_layout import bend_radii, layout_box
 from handloom.parts.box_limits import MOST_SERVOS, BeyondTheMotorBox, too_many_servos
 from handloom.parts.box_mount import NECK_DROP, BoxMount, jog_path, min_depth, neck_blocked_by
 from handloom.parts.box_solids import spool_solid
+from handloom.parts.checks import as_written, edge_uses
 from handloom.parts.fitting_steps import StepCollides, collision_of
 from handloom.parts.motor_specs import BOX
 from handloom.parts.print_parts import to_trimesh
@@ -119,15 +120,31 @@ def _refused_step(design: Design) -> Step:
     raise AssertionError("no step past the box")
 
 
+def _closed_as_written(solid: object, what: str) -> None:
+    """Closed as the STL holds it: manifold3d keeps apart vertices where a surface touches
+    itself, so only the written mesh shows an edge in four faces."""
+    mesh = as_written(to_trimesh(solid))
+    assert edge_uses(mesh) == (0, 0), what  # every edge in exactly two faces
+    assert mesh.is_winding_consistent and mesh.is_volume, what
+
+
 @pytest.mark.parametrize("count", [5, MOST_SERVOS])  # three and four grooves' pairs a side
 def test_every_spool_is_a_closed_two_manifold(count: int) -> None:
-    for extra in (0.0,):  # the paper's 10 mm travel (longer loops: the builds below)
-        layout = layout_box([f"j{i}" for i in range(count)], (), extra_length=extra)
-        for motor in layout.motors:
-            mesh = to_trimesh(spool_solid(motor, layout)[0])
-            edges = trimesh.grouping.unique_rows(mesh.edges_sorted)[1]
-            assert np.all(np.bincount(edges) == 2), motor.joint  # every edge in two faces
-            assert mesh.is_winding_consistent and mesh.is_volume, motor.joint
+    layout = layout_box([f"j{i}" for i in range(count)], ())  # the paper's 10 mm travel
+    for motor in layout.motors:
+        _closed_as_written(spool_solid(motor, layout)[0], motor.joint)
+
+
+def test_the_spools_of_real_cable_loops_are_closed_as_written() -> None:
+    """`random --seed 1 --size 40` (seven servos): spool-k2's anchor slot ran tangent to its
+    channel and left a wall of no thickness, two edges in four faces in its STL."""
+    design = random_design(GRAMMAR, 1, size=40, veto=collision_of)
+    assembly, _, parts = shaped_parts(design, None, lambda what, done, total: None)
+    _, local = wrist_cables(assembly, parts)
+    layout = layout_box([j.node for j in assembly.joints if j.driven], local)
+    assert "k2" in {motor.joint for motor in layout.motors}
+    for motor in layout.motors:
+        _closed_as_written(spool_solid(motor, layout)[0], motor.joint)
 
 
 def test_the_neck_bends_every_cable_gently_back_into_its_plane() -> None:

@@ -105,16 +105,24 @@ def _in_the_way(hand: np.ndarray, made: BoxSolids) -> bool:
     return bool(np.any(inside & (hand[:, 1] < FACE_Y - 0.01)))
 
 
-def motor_box(assembly: Assembly, parts: PartsResult, flange: Flange, printer: Printer) -> MotorBox:
-    """The box for the design: one servo per driven joint, right under the wrist face or, where
-    the hand reaches down there, in a tier behind the palm on a neck (``parts/box_mount``);
-    cut into as many pieces as ``printer`` needs, pinned together."""
+def wrist_cables(assembly: Assembly, parts: PartsResult) -> tuple[np.ndarray, tuple[Cable, ...]]:
+    """The wrist's placement in the hand, and every routed cable in the wrist's frame (the
+    frame the box is laid out in)."""
     wrist = next(p for p in assembly.placed.values() if p.node.parent is None)
     to_wrist_hand = np.asarray(wrist.placement, dtype=np.float64)
     from_hand = np.asarray(np.linalg.inv(to_wrist_hand), dtype=np.float64)
     local = tuple(
         Cable(c.joint, c.side, apply(from_hand, c.path), c.nodes) for c in parts.routing.cables
     )
+    return to_wrist_hand, local
+
+
+def motor_box(assembly: Assembly, parts: PartsResult, flange: Flange, printer: Printer) -> MotorBox:
+    """The box for the design: one servo per driven joint, right under the wrist face or, where
+    the hand reaches down there, in a tier behind the palm on a neck (``parts/box_mount``);
+    cut into as many pieces as ``printer`` needs, pinned together."""
+    to_wrist_hand, local = wrist_cables(assembly, parts)
+    from_hand = np.asarray(np.linalg.inv(to_wrist_hand), dtype=np.float64)
     joints = [j.node for j in assembly.joints if j.driven]
     layout = layout_box(joints, local)
     made = box_solids(layout, flange)

@@ -257,10 +257,14 @@ def spool_solid(m: MotorPlace, layout: BoxLayout) -> tuple[Solid, float]:
 
 
 def _post(at: np.ndarray, z: float) -> np.ndarray:
-    """The points of a short upright cylinder as wide and tall as a cable's groove."""
+    """The points of a short upright cylinder as tall as a cable's groove, a little wider than
+    its anchor channel."""
     half = BOX.groove_width / 2 - 0.1  # inside the groove's faces, never flush with them
+    # Wider than the channel, so the slot's and the channel's surfaces never run tangent: where
+    # they did, the spool kept a wall of no thickness (an edge in four faces once written).
+    radius = BOX.anchor_channel / 2 + 0.05
     x, y = float(at[0]), float(at[1])
-    post = solids.cylinder((x, y, z - half), (x, y, z + half), BOX.anchor_channel / 2, 12)
+    post = solids.cylinder((x, y, z - half), (x, y, z + half), radius, 12)
     return _vertices(post)
 
 
