@@ -108,7 +108,9 @@ def _channel(mount: BoxMount) -> Solid:
     """The neck's cable channel: the band between the bundle's outermost planes, widened by
     the margin, swept through the S-bend, as wide across (x) as the guide's slot."""
     m = CHANNEL_MARGIN
-    below = FACE_Y - mount.drop - 1.0
+    # Past the neck's bottom face (FACE_Y - drop - 1), never flush with it: a cut that ends in
+    # a face of the solid leaves that face touching itself.
+    below = FACE_Y - mount.drop - 2.0
     upper = _jog_yz(TOP_PLANE + m, mount.depth, below, FACE_Y + 1.0)
     lower = _jog_yz(BOTTOM_PLANE - m, mount.depth, below, FACE_Y + 1.0)
     outline = np.array([*upper, *lower[::-1]])
