@@ -234,8 +234,9 @@ def _sheet(result: BuildResult, title: str, pictures: bool) -> str:
         )
     for joint in result.assembly.joints:
         parent = piece_holding(result.splits, joint.parent, joint.node)
+        child = piece_holding(result.splits, joint.child, joint.node)
         steps.append(
-            f"Join {parent} and {joint.child} at {joint.node}: slide the tongue between "
+            f"Join {parent} and {child} at {joint.node}: slide the tongue between "
             "the plates and press a dowel pin through."
         )
     for joint in result.assembly.joints:

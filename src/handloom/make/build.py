@@ -98,7 +98,7 @@ def build(
     directory = Path(directory)
     assembly, rest, parts = shaped_parts(design, shape, tell)
     split = split_oversized(assembly, rest, parts, printer, shape)  # what does not fit
-    parts = split.parts
+    whole, parts = parts, split.parts  # a joint's range is what its whole bodies allow
     covers = knit_covers(assembly, shape, sensors, title=title)  # bad covers fail before writing
     box = motor_box(assembly, parts, flange_named(flange), printer) if flange is not None else None
 
@@ -118,7 +118,7 @@ def build(
     overlaps = tuple(intersections(solids))
     blocked = tuple(blocked_cables(parts.routing.cables, solids))
     collisions = tuple(cage_collisions(assembly, points=shape.points if shape else None))
-    ranges = free_ranges(assembly, parts)
+    ranges = free_ranges(assembly, whole)
     box_reports = []
     box_found: list[str] = []
     if box is not None:

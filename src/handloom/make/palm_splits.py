@@ -180,12 +180,13 @@ def split_steps(splits: tuple[PartSplit, ...]) -> list[str]:
         for a, b, cell_a, cell_b in split.faces:
             pins = [p for p in split.pins if p.cells == (cell_a, cell_b)]
             size = f"{pins[0].diameter:g} × {pins[0].length:g} mm" if pins else ""
+            through = "at the seam" if split.part.startswith("segment-") else "of the bushing hole"
             steps.append(
                 f"Join {a} and {b} ({split.part} is printed as {pieces}) at the face where "
                 f"{cell_a} meets {cell_b}: put a drop of epoxy in each of the {len(pins)} holes "
                 f"in {a}'s face, press a {size} dowel pin halfway into each, spread a thin film "
                 f"on the face and push {b} on until the faces meet; wipe off what squeezes out "
-                "of the bushing hole and let it set before going on."
+                f"{through} and let it set before going on."
             )
     return steps
 

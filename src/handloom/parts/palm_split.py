@@ -1,7 +1,8 @@
-"""A palm too large for the printer → the fewest pieces that fit, cut along the cage faces where
-its cells meet and joined by steel dowel pins glued into holes in both faces.
+"""A part too large for the printer (a palm, or a finger's long rigid run) → the fewest pieces
+that fit, cut along the cage faces where its cells meet and joined by steel dowel pins glued into
+holes in both faces.
 
-The search works on the palm's units (``split_faces.palm_units``): every piece is a connected
+The search works on the part's units (``split_faces.part_units``): every piece is a connected
 group of units, every group must fit the printer (the caller says what fits: the rest part, or the
 part through the cage map of a shaped design), and among the partitions with the fewest pieces
 the one that cuts the fewest faces wins. Each cut face carries two pins; inside each hollow cell a
@@ -27,7 +28,7 @@ from handloom.parts.split_faces import (
     CutFace,
     boss_outward,
     cut_faces,
-    palm_units,
+    part_units,
     pin_axis,
 )
 
@@ -69,11 +70,12 @@ def split_part(assembly: Assembly, part: PrintPart, routing: Routing, fits: Fits
     Raises :class:`UnsplittablePart` naming the cells when one alone is too large, when the part
     has no cells to cut between, or when no partition into at most ``MAX_PIECES`` pieces fits."""
     body = next(b for b in assembly.bodies if b.name == part.name)
-    units = palm_units(assembly, body)
+    units = part_units(assembly, body)
     names = {i: p.name for i, p in assembly.placed.items()}
     if len(units) < 2:
         raise UnsplittablePart(
-            f"part {part.name} ({' '.join(part.nodes)}) has no two palm cells to cut between"
+            f"part {part.name} ({' '.join(part.nodes)}) has no two palm cells or finger shafts "
+            "to cut between"
         )
     faces = cut_faces(assembly, units, routing.cables)
     blocks = _blocks(list(units), faces)
@@ -97,7 +99,7 @@ def split_part(assembly: Assembly, part: PrintPart, routing: Routing, fits: Fits
         described = "; ".join(_describe(members(b), names) for b in too_large)
         raise UnsplittablePart(
             f"part {part.name} cannot be split into pieces that fit: {described} alone "
-            "does not fit (a palm is cut only between its cells)"
+            "does not fit (a part is cut only between its palm cells or its finger shafts)"
         )
     pinned = [f for f in faces if f.pins]
     partition = _fewest_pieces(blocks, pinned, group_fits)

@@ -1,9 +1,11 @@
-"""Where a palm can be cut: the cage faces at which two of its grid cells meet, and the dowel pins
+"""Where a part can be cut: the cage faces at which two of its cells meet, and the dowel pins
 that would join the two pieces there, placed clear of every cable and every hole.
 
 A palm's *units* are its grid components (wrist, connectors, knuckles), each with the finger parts
-that are fused to it (a knuckle's finger up to its first joint). Two units that share a whole
-cage face can be printed apart and pinned together through that face.
+that are fused to it (a knuckle's finger up to its first joint). A finger's rigid run (a solid
+section of many segments, say) has one unit per long shaft, the short parts between fused to
+the shaft before them. Two units that share a whole cage face can be printed apart and pinned
+together through that face.
 """
 
 from __future__ import annotations
@@ -47,6 +49,72 @@ class CutFace:
     pins: tuple[NDArray[np.float64], ...]
 
 
+# The finger shafts: solid bars whose only inner features are their cable channels.
+SHAFTS = frozenset(
+    {"finger_body", "finger_phalanx", "solid_finger", "finger_adapter", "empty",
+     "square_fingertip", "rounded_fingertip"}
+)  # fmt: skip
+# A shaft is cut at only if both shafts at the face hold a pin's hole and a wall beyond it.
+SHORTEST_CUT_SHAFT = D.split_pin_length / 2 + D.split_pin_hole_extra + 2 * D.min_wall
+
+
+def part_units(assembly: Assembly, body: Body) -> dict[int, tuple[int, ...]]:
+    """The units a part can be cut into: a palm's cells (:func:`palm_units`), else a finger's
+    long shafts (:func:`shaft_units`)."""
+    return palm_units(assembly, body) or shaft_units(assembly, body)
+
+
+def _long_shaft(assembly: Assembly, node_id: int) -> bool:
+    model = assembly.placed[node_id].model
+    if model.component not in SHAFTS:
+        return False
+    span = np.ptp(np.asarray(model.cage_vertices)[:, 1])
+    return bool(span >= SHORTEST_CUT_SHAFT)
+
+
+def shaft_units(assembly: Assembly, body: Body) -> dict[int, tuple[int, ...]]:
+    """Long shaft id → the node ids printed with it (itself first), for a part with no grid
+    cell: each long shaft whose parent is a long shaft of the same part starts a unit; every
+    other node goes with the unit of its nearest such ancestor (or, at the part's proximal
+    end, of its nearest such descendant)."""
+    members = list(dict.fromkeys(node_id for node_id, _ in body.pieces))
+    inside = set(members)
+    if any(assembly.placed[n].node.cell is not None for n in members):
+        return {}
+
+    def parent(node_id: int) -> int | None:
+        up = assembly.placed[node_id].node.parent
+        return up if up in inside else None
+
+    def starts(node_id: int) -> bool:
+        up = parent(node_id)
+        return _long_shaft(assembly, node_id) and up is not None and _long_shaft(assembly, up)
+
+    owner: dict[int, int | None] = {}
+    for node_id in members:  # body order: parents before children
+        up = parent(node_id)
+        if starts(node_id):
+            owner[node_id] = node_id
+        elif up is not None and owner.get(up) is not None:
+            owner[node_id] = owner[up]
+        else:
+            owner[node_id] = node_id if _long_shaft(assembly, node_id) else None
+    first = next((n for n in members if owner[n] is not None), None)
+    if first is None:
+        return {}
+    units: dict[int, list[int]] = {}
+    for node_id in members:
+        key = owner[node_id] if owner[node_id] is not None else owner[first]
+        assert key is not None
+        units.setdefault(key, []).append(node_id)
+    if len(units) < 2:
+        return {}
+    return {
+        key: tuple(sorted(nodes, key=lambda n: (n != key, members.index(n))))
+        for key, nodes in units.items()
+    }
+
+
 def palm_units(assembly: Assembly, body: Body) -> dict[int, tuple[int, ...]]:
     """Grid node id → the node ids fused to it (itself first), for the grid nodes of ``body``."""
     members = list(dict.fromkeys(node_id for node_id, _ in body.pieces))
@@ -86,7 +154,8 @@ def cut_faces(
         normal -= normal @ UP * UP
         normal /= np.linalg.norm(normal)
         known = splittable(assembly, a) and splittable(assembly, b)
-        pins = _place_pins(centre, normal, keep_out + placed) if known else ()
+        shafts = _shaft_face(assembly, a, b)
+        pins = _place_pins(centre, normal, keep_out + placed, shafts) if known else ()
         placed += [seg for p in pins for seg in _boss_segments(p, centre, normal)]
         found.append(CutFace(a, b, centre, normal, pins))
     return found
@@ -104,20 +173,37 @@ def _centre(assembly: Assembly, node_id: int) -> NDArray[np.float64]:
     return np.asarray(assembly.cage.points[list(cell)].mean(axis=0), dtype=np.float64)
 
 
+def _shaft_face(assembly: Assembly, a: int, b: int) -> bool:
+    return all(assembly.placed[n].model.component in SHAFTS for n in (a, b))
+
+
+# On a shaft's square face: off the centre by this much each way, inside its rounded corners.
+SHAFT_PIN_OFFSET = D.finger_width / 2 - D.split_pin_boss / 2 - D.min_wall
+
+
 def _place_pins(
-    centre: NDArray[np.float64], normal: NDArray[np.float64], keep_out: list[Segment]
+    centre: NDArray[np.float64],
+    normal: NDArray[np.float64],
+    keep_out: list[Segment],
+    shaft: bool = False,
 ) -> tuple[NDArray[np.float64], ...]:
     """Two pins as far apart as the face allows, each clear of every keep-out.
 
     Faces facing along y carry their pins above the palm's mid-plane and faces along x below it,
-    so the pins of two faces that meet at one cell's corner never cross."""
+    so the pins of two faces that meet at one cell's corner never cross. A shaft's face (a
+    finger's, 20 mm square) tries the corners and edge middles of a square inside it."""
     across = np.cross(UP, normal)
-    height = D.split_pin_height * (1 if abs(normal[1]) > abs(normal[0]) else -1)
-    candidates = [
-        centre + across * lateral + UP * z
-        for z in (height, -height)
-        for lateral in (D.split_pin_lateral, -D.split_pin_lateral, 9.0, -9.0, 5.0, -5.0)
-    ]
+    if shaft:
+        o = SHAFT_PIN_OFFSET
+        offsets = [(o, o), (-o, -o), (o, -o), (-o, o), (o, 0.0), (-o, 0.0), (0.0, o), (0.0, -o)]
+        candidates = [centre + across * lateral + UP * z for lateral, z in offsets]
+    else:
+        height = D.split_pin_height * (1 if abs(normal[1]) > abs(normal[0]) else -1)
+        candidates = [
+            centre + across * lateral + UP * z
+            for z in (height, -height)
+            for lateral in (D.split_pin_lateral, -D.split_pin_lateral, 9.0, -9.0, 5.0, -5.0)
+        ]
     clear = [
         p
         for p in candidates
@@ -207,7 +293,7 @@ def _holes(assembly: Assembly, node_id: int) -> list[Segment]:
                 for sz in (-1, 1):
                     x, z = sx * across / 2, sz * through / 2
                     local.append(((x, -PALM_HALF - 1, z), (x, -PALM_HALF + 8, z), D.mount_hole / 2))
-    else:  # a knuckle: its bushing hole, at the palm face (y = 0 in its frame)
+    elif component not in SHAFTS:  # a knuckle: its bushing hole, at the palm face (y = 0)
         local.append(((0.0, -1.0, 0.0), (0.0, D.palm_skin + 1.0, 0.0), D.bushing_hole / 2))
     out = []
     for a, b, radius in local:
@@ -217,13 +303,14 @@ def _holes(assembly: Assembly, node_id: int) -> list[Segment]:
 
 
 def splittable(assembly: Assembly, node_id: int) -> bool:
-    """Whether the split knows this grid component's holes (the built-in palm components)."""
-    return assembly.placed[node_id].model.component in (
+    """Whether the split knows this component's holes (the built-in palm components, and the
+    finger shafts, which have none but their cable channels)."""
+    return assembly.placed[node_id].model.component in SHAFTS | {
         "wrist",
         "palm_connector",
         "adduction_knuckle",
         "no_adduction_knuckle",
-    )
+    }
 
 
 __all__ = [
@@ -231,6 +318,8 @@ __all__ = [
     "Segment",
     "cut_faces",
     "palm_units",
+    "part_units",
     "pin_axis",
+    "shaft_units",
     "splittable",
 ]
