@@ -137,3 +137,49 @@ def test_a_build_whose_checks_fail_is_still_written_whole_and_exits_1(tmp_path, 
     assert json.loads((out / "report.json").read_text())["problems"] == [problem]
     assert (out / "sim" / "hand.xml").is_file() and (out / "sensor_map.json").is_file()
     assert [p.name for p in tmp_path.iterdir()] == ["wing"]
+
+
+_WRITER = """
+import sys, time
+from pathlib import Path
+from handloom.files import staged_folder
+with staged_folder(Path(sys.argv[1])) as staging:
+    (staging / "half.stl").write_text("half a part")
+    print(staging, flush=True)
+    time.sleep(60)
+"""
+
+
+def _writer(target):
+    """A process writing a package into a staging folder beside ``target``, stopped mid-way."""
+    import subprocess
+    import sys
+
+    process = subprocess.Popen([sys.executable, "-c", _WRITER, str(target)],
+                               stdout=subprocess.PIPE, text=True)  # fmt: skip
+    staging = Path(process.stdout.readline().strip())
+    assert staging.is_dir() and staging.name.endswith(".staging")
+    return process, staging
+
+
+def test_a_build_killed_outright_leaves_a_staging_folder_the_next_build_removes(tmp_path):
+    """SIGKILL runs no cleanup: the staging folder stays until the next build beside it, which
+    removes it; a staging folder whose writer still runs is never touched."""
+    target = tmp_path / "package"
+    killed, stale = _writer(target)
+    killed.kill()
+    killed.wait()
+    assert stale.is_dir()  # nothing could clean up after a SIGKILL
+    live, running = _writer(target)
+    try:
+        assert not stale.exists()  # the second writer's start swept the first one's folder
+        with staged_folder(target) as staging:
+            (staging / "a.txt").write_text("whole")
+        assert running.is_dir() and (running / "half.stl").exists()  # live: kept
+    finally:
+        live.kill()
+        live.wait()
+    assert _tree(target) == {"a.txt": b"whole"}
+    with staged_folder(target):
+        pass
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["package"]

@@ -131,21 +131,74 @@ def swap_folder_into_place(staging: Path, target: Path) -> None:
     shutil.rmtree(old, ignore_errors=True)
 
 
+LOCK_SUFFIX = ".lock"  # beside each staging folder, held (flock) while it is written
+
+
+def _hold(lock: Path) -> int | None:
+    """Open ``lock`` and take its lock without waiting: the descriptor, or None if another
+    process holds it (or the system has no flock: then every staging folder counts as live)."""
+    try:
+        import fcntl
+    except ImportError:  # not a POSIX system
+        return None
+    descriptor = os.open(lock, os.O_RDWR | os.O_CREAT, 0o600)
+    try:
+        fcntl.flock(descriptor, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        os.close(descriptor)
+        return None
+    return descriptor
+
+
+def sweep_stale_staging(target: Path) -> list[Path]:
+    """Remove the staging folders beside ``target`` that no live process is writing: those of
+    a build killed outright (SIGKILL, a power cut), which no ``finally`` could remove. A staging
+    folder's writer holds the lock file beside it for as long as it runs; the system lets it go
+    when the writer dies. Returns the folders removed."""
+    removed = []
+    for folder in sorted(target.parent.glob(f".{target.name}.*.staging")):
+        lock = folder.with_name(folder.name + LOCK_SUFFIX)
+        if not lock.exists():
+            continue  # not one of ours, or its writer has not locked it yet
+        descriptor = _hold(lock)
+        if descriptor is None:
+            continue  # live
+        try:
+            shutil.rmtree(folder, ignore_errors=True)
+            lock.unlink(missing_ok=True)
+            removed.append(folder)
+        finally:
+            os.close(descriptor)
+    return removed
+
+
 @contextmanager
 def staged_folder(target: Path) -> Iterator[Path]:
     """A fresh hidden folder beside ``target`` to write a whole package into; when the block
     ends normally it replaces ``target`` (:func:`swap_folder_into_place`), and on any exception,
-    Ctrl-C included, it is removed and ``target`` is left as it was."""
+    Ctrl-C included, it is removed and ``target`` is left as it was. Staging folders left by a
+    build that was killed outright are removed first (:func:`sweep_stale_staging`)."""
     target = Path(target).resolve()  # "out/." is "out"; through a link, the folder it names
     parent = target.parent
     parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".staging", dir=parent))
+    sweep_stale_staging(target)
+    handle, name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".staging" + LOCK_SUFFIX,
+                                    dir=parent)  # fmt: skip
+    os.close(handle)
+    lock = Path(name)
+    descriptor = _hold(lock)  # taken before the folder exists: a sweep never sees it unlocked
+    staging = lock.with_name(lock.name[: -len(LOCK_SUFFIX)])
     try:
+        staging.mkdir()
         umask = os.umask(0)
         os.umask(umask)
-        os.chmod(staging, 0o777 & ~umask)  # a package's folder, not mkdtemp's private one
+        os.chmod(staging, 0o777 & ~umask)  # a package's folder, not a private one
         yield staging
         swap_folder_into_place(staging, target)
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise
+    finally:
+        lock.unlink(missing_ok=True)
+        if descriptor is not None:
+            os.close(descriptor)
