@@ -161,3 +161,33 @@ def test_a_part_in_the_necks_column_is_named() -> None:
     assert neck_blocked_by(clear) is None
     under = {"tip": (np.array([-28.0, -45.0, -12.0]), np.array([2.8, -30.0, 12.0]))}
     assert neck_blocked_by(under) == "tip"
+
+
+def test_a_finger_that_would_swing_into_the_box_stops_short_of_it() -> None:
+    """``random --seed 13``'s finger on j13 hangs beside the tier behind the palm: flexed to its
+    90° it would pass through the box. Its free range ends where it meets the box, at rest it
+    clears it; the simulation made without a build gets the same range."""
+    from handloom.make.build import hand_ranges
+    from handloom.make.motor_box import motor_box
+    from handloom.parts.dimensions import DEFAULT_PRINTER, PRINTERS
+    from handloom.parts.joint_ranges import _hits, free_ranges
+    from handloom.parts.motor_specs import DEFAULT_FLANGE, flange_named
+    from handloom.sim.from_design import design_sim_model
+
+    design = random_design(GRAMMAR, 13, size=24, veto=collision_of)
+    assembly, _, parts = shaped_parts(design)
+    alone = free_ranges(assembly, parts)
+    ranges = hand_ranges(assembly, parts)
+    assert alone["j13"] == (0.0, 90.0) and ranges["j13"][1] < 30.0
+    assert {k: v for k, v in ranges.items() if k != "j13"} == {
+        k: v for k, v in alone.items() if k != "j13"
+    }
+    box = motor_box(assembly, parts, flange_named(DEFAULT_FLANGE), PRINTERS[DEFAULT_PRINTER])
+    joint = next(j for j in assembly.joints if j.node == "j13")
+    moving = [p.solid for p in parts.parts if p.name == joint.child]
+    boxed = [p.solid for p in box.parts]
+    assert not _hits(joint, ranges["j13"][1], moving, boxed)
+    assert _hits(joint, ranges["j13"][1] + 2.0, moving, boxed)
+    model = design_sim_model(design)
+    simulated = next(j for j in model.joints if j.name == "j13")
+    assert np.degrees(simulated.range[1]) == pytest.approx(ranges["j13"][1], abs=0.01)

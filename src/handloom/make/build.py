@@ -20,7 +20,14 @@ from handloom.make.assembly_sheet import write_assembly_sheet
 from handloom.make.bom import BomRow, cable_rows, to_csv
 from handloom.make.hand_model import hand_scene
 from handloom.make.identical_parts import group_identical
-from handloom.make.motor_box import box_meshes, box_problems, box_report, box_rows, motor_box
+from handloom.make.motor_box import (
+    MotorBox,
+    box_meshes,
+    box_problems,
+    box_report,
+    box_rows,
+    motor_box,
+)
 from handloom.make.package import BuildResult, Progress
 from handloom.make.palm_splits import piece_holding, split_oversized, split_report, split_rows
 from handloom.make.slicer import SliceEstimate, slice_part
@@ -71,6 +78,25 @@ def shaped_parts(
     return assembly, rest, parts
 
 
+def ranges_beside_box(
+    assembly: Assembly, parts: PartsResult, box: MotorBox | None
+) -> dict[str, tuple[float, float]]:
+    """Each joint's free range with the hand's motor box in place: a finger that would swing
+    into the box (a tier behind the palm, the box under the wrist) stops short of it."""
+    return free_ranges(assembly, parts, [p.solid for p in box.parts] if box else ())
+
+
+def hand_ranges(assembly: Assembly, parts: PartsResult) -> dict[str, tuple[float, float]]:
+    """The free ranges a build on the default printer and flange gives (``ranges_beside_box``),
+    for a simulation made without a build. A hand no box can drive (``require_a_motor_box``
+    refuses it wherever a box is needed) gets the ranges of its parts alone."""
+    try:
+        box = motor_box(assembly, parts, flange_named(DEFAULT_FLANGE), PRINTERS[DEFAULT_PRINTER])
+    except HandloomError:
+        box = None
+    return ranges_beside_box(assembly, parts, box)
+
+
 def build(
     design: Design,
     directory: Path,
@@ -118,7 +144,7 @@ def build(
     overlaps = tuple(intersections(solids))
     blocked = tuple(blocked_cables(parts.routing.cables, solids))
     collisions = tuple(cage_collisions(assembly, points=shape.points if shape else None))
-    ranges = free_ranges(assembly, whole)
+    ranges = ranges_beside_box(assembly, whole, box)
     box_reports = []
     box_found: list[str] = []
     if box is not None:

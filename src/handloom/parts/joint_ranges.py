@@ -4,6 +4,8 @@ pose misses fingers that collide as they move."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import manifold3d
 import numpy as np
 
@@ -71,8 +73,11 @@ def _free_end(
     return round(free, 2)
 
 
-def free_ranges(assembly: Assembly, parts: PartsResult) -> dict[str, tuple[float, float]]:
-    """Each joint's range, narrowed to where its moving parts hit nothing (the others at rest)."""
+def free_ranges(
+    assembly: Assembly, parts: PartsResult, fixed: Sequence[manifold3d.Manifold] = ()
+) -> dict[str, tuple[float, float]]:
+    """Each joint's range, narrowed to where its moving parts hit nothing (the others at rest,
+    and ``fixed``: what the hand is mounted on, its motor box)."""
     bodies = {p.name: p.solid for p in parts.parts}
     pin_body = {j.node: j.parent for j in assembly.joints}
     result = {}
@@ -84,6 +89,7 @@ def free_ranges(assembly: Assembly, parts: PartsResult) -> dict[str, tuple[float
         # Everything else stays, the joint's own parent body included (its plates, its socket).
         still = [s for name, s in bodies.items() if name not in moving_bodies]
         still += [p.solid for p in other_pins if pin_body[p.joint] not in moving_bodies]
+        still += list(fixed)
         low, high = (_free_end(joint, end, moving, still) for end in joint.range)
         result[joint.node] = (low, high)
     return result

@@ -12,10 +12,9 @@ from handloom.design_file import SensorsRecord
 from handloom.grammar.design import Design
 from handloom.knit.programs import CoverKnit, knit_covers
 from handloom.knit.sensor_map import sensor_map
-from handloom.make.build import shaped_parts
+from handloom.make.build import hand_ranges, shaped_parts
 from handloom.make.package import BuildResult, Progress
 from handloom.parts.assembly import Assembly
-from handloom.parts.joint_ranges import free_ranges
 from handloom.parts.print_parts import PartsResult
 from handloom.shape.control_points import Shape
 from handloom.sim.cables import tendons_and_motors
@@ -69,7 +68,7 @@ def design_sim_model(
     tell = progress or (lambda what, done, total: None)
     assembly, _, parts = shaped_parts(design, shape, tell)
     tell("joint ranges", 0, 1)
-    ranges = free_ranges(assembly, parts)
+    ranges = hand_ranges(assembly, parts)
     tell("joint ranges", 1, 1)
     covers: list[CoverKnit] = knit_covers(assembly, shape, sensors, title=title)
     mapping = sensor_map(assembly, covers, sensors.readout, shape) if covers and sensors else None

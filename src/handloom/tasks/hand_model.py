@@ -16,10 +16,9 @@ from handloom.errors import HandloomError
 from handloom.grammar.design import Design
 from handloom.knit.programs import knit_covers
 from handloom.knit.sensor_map import sensor_map
-from handloom.make.build import shaped_parts
+from handloom.make.build import hand_ranges, shaped_parts
 from handloom.parts.assembly import assemble
 from handloom.parts.box_limits import require_a_motor_box
-from handloom.parts.joint_ranges import free_ranges
 from handloom.shape.record import shape_from_record
 from handloom.sim.export import write_sim
 from handloom.sim.from_design import sim_model
@@ -84,6 +83,6 @@ def design_hand(design: Design, shape_record: ShapeRecord | None, sensors: Senso
         shape.points if shape is not None and shape.moved(assembly) else assembly.cage.points,
         dtype=np.float64,
     )
-    model = sim_model(assembly, parts, free_ranges(assembly, parts), cage, mapping, name, cache)
+    model = sim_model(assembly, parts, hand_ranges(assembly, parts), cage, mapping, name, cache)
     out = Path(folder) if folder else Path(tempfile.mkdtemp(prefix=f"handloom-task-{name}-"))
     return HandFiles(name, write_sim(model, out / "sim"), mapping)
