@@ -58,7 +58,7 @@ typecheck: $(STAMP)
 	$(BIN)/mypy --strict examples/scripts benchmarks
 
 unit: $(STAMP)
-	$(BIN)/pytest -n 2
+	$(BIN)/pytest -n 2 --durations=30
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_grammar.py

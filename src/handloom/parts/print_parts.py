@@ -70,7 +70,7 @@ def placed_pieces(
     out: dict[tuple[int, str], manifold3d.Manifold] = {}
     for node_id, placed in assembly.placed.items():
         for piece in placed.model.pieces(channels.get(node_id, ())):
-            out[(node_id, piece.label)] = _place(piece.solid, placed.placement)
+            out[(node_id, piece.label)] = solids.evaluated(_place(piece.solid, placed.placement))
     return out
 
 

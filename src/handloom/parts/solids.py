@@ -53,6 +53,15 @@ def sphere(
     return Manifold.sphere(radius, segments or DIMENSIONS.circle_segments).translate(list(centre))
 
 
+def evaluated(solid: Solid) -> Solid:
+    """``solid`` with its boolean tree worked out now. Manifold evaluates lazily and may regroup
+    a union of differences; regrouped, the near-coincident walls of two pieces' cable channels
+    came out as slivers that touch themselves once written as float32 (``random`` designs with
+    forks). Pieces worked out one by one, then joined, are the order the geometry was made for."""
+    solid.num_vert()
+    return solid
+
+
 def union(solids: Iterable[Solid]) -> Solid:
     return Manifold.batch_boolean(list(solids), manifold3d.OpType.Add)
 
