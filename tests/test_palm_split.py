@@ -201,3 +201,55 @@ def test_a_shaped_palm_is_cut_at_rest_and_its_pieces_follow_the_shape(tmp_path: 
     # palm-2 holds the widened knuckle: 40 mm across at rest, wider now, and still it fits.
     assert [p.name for p in result.splits[0].pieces] == ["palm-1", "palm-2"]
     assert sizes["palm-2"][1] > 45 and max(sizes["palm-2"]) <= 180
+
+
+def _grid(columns: int, rows: int):
+    """Blocks of one unit each on a grid, and the faces between grid neighbours."""
+    from handloom.parts.split_faces import CutFace
+
+    blocks = [frozenset([r * columns + c]) for r in range(rows) for c in range(columns)]
+    faces = []
+    for r in range(rows):
+        for c in range(columns):
+            here = r * columns + c
+            for other in ([here + 1] if c + 1 < columns else []) + (
+                [here + columns] if r + 1 < rows else []
+            ):
+                faces.append(CutFace(here, other, np.zeros(3), np.array([1.0, 0, 0]), ()))
+    return blocks, faces
+
+
+def _connected(group: frozenset[int], columns: int) -> bool:
+    seen, stack = set(), [min(group)]
+    while stack:
+        u = stack.pop()
+        seen.add(u)
+        c = u % columns
+        for v in (u - 1 if c else -1, u + 1 if c + 1 < columns else -1, u - columns, u + columns):
+            if v in group and v not in seen:
+                stack.append(v)
+    return seen == set(group)
+
+
+def test_the_fewest_pieces_are_found_exactly_for_a_small_palm_and_greedily_for_a_huge_one() -> None:
+    """A palm the grammar grows to 25 cells has millions of connected groups: the exact search
+    stops at its budget and the pieces are grown greedily, each connected and fitting, in well
+    under a second; a small palm still gets the fewest pieces."""
+    import time
+
+    from handloom.parts.palm_split import _fewest_pieces
+
+    def fits(units: frozenset[int]) -> bool:
+        return len(units) <= 4
+
+    blocks, faces = _grid(3, 2)
+    exact = _fewest_pieces(blocks, faces, fits)
+    assert exact is not None and len(exact) == 2  # 6 cells, 4 to a piece: two
+    blocks, faces = _grid(5, 5)
+    start = time.monotonic()
+    grown = _fewest_pieces(blocks, faces, fits)
+    assert time.monotonic() - start < 10.0  # the exact search would not end today
+    assert grown is not None
+    assert sorted(u for g in grown for u in g) == list(range(25))  # every cell once
+    assert all(fits(g) and _connected(g, 5) for g in grown)
+    assert len(grown) <= 9  # 25 cells, 4 a piece: at least 7; greedy stays near

@@ -157,13 +157,26 @@ def _blocks(units: list[int], faces: list[CutFace]) -> list[frozenset[int]]:
     return sorted((frozenset(g) for g in groups.values()), key=min)
 
 
+# The exact search tries every partition into connected groups: fine for the palms people
+# draw, exponential for the largest the grammar grows (23 cells: millions of connected sets).
+# Past this many connected sets or new groups to fit, the pieces are grown greedily instead.
+SEARCH_BUDGET = 3000
+
+
+class _OverBudget(Exception):
+    pass
+
+
 def _fewest_pieces(
     blocks: list[frozenset[int]],
     faces: list[CutFace],
     fits: Callable[[frozenset[int]], bool],
+    budget: int = SEARCH_BUDGET,
 ) -> list[frozenset[int]] | None:
     """The partition of the blocks into the fewest connected groups that all fit; among those,
-    the one cutting the fewest faces (then the first found)."""
+    the one cutting the fewest faces (then the first found). A part too large for that search
+    (``budget``) is cut greedily (:func:`_grown_pieces`): every piece still fits and is whole,
+    but there may be more pieces than the fewest."""
     neighbours: dict[frozenset[int], set[frozenset[int]]] = {b: set() for b in blocks}
     block_of = {u: b for b in blocks for u in b}
     for face in faces:
@@ -176,11 +189,54 @@ def _fewest_pieces(
         group_of = {u: i for i, g in enumerate(partition) for u in g}
         return sum(1 for f in faces if group_of[f.a] != group_of[f.b])
 
-    for count in range(1, min(len(blocks), MAX_PIECES) + 1):
-        found = list(_partitions(frozenset(blocks), count, neighbours, fits))
-        if found:
-            return min(found, key=cuts)
+    spent = [0]
+    tried: set[frozenset[int]] = set()
+
+    def counted_fits(units: frozenset[int]) -> bool:
+        if units not in tried:
+            tried.add(units)
+            spent[0] += 1
+            if spent[0] > budget:
+                raise _OverBudget
+        return fits(units)
+
+    try:
+        for count in range(1, min(len(blocks), MAX_PIECES) + 1):
+            found = list(_partitions(frozenset(blocks), count, neighbours, counted_fits, spent,
+                                     budget))  # fmt: skip
+            if found:
+                return min(found, key=cuts)
+    except _OverBudget:
+        grown = _grown_pieces(blocks, neighbours, fits)
+        return grown if len(grown) <= MAX_PIECES else None
     return None
+
+
+def _grown_pieces(
+    blocks: list[frozenset[int]],
+    neighbours: dict[frozenset[int], set[frozenset[int]]],
+    fits: Callable[[frozenset[int]], bool],
+) -> list[frozenset[int]]:
+    """Pieces grown one at a time from the lowest block left: each takes on neighbouring blocks
+    (lowest first) for as long as the piece still fits. Every block fits alone (checked before)."""
+    remaining = set(blocks)
+    pieces: list[frozenset[int]] = []
+    while remaining:
+        first = min(remaining, key=min)
+        group = {first}
+        remaining.discard(first)
+        grew = True
+        while grew:
+            grew = False
+            border = sorted({n for b in group for n in neighbours[b] if n in remaining}, key=min)
+            for block in border:
+                units = frozenset(u for b in group | {block} for u in b)
+                if fits(units):
+                    group.add(block)
+                    remaining.discard(block)
+                    grew = True
+        pieces.append(frozenset(u for b in group for u in b))
+    return pieces
 
 
 def _partitions(
@@ -188,6 +244,8 @@ def _partitions(
     count: int,
     neighbours: dict[frozenset[int], set[frozenset[int]]],
     fits: Callable[[frozenset[int]], bool],
+    spent: list[int],
+    budget: int,
 ) -> Iterator[list[frozenset[int]]]:
     if not remaining:
         yield []
@@ -195,10 +253,11 @@ def _partitions(
     if count == 0:
         return
     first = min(remaining, key=min)
-    for group in _connected_sets(first, remaining, neighbours):
+    for group in _connected_sets(first, remaining, neighbours, spent, budget):
         units = frozenset(u for b in group for u in b)
         if fits(units):
-            for rest in _partitions(remaining - group, count - 1, neighbours, fits):
+            for rest in _partitions(remaining - group, count - 1, neighbours, fits, spent,
+                                    budget):  # fmt: skip
                 yield [units, *rest]
 
 
@@ -206,12 +265,18 @@ def _connected_sets(
     start: frozenset[int],
     within: frozenset[frozenset[int]],
     neighbours: dict[frozenset[int], set[frozenset[int]]],
+    spent: list[int],
+    budget: int,
 ) -> Iterator[frozenset[frozenset[int]]]:
-    """Every connected set of blocks in ``within`` that contains ``start``, largest first."""
+    """Every connected set of blocks in ``within`` that contains ``start``, largest first; each
+    set found counts against the search's ``budget`` (``spent``)."""
     seen: set[frozenset[frozenset[int]]] = set()
     frontier = [frozenset([start])]
     while frontier:
         seen.update(frontier)
+        spent[0] += len(frontier)
+        if spent[0] > budget:
+            raise _OverBudget
         grown = []
         for group in frontier:
             for block in group:
