@@ -3,7 +3,9 @@
 A trial: the task's scene is added to the hand's MJCF, the mount is put where the machine's
 start state says, the read-out's noise (offsets, drift, the layers' shift) is drawn from the
 seed, and the controller ticks once a frame until it reaches an end state or the machine's time
-runs out. The scene's judge then says whether the task was done, and why not.
+runs out. The board scans a frame at the machine's frame rate and each arrives one transfer time
+later (``tasks/board_hand.py``); a tick reads the newest frame that has arrived. The scene's
+judge then says whether the task was done, and why not.
 """
 
 from __future__ import annotations
@@ -18,13 +20,13 @@ from scipy.spatial.transform import Rotation
 
 from handloom.sim.hand import SimHand
 from handloom.sim.readout import NoiseModel
+from handloom.tasks.board_hand import BoardHand
 from handloom.tasks.controller import Controller, Pose, Tick, motors_of
 from handloom.tasks.hand_model import HandFiles
 from handloom.tasks.interface import Hand
 from handloom.tasks.machine import GROUPS, Machine, Waypoint
 from handloom.tasks.registry import Task
 from handloom.tasks.scene import Scene, TrialRecord, Verdict
-from handloom.tasks.sim_hand import TaskSimHand
 from handloom.tasks.tactile import TactileProcessor, patches
 
 # Called once a frame with the trial's MuJoCo model and data (e.g. to draw a video frame).
@@ -163,7 +165,7 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
     setup = trial_setup(task, hand, seed, machine)
     model, scene, to_flange = setup.model, setup.scene, setup.to_flange
     sim = SimHand(model, NoiseModel(seed=seed))
-    driven = TaskSimHand(sim, scene.monitor)
+    driven = BoardHand(sim, machine.frame_rate_hz, scene.monitor)
     tactile = TactileProcessor(patches(hand.sensor_map), machine.baseline_frames)
     plain = [str(c["name"]) for c in hand.sensor_map["covers"]
              if str(c["name"]) not in tactile.fingers]  # fmt: skip
@@ -178,12 +180,14 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
     ticks, poses, qpos, mounts = [], [], [], []
     setup_s = time.perf_counter() - started
     started, cpu = time.perf_counter(), time.process_time()
-    logged = model.body(scene.object_body).id  # looked up once: the loop runs 11 times a second
+    logged = model.body(scene.object_body).id  # looked up once: the loop runs once a frame
     arm = int(model.body("mount").mocapid[0])
     # The hand's root as it really is (welded scenes hang it on a free "flange"), read at the
     # same instant as the object: the pose sent leads it by up to a frame (12 mm in a shake).
     root = model.body("flange" if _has_body(model, "flange") else "mount").id
     held_by = []
+    frame = 0
+    driven.advance_to_tick(frame)  # the first frame arrives one transfer after it was scanned
     while True:
         ticks.append(controller.tick(dt))
         poses.append(np.concatenate([sim.data.xpos[logged], sim.data.xquat[logged]]))
@@ -196,7 +200,8 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
             follow(ticks[-1], sim.data)
         if controller.outcome is not None or sim.time >= machine.time_limit_s:
             break
-        driven.advance(dt)
+        frame += 1
+        driven.advance_to_tick(frame)
     record = TrialRecord(
         times=np.array([t.time for t in ticks]),
         states=[t.state for t in ticks],
