@@ -90,7 +90,9 @@ def test_the_paper_hand_screws_it_in_and_stops_when_it_feels_it_tight(hand):
 
 
 def test_a_machine_that_stops_at_the_noise_is_judged_loose(hand):
-    text = shipped_machine_text("wing_screw").replace("tight = 180.0", "tight = 4.0")
+    text = shipped_machine_text("wing_screw")
+    assert "seated = 60.0" in text and "tight = 100.0" in text
+    text = text.replace("seated = 60.0", "seated = 4.0").replace("tight = 100.0", "tight = 4.0")
     machine = parse_machine(text, "loose.toml")
     result = run_trial(task("wing_screw"), hand, seed=1, machine=machine)
     assert not result.verdict.success
