@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation, Slerp
 
-from handloom.sim.readout import DRAW_AHEAD, FULL_SCALE, GAIN, NoiseModel, Readout
+from handloom.sim.readout import DRAW_AHEAD, FULL_SCALE, GAIN, NoiseModel, Readout, ResponseModel
 from handloom.tasks.sim_hand import mount_path
 
 
@@ -40,7 +40,7 @@ def test_frames_drawn_ahead_are_the_plain_models_frames_exactly():
     count = 2 * DRAW_AHEAD + 3  # past two refills of the drawn-ahead noise
     forces = rng.uniform(0, 120, (count, len(channels)))
     times = np.cumsum(rng.uniform(0.05, 0.15, count))
-    readout = Readout(channels, 4, 3, noise)
+    readout = Readout(channels, 4, 3, noise, ResponseModel(enabled=False))  # the noise alone
     ours = [readout.frame(f, t) for f, t in zip(forces, times, strict=True)]
     plain = _plain_frames(channels, 4, 3, noise, forces, times)
     assert all(np.array_equal(a, b) for a, b in zip(ours, plain, strict=True))

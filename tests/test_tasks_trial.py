@@ -19,6 +19,7 @@ from handloom.cli import app
 from handloom.tasks import egg
 from handloom.tasks.hand_model import hand_files
 from handloom.tasks.machine import shipped_machine_text
+from handloom.tasks.registry import task
 from handloom.tasks.tactile import TactileProcessor, patches
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -66,6 +67,10 @@ def test_the_log_has_the_community_fields_and_agrees_with_the_processing(egg_run
         assert trial["frame_count"][()].tolist() == list(range(n))
         ts = trial["ts"][()]
         assert np.all(np.diff(ts) > 0)
+        # a tick a frame at the board's rate, the first when the first frame has arrived
+        step = 0.0005
+        assert ts[0] == pytest.approx(2048 * 10 / 230_400, abs=step)
+        np.testing.assert_allclose(np.diff(ts), 1 / 6.9, atol=1.01 * step)
         states = [trial.attrs["state_names"][i] for i in trial["state"][()]]
         assert states[0] == "zero" and states[-1] == report["verdicts"][0]["states"][-1]
         assert trial["object_pose"].shape == (n, 7) and trial["motor_goals"].shape[0] == n
@@ -128,6 +133,15 @@ def test_task_list_names_the_tasks_and_what_they_need():
         "one of lower-left, lower-right over the full threshold"
         in (listed["water_bottle"]["needs"])
     )
+    # the read-out its trials run with: the authors' logged rate, each frame a transfer late
+    for name, listing in listed.items():
+        assert listing["frame_rate_hz"] == task(name).machine().frame_rate_hz == 6.9
+        assert listing["frame_delay_s"] == pytest.approx(2048 * 10 / 230_400, abs=1e-6)
+        assert listing["board"]["frame_bytes"] == 2048 and listing["board"]["baud"] == 230_400
+        response = listing["response"]
+        assert response["half_force_n"] * response["gain_per_n"] == response["full"]
+        assert {"recovery_s", "creep", "creep_s", "ghosting"} <= set(response)
+        assert set(listing["noise"]) == {"offset", "drift", "noise", "layer_shift"}
 
 
 def test_an_unknown_task_is_named():

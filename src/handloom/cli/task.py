@@ -29,16 +29,19 @@ task_app = typer.Typer(
 @task_app.command("list")
 def list_command(as_json: JsonOpt = False) -> None:
     """Name the tasks and what each needs of a hand."""
+    from handloom.sim.readout import transfer_time
     from handloom.tasks.registry import tasks
 
     out, _ = consoles()
     known = tasks()
     if as_json:
         out.print(json.dumps([{"task": t.name, "does": t.summary, "needs": t.needs}
-                              for t in known.values()], indent=2))  # fmt: skip
+                              | t.readout() for t in known.values()], indent=2))  # fmt: skip
         return
     for t in known.values():
-        out.print(f"{t.name}: {t.summary}\n  needs: {t.needs}")
+        out.print(f"{t.name}: {t.summary}\n  needs: {t.needs}\n  read-out: "
+                  f"{t.machine().frame_rate_hz:g} frames a second, each "
+                  f"{1000 * transfer_time():.1f} ms late (its transfer)")  # fmt: skip
 
 
 @task_app.command("run")

@@ -152,14 +152,16 @@ class Readout:
         total = held + crept
         if r.ghosting:
             total = total + sneak(total)
-        return r.full * total / (1.0 + total)
+        raw: NDArray[np.float64] = r.full * total / (1.0 + total)
+        return raw
 
     def frame(self, forces: NDArray[np.float64], time: float) -> NDArray[np.uint16]:
         """The frame for the touch sites' normal forces (N, in ``channels`` order) at ``time``."""
         # Once a frame, in numpy throughout: it runs several times a simulated second.
         size = self.rows * self.columns
         force = np.asarray(forces, dtype=np.float64)
-        pressed = np.bincount(self._flat, force, minlength=size).reshape(self.rows, self.columns)
+        pressed = np.bincount(self._flat, force, minlength=size).astype(np.float64, copy=False)
+        pressed = pressed.reshape(self.rows, self.columns)
         elapsed = 0.0 if self._last_time is None else max(0.0, time - self._last_time)
         self._last_time = time
         raw = self._knit(pressed, elapsed)

@@ -3,12 +3,20 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 import mujoco
 import numpy as np
 
 from handloom.errors import HandloomError
+from handloom.sim.readout import (
+    BITS_PER_BYTE,
+    BOARD_BAUD,
+    BYTES_PER_CHANNEL,
+    NoiseModel,
+    ResponseModel,
+    transfer_time,
+)
 from handloom.tasks.egg import build as build_egg
 from handloom.tasks.machine import Machine, machine_needs, shipped_machine
 from handloom.tasks.scene import HandInfo, Scene
@@ -38,6 +46,25 @@ class Task:
         """What a hand needs to do it: the hand in words, then what its machine file reads and
         moves (from the machine itself, so the two cannot disagree)."""
         return f"{self.hand}; its machine: {machine_needs(self.machine())}"
+
+    def readout(self, rows: int = 32, columns: int = 32) -> dict[str, object]:
+        """The read-out its trials run with (on the authors' 32 × 32 board unless told): the
+        machine's frame rate, each frame's delay (its transfer over the link) and the models'
+        numbers (docs/simulation.md gives their sources)."""
+        noise = {k: v for k, v in asdict(NoiseModel()).items() if k not in ("enabled", "seed")}
+        return {
+            "frame_rate_hz": self.machine().frame_rate_hz,
+            "frame_delay_s": round(transfer_time(rows, columns), 6),
+            "board": {
+                "rows": rows,
+                "columns": columns,
+                "baud": BOARD_BAUD,
+                "bits_per_byte": BITS_PER_BYTE,
+                "frame_bytes": rows * columns * BYTES_PER_CHANNEL,
+            },
+            "response": ResponseModel().parameters(),
+            "noise": noise,
+        }
 
 
 def _tasks() -> dict[str, Task]:
