@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
 from handloom.sim.hand import SimHand
-from handloom.sim.readout import NoiseModel
+from handloom.sim.readout import NoiseModel, ResponseModel
 from handloom.tasks.board_hand import BoardHand
 from handloom.tasks.controller import Controller, Pose, Tick, motors_of
 from handloom.tasks.hand_model import HandFiles
@@ -156,8 +156,9 @@ def _has_body(model: mujoco.MjModel, name: str) -> bool:
 
 
 def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = None,
-              watch: Watcher | None = None, follow: Follower | None = None
-              ) -> TrialResult:  # fmt: skip
+              watch: Watcher | None = None, follow: Follower | None = None,
+              response: ResponseModel | None = None) -> TrialResult:  # fmt: skip
+    """``response``: the knit's response model, if not the default (``docs/simulation.md``)."""
     import time
 
     started = time.perf_counter()
@@ -165,6 +166,8 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
     setup = trial_setup(task, hand, seed, machine)
     model, scene, to_flange = setup.model, setup.scene, setup.to_flange
     sim = SimHand(model, NoiseModel(seed=seed))
+    if response is not None:
+        sim.readout.response = response
     driven = BoardHand(sim, machine.frame_rate_hz, scene.monitor)
     tactile = TactileProcessor(patches(hand.sensor_map), machine.baseline_frames)
     plain = [str(c["name"]) for c in hand.sensor_map["covers"]
