@@ -110,7 +110,8 @@ def test_a_random_sensorised_design_runs_a_short_filmed_trial(
     verdict = json.loads(result.stdout)["verdicts"][0]
     assert not verdict["success"] and "out of time (1.0 s)" in verdict["why"]
     assert verdict["states"][0] == "zero" and 1.0 <= verdict["simulated_s"] < 1.2
-    frames = 12  # one picture a frame: at 0, 1/11, …, 11/11 s
+    # one picture a frame: at the first frame's arrival (its transfer) + k / 6.9 s, until 1 s
+    frames = 8  # k = 0…7, the last at 1.10 s
     if suffix == ".mp4":
         reader = imageio_ffmpeg.read_frames(str(video))
         meta = next(reader)

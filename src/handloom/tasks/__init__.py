@@ -8,7 +8,9 @@ each finger's p_max like the paper's tactile figure, and a video.
 
 Open ``trial`` first: it runs one seeded trial of a task on a hand. The rest, one concern a
 module: ``interface`` (the :class:`~handloom.tasks.interface.Hand` protocol a controller drives:
-motors, tactile frames, wrist), ``sim_hand`` (that protocol over the simulation), ``tactile``
+motors, tactile frames, wrist), ``sim_hand`` (that protocol over the simulation),
+``board_hand`` (the same with the read-out board's clock: frames scanned at its rate and read
+once they have arrived over its link), ``tactile``
 (the paper's processing: zero mean on the first frames, clip at 0, p_max per finger from the
 sensor map), ``machine`` (a controller as data: states, transitions and thresholds read from a
 TOML file, with clear errors), ``controller`` (runs a machine against a ``Hand``), ``scene``

@@ -11,7 +11,9 @@ import mujoco
 from handloom.sim.render import offscreen_renderer
 from handloom.sim.video import FrameWriter, VideoError
 
-FPS = 11  # one picture a controller frame
+# One picture a controller frame: 6.9 a second (the read-out's rate), played at the whole number
+# of frames a second nearest it (the writer's rate is whole), 1.4% faster than real time.
+FPS = 7
 SIZE = (480, 352)  # width × height, multiples of 16 for H.264
 FORMATS = (".mp4", ".gif")
 
