@@ -127,7 +127,8 @@ def test_a_random_sensorised_design_runs_a_short_filmed_trial(
             for k in range(gif.n_frames):
                 gif.seek(k)
                 durations.append(gif.info["duration"])
-        assert abs(sum(durations) - frames * 1000 / FPS) < frames
+        # a GIF keeps hundredths of a second: each picture within half of one of its time
+        assert abs(sum(durations) - frames * 1000 / FPS) < frames * 5
     assert sorted(p.name for p in tmp_path.iterdir()) == [video.name]  # no temporary file
     assert video.stat().st_mode & 0o044  # readable like any file written here, not private
 
