@@ -26,6 +26,7 @@ import numpy as np
 
 from handloom.sim.hand import SimHand
 from handloom.sim.readout import NoiseModel
+from handloom.tasks.board_hand import BoardHand
 from handloom.tasks.hand_model import HandFiles, hand_files
 from handloom.tasks.registry import Task, tasks
 from handloom.tasks.sim_hand import TaskSimHand
@@ -53,15 +54,19 @@ def _replay(task: Task, hand: HandFiles, result: TrialResult, frames: bool = Tru
     )
     x, y, z, w = turn.as_quat()
     spec.body("mount").pos, spec.body("mount").quat = position.tolist(), [w, x, y, z]
-    driven = TaskSimHand(SimHand(spec.compile(), NoiseModel(seed=result.seed)), scene.monitor)
-    dt = 1.0 / machine.frame_rate_hz
+    sim = SimHand(spec.compile(), NoiseModel(seed=result.seed))
+    # With frames, the board's clock as in the trial (scanned while stepping, read on arrival).
+    driven = (BoardHand(sim, machine.frame_rate_hz, scene.monitor) if frames
+              else TaskSimHand(sim, scene.monitor))  # fmt: skip
+    times = [tick.time for tick in result.ticks]
     start = time.process_time()
-    for tick in result.ticks[:-1]:
+    driven.advance(times[0])  # the first frame's arrival
+    for tick, then in zip(result.ticks[:-1], times[1:], strict=True):
         if frames:
             driven.tactile_frame()
         driven.set_motor_goals(tick.goals)
         driven.move_wrist(tick.flange[:3], tick.flange[3:])
-        driven.advance(dt)
+        driven.advance(then - driven.time)
     if frames:
         driven.tactile_frame()  # the trial reads one more, at its end state
     return time.process_time() - start
