@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from handloom.sim.hand import SimHand
-from handloom.sim.readout import NoiseModel
+from handloom.sim.readout import LOGGED_FRAME_RATE_HZ, NoiseModel
 from handloom.studio.sim_recording import Recording, mocap_rows
 from handloom.tasks.controller import Tick
 from handloom.tasks.hand_model import HandFiles
@@ -24,8 +24,8 @@ from handloom.tasks.tactile import TactileProcessor, patches
 from handloom.tasks.trial import TrialResult, run_trial, trial_setup
 
 BALL_RADIUS = 0.02  # m: a tennis-ball-sized thing to press the fingers on
-FRAME_S = 1 / 11  # s: free play ticks at the read-out's frame rate, as a trial does
-LONGEST_PLAY = 11 * 600  # frames kept of free play: its last ten minutes
+FRAME_S = 1 / LOGGED_FRAME_RATE_HZ  # s: free play ticks at the read-out's rate, as a trial does
+LONGEST_PLAY = round(LOGGED_FRAME_RATE_HZ * 600)  # frames kept of free play: its last ten minutes
 
 
 class Stopped(Exception):
