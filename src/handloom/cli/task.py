@@ -65,15 +65,26 @@ def run_command(
     machine: Annotated[
         Path | None, typer.Option(help="A machine file (TOML) instead of the task's own.")
     ] = None,
+    controller: Annotated[
+        str,
+        typer.Option(
+            help="machine: the task's machine on the hand as it is; blind: the same machine "
+            "on a hand that feels nothing (every frame its baseline); frozen: its motors never "
+            "move. A judge should fail both baselines."
+        ),
+    ] = "machine",
     as_json: JsonOpt = False,
 ) -> None:
     """Run TASK on DESIGN: print each trial's success and why (which state failed), and the
     success rate; optionally write the log, the plot and a video. Exit 0 even if trials fail."""
+    from handloom.tasks.baselines import CONTROLLERS
     from handloom.tasks.hand_model import hand_files
     from handloom.tasks.machine import load_machine
     from handloom.tasks.registry import task
 
     out, err = consoles()
+    if controller not in CONTROLLERS:
+        fail(f"--controller {controller!r}: the controllers are {', '.join(CONTROLLERS)}")
     for target in (video, log, plot):
         if target is not None and not target.parent.is_dir():
             fail(f"{target}: its folder {target.parent} does not exist")
@@ -89,7 +100,7 @@ def run_command(
             if not as_json:
                 err.print(f"building the simulation of {design} ...")
             hand = hand_files(design, cache=default_cache())
-            results = _run(chosen, hand, rules, seed, trials, recorder, as_json)
+            results = _run(chosen, hand, rules, seed, trials, recorder, as_json, controller)
             if log is not None:
                 from handloom.tasks.log import write_log
 
@@ -105,25 +116,47 @@ def run_command(
     except OSError as error:
         fail(f"{error.filename}: {error.strerror}")
     successes = sum(r.verdict.success for r in results)
+    kinds = _by_kind(results)
     if as_json:
         out.print(json.dumps({
-            "task": chosen.name, "design": str(design), "trials": len(results),
-            "successes": successes, "rate": successes / len(results),
-            "verdicts": [r.summary() for r in results],
+            "task": chosen.name, "design": str(design), "controller": controller,
+            "trials": len(results), "successes": successes, "rate": successes / len(results),
+            **kinds, "verdicts": [r.summary() for r in results],
         }, indent=2))  # fmt: skip
         return
-    out.print(f"{chosen.name} on {hand.name}: {successes}/{len(results)} trials succeeded "
-              f"({100 * successes / len(results):.0f}%)")  # fmt: skip
+    apart = "".join(f"; {k.removesuffix('_bottles')}: {v['successes']}/{v['trials']}"
+                    for k, v in kinds.items())  # fmt: skip
+    baseline = "" if controller == "machine" else f" (the {controller} baseline)"
+    out.print(f"{chosen.name} on {hand.name}{baseline}: {successes}/{len(results)} trials "
+              f"succeeded ({100 * successes / len(results):.0f}%{apart})")  # fmt: skip
+
+
+def _by_kind(results: list[TrialResult]) -> dict[str, dict[str, float]]:
+    """The water bottle's rate for full and for empty bottles apart (a hand that bins every
+    bottle unfelt sorts every empty one): ``full_bottles`` and ``empty_bottles``, each with its
+    trials, successes and rate; nothing for the other tasks."""
+    drawn = [r for r in results if "full" in r.values]
+    if not drawn:
+        return {}
+    out = {}
+    for kind, full in (("full_bottles", True), ("empty_bottles", False)):
+        these = [r for r in drawn if bool(r.values["full"]) is full]
+        won = sum(r.verdict.success for r in these)
+        out[kind] = {"trials": len(these), "successes": won,
+                     "rate": won / len(these) if these else 0.0}  # fmt: skip
+    return out
 
 
 def _run(chosen: Task, hand: HandFiles, rules: Machine, seed: int, trials: int,
-         recorder: Watcher | None, quiet: bool) -> list[TrialResult]:  # fmt: skip
+         recorder: Watcher | None, quiet: bool, controller: str) -> list[TrialResult]:  # fmt: skip
     from handloom.tasks.trial import run_trial
 
     out, _ = consoles()
     results = []
     for k in range(trials):
-        result = run_trial(chosen, hand, seed + k, rules, recorder if k == 0 else None)
+        result = run_trial(
+            chosen, hand, seed + k, rules, recorder if k == 0 else None, controller=controller
+        )
         results.append(result)
         if not quiet:
             mark = "ok  " if result.verdict.success else "FAIL"

@@ -1,5 +1,6 @@
 """The egg task's scene: a hen's egg lying on a table; picked up, shaken, put back; it breaks if
-any contact force on it passes :data:`BREAKING_FORCE`.
+any contact force on it passes :data:`BREAKING_FORCE`, or if the hand's whole squeeze on it
+passes :data:`CRUSHING_LOAD`.
 
 Numbers and their sources:
 
@@ -8,12 +9,19 @@ Numbers and their sources:
 - breaking force: the static force that cracks a hen's egg between flat plates is mostly
   30–50 N in the poultry literature; a hand's contact is more of a point load, so the limit is
   set lower, at 25 N on any one contact;
+- crushing load: the hand's squeeze is the load through the egg, half the sum of the normal
+  forces of every contact the hand makes on it at one instant (two pads pressing F each load
+  the egg with F, however many contacts each pad's force is split over). Eggshells of hen eggs
+  crush at 30-50 N in quasi-static compression (breaking-strength tests between flat plates,
+  e.g. the ~35-40 N means reported for brown and white shells in the poultry literature); the
+  limit is the low end, :data:`CRUSHING_LOAD` = 30 N;
 - friction 0.6 between shell and the knitted cover (assumed: no value is published; the hand's
   Onyx has 0.5 and MuJoCo takes the larger of the two).
 
 The judge reads only the egg's path, not the state names: lifted at least
 :data:`LIFT` above its rest, held still in the hand while up (moved at most :data:`SLIP`
-relative to the flange), back on the table within :data:`PLACED` of where it was, unbroken.
+relative to the flange) and not turned in it by more than :data:`TURN_DEG` (a pinch the egg
+rolls in is not a hold), back on the table within :data:`PLACED` of where it was, unbroken.
 """
 
 from __future__ import annotations
@@ -30,6 +38,8 @@ HALF_LENGTH = 0.030  # m
 MASS = (0.055, 0.065)  # kg
 POSITION_JITTER = 0.004  # m, each way in x and y: where the egg is put down
 BREAKING_FORCE = 25.0  # N on one contact
+CRUSHING_LOAD = 30.0  # N: half the sum of the hand's normal forces on the egg at one instant
+TURN_DEG = 20.0  # the most the egg may turn in the hand while lifted
 FRICTION = 0.6
 LIFT = 0.03  # m
 SLIP = 0.010  # m
@@ -40,13 +50,17 @@ NOSLIP_ITERATIONS = 10
 
 
 class _Watch:
-    """The largest normal force on the egg over the trial, and when."""
+    """The largest normal force of one contact on the egg over the trial, and when; and the
+    largest squeeze of the hand's contacts together (half their sum), and when."""
 
     def __init__(self) -> None:
         self.started = False
         self.egg_geom = -1
+        self.table_geom = -1
         self.peak = 0.0
         self.peak_time = 0.0
+        self.squeeze = 0.0
+        self.squeeze_time = 0.0
         self._force = np.zeros(6)
 
     def __call__(self, data: mujoco.MjData) -> None:
@@ -55,14 +69,21 @@ class _Watch:
             self.started = True
         if self.egg_geom < 0:
             self.egg_geom = int(data.model.geom("egg").id)
+            self.table_geom = int(data.model.geom("table").id)
         n = data.ncon
         if n == 0:
             return
         geoms = data.contact.geom[:n]
+        total = 0.0
         for i in np.flatnonzero((geoms == self.egg_geom).any(axis=1)):
             mujoco.mj_contactForce(data.model, data, int(i), self._force)
-            if self._force[0] > self.peak:
-                self.peak, self.peak_time = float(self._force[0]), float(data.time)
+            normal = float(self._force[0])
+            if normal > self.peak:
+                self.peak, self.peak_time = normal, float(data.time)
+            if self.table_geom not in geoms[i]:
+                total += normal
+        if total / 2 > self.squeeze:
+            self.squeeze, self.squeeze_time = total / 2, float(data.time)
 
 
 def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scene:
@@ -105,6 +126,10 @@ def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scen
         if watch.peak > BREAKING_FORCE:
             return Verdict(False, f"the egg broke: {watch.peak:.1f} N at {watch.peak_time:.2f} s "
                                   f"(limit {BREAKING_FORCE:g} N)")  # fmt: skip
+        if watch.squeeze > CRUSHING_LOAD:
+            return Verdict(False, f"the egg was crushed: squeezed with {watch.squeeze:.1f} N at "
+                                  f"{watch.squeeze_time:.2f} s (limit {CRUSHING_LOAD:g} N)"
+                           )  # fmt: skip
         z = record.object_pose[:, 2]
         up = z > rest + LIFT
         if not up.any():
@@ -117,13 +142,21 @@ def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scen
         slip = float(np.linalg.norm(held - held[0], axis=1).max())
         if slip > SLIP:
             return Verdict(False, f"the egg moved {slip * 1000:.0f} mm in the hand while lifted")
+        egg_turn = Rotation.from_quat(record.object_pose[up][:, [4, 5, 6, 3]])
+        in_hand = turn.inv() * egg_turn
+        turned = float(np.degrees((in_hand * in_hand[0].inv()).magnitude()).max())
+        if turned > TURN_DEG:
+            return Verdict(False, f"the egg turned {turned:.0f}° in the hand while lifted "
+                                  f"(at most {TURN_DEG:g}°)")  # fmt: skip
         end = record.object_pose[-1, :3]
         if abs(end[2] - rest) > 0.005:
             return Verdict(False, f"the egg is not back on the table (z {end[2] * 1000:.0f} mm)")
         moved = float(np.hypot(end[0] - dx, end[1] - dy))
         if moved > PLACED:
             return Verdict(False, f"the egg was put back {moved * 1000:.0f} mm from its place")
-        return Verdict(True, f"picked up, shaken and put back; peak force {watch.peak:.1f} N")
+        return Verdict(True, f"picked up, shaken and put back; peak force {watch.peak:.1f} N, "
+                             f"squeeze {watch.squeeze:.1f} N, turned {turned:.0f}° in the hand"
+                       )  # fmt: skip
 
     return Scene(
         origin=np.array([0.0, 0.0, TABLE_TOP + RADIUS]),

@@ -17,7 +17,10 @@ carries the scissors instead of shoving them along with contacts that sink in st
 
 The judge reads the scene's watch, which runs every physics step: held (after the lift, the
 scissors move at most :data:`SLIP` in the palm's frame), paper cut through, acrylic met by the
-blade and not cut, and the trial ended by the controller's threshold.
+blade and not cut (it gives past
+:data:`~handloom.tasks.scissors_cut.ACRYLIC_CUT_FORCE`), pushed on for at most
+:data:`ACRYLIC_PUSH_S` (the threshold must stop the thumb, not the sheet), and the trial ended
+by the controller's threshold. The verdict says how hard and how long the thumb pushed on it.
 """
 
 from __future__ import annotations
@@ -28,7 +31,7 @@ from scipy.spatial.transform import Rotation
 
 from handloom.tasks.arm_weld import hang_on_weld, start_on_arm
 from handloom.tasks.scene import HandInfo, Scene, TrialRecord, Verdict
-from handloom.tasks.scissors_cut import CutWatch, SheetState
+from handloom.tasks.scissors_cut import ACRYLIC_CUT_FORCE, CutWatch, SheetState
 from handloom.tasks.scissors_model import (
     ACRYLIC_THICKNESS,
     MASS,
@@ -53,6 +56,10 @@ EDGE_JITTER = 0.005
 FACE_JITTER = 0.0005
 SLIP = 0.008  # m
 LIFT = 0.04  # m: the scissors must leave the stand by this much
+# s: the longest the blade may push on the acrylic. The threshold stops the thumb within a few
+# frames of the blade meeting the sheet (0.1-0.4 s in the paper hand's trials); a hand that
+# pushes on until its motor's range ends or the state's 5 s run out fails here.
+ACRYLIC_PUSH_S = 1.5
 
 
 class _Watch:
@@ -121,13 +128,18 @@ def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scen
             return Verdict(False, f"the paper was cut {p.reach * 1000:.0f} mm, not through")
         if not a.engaged:
             return Verdict(False, "the acrylic never came between the blades")
-        if a.pressed > ACRYLIC_THICKNESS / 2:
-            return Verdict(False, "the blades went through the acrylic")
+        if a.cut or a.pressed > ACRYLIC_THICKNESS / 2:
+            return Verdict(False, f"the blades cut the acrylic: pushed {a.peak_force:.0f} N "
+                                  f"(it gives at {ACRYLIC_CUT_FORCE:g} N)")  # fmt: skip
         if a.peak_force <= 0:
             return Verdict(False, "the blades never closed on the acrylic: the cut ended first")
+        if a.pushed_s > ACRYLIC_PUSH_S:
+            return Verdict(False, f"the thumb pushed on the acrylic for {a.pushed_s:.1f} s (up "
+                                  f"to {a.peak_force:.1f} N): the threshold did not stop it "
+                                  f"within {ACRYLIC_PUSH_S:g} s")  # fmt: skip
         return Verdict(True, f"paper cut through; the acrylic stopped the blades at "
-                             f"{a.peak_force:.1f} N; scissors held within {slip * 1000:.1f} mm"
-                       )  # fmt: skip
+                             f"{a.peak_force:.1f} N, pushed {a.pushed_s:.2f} s; scissors held "
+                             f"within {slip * 1000:.1f} mm")  # fmt: skip
 
     return Scene(
         origin=np.zeros(3),

@@ -8,13 +8,18 @@ hinge, between the two halves:
 - **paper** resists with :data:`PAPER_CUT_FORCE` at the point where the blades cross, while
   that point runs from the sheet's edge to the blade's tip; past the tip the sheet is cut
   through;
-- **acrylic** does not cut: where the upper blade meets its face it is stopped by a stiff
-  contact (:data:`ACRYLIC_STIFFNESS`), so the blades stay open on it however hard the thumb
-  pushes.
+- **acrylic**: where the upper blade meets its face it is stopped by a stiff contact
+  (:data:`ACRYLIC_STIFFNESS`), until the blade's force on it passes
+  :data:`ACRYLIC_CUT_FORCE`: then the sheet gives (the blades bite through and close) and it
+  is cut. A hand that pushes on past its cut threshold cuts it, so "not cut" can fail.
 
 Numbers: a single sheet of 80 g/m² paper takes 1-3 N at the blades' crossing point (measured
-with office scissors; no published value fits a pair exactly), 2 N here; 2 mm acrylic needs
-tens of newtons and a shear, far more than a knitted-sensor thumb can give, so it is a stop.
+with office scissors; no published value fits a pair exactly), 2 N here; 2 mm acrylic (PMMA,
+shear strength about 60 MPa) needs its edge crushed and sheared: 40 N at the blade is taken as
+the force at which an office pair's blades bite into it (assumed; no measurement of scissors on
+acrylic is published), twice what the paper hand's thumb puts on it when its threshold stops it.
+The watch also keeps how long the blade was pushed against the acrylic (over
+:data:`PUSH_FELT`), so the judge can say the thumb pushed on too long.
 """
 
 from __future__ import annotations
@@ -29,6 +34,8 @@ from handloom.tasks.scissors_model import BLADE_LENGTH, OPEN_ANGLE, Sheet
 PAPER_CUT_FORCE = 2.0  # N at the blades' crossing point
 ACRYLIC_STIFFNESS = 2.0e5  # N/m at the blade's edge
 ACRYLIC_DAMPING = 200.0  # N s/m
+ACRYLIC_CUT_FORCE = 40.0  # N at the blade: past this the acrylic gives (assumed; docstring)
+PUSH_FELT = 1.0  # N: a push on the acrylic at least this hard counts toward its duration
 SQUARE = 0.9  # the blades must lie within ~25° of the sheets' plane to cut at all
 
 
@@ -40,6 +47,8 @@ class SheetState:
     through: bool = False  # paper: cut along the whole blade
     pressed: float = 0.0  # acrylic: the deepest the blade went into its face (m)
     peak_force: float = 0.0  # the largest force the sheet put on the blade (N)
+    pushed_s: float = 0.0  # acrylic: how long the blade pushed on it at PUSH_FELT or more (s)
+    cut: bool = False  # acrylic: it gave under more than ACRYLIC_CUT_FORCE
 
 
 @dataclass
@@ -65,11 +74,20 @@ class CutWatch:
         along, across = -turn[:, 0], -turn[:, 1]  # the lower blade, and toward the upper one
         torque = 0.0
         for state in (self.paper, self.acrylic):
-            torque += self._resist(state, pivot, along, across, angle, float(data.qvel[dadr]))
+            torque += self._resist(
+                state,
+                pivot,
+                along,
+                across,
+                angle,
+                float(data.qvel[dadr]),
+                float(data.model.opt.timestep),
+            )
         data.qfrc_applied[dadr] = torque
 
     def _resist(self, state: SheetState, pivot: np.ndarray, along: np.ndarray,
-                across: np.ndarray, angle: float, speed: float) -> float:  # fmt: skip
+                across: np.ndarray, angle: float, speed: float, step: float
+                ) -> float:  # fmt: skip
         sheet = state.sheet
         if -along[0] < SQUARE or -across[1] < SQUARE or not sheet.z[0] < pivot[2] < sheet.z[1]:
             return 0.0  # blades forward (-x), the upper one toward -y, level with the sheet
@@ -98,10 +116,15 @@ class CutWatch:
         # Acrylic: the blade's lowest point over the sheet is at its edge; it must stay above
         # the sheet's upper face.
         depth = (below + sheet.thickness) - max(edge, 0.005) * rise
-        if depth <= 0:
-            return 0.0
+        if depth <= 0 or state.cut:
+            return 0.0  # clear of it, or bitten through: it no longer resists
         state.pressed = max(state.pressed, depth)
         lever = max(edge, 0.005)
         force = ACRYLIC_STIFFNESS * depth - ACRYLIC_DAMPING * min(speed, 0.0) * lever
         state.peak_force = max(state.peak_force, force)
+        if force >= PUSH_FELT:
+            state.pushed_s += step
+        if force > ACRYLIC_CUT_FORCE:
+            state.cut = True
+            return 0.0
         return float(force * lever)

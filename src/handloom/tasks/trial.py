@@ -18,6 +18,7 @@ from scipy.spatial.transform import Rotation
 
 from handloom.sim.hand import SimHand
 from handloom.sim.readout import NoiseModel
+from handloom.tasks.baselines import baseline_hand
 from handloom.tasks.controller import Controller, Pose, Tick, motors_of
 from handloom.tasks.hand_model import HandFiles
 from handloom.tasks.interface import Hand
@@ -59,10 +60,12 @@ class TrialResult:
     hand_pose: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 7)))
     # why the hand was turned away before any state ran (no physics), if it was
     refused: str | None = None
+    controller: str = "machine"  # or a baseline: "blind", "frozen" (tasks/baselines.py)
 
     def summary(self) -> dict[str, object]:
         return {
             "seed": self.seed,
+            "controller": self.controller,
             "success": self.verdict.success,
             "why": self.verdict.why,
             "failed_state": self.failed_state,
@@ -154,8 +157,10 @@ def _has_body(model: mujoco.MjModel, name: str) -> bool:
 
 
 def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = None,
-              watch: Watcher | None = None, follow: Follower | None = None
-              ) -> TrialResult:  # fmt: skip
+              watch: Watcher | None = None, follow: Follower | None = None,
+              controller: str = "machine") -> TrialResult:  # fmt: skip
+    """One trial; ``controller`` runs a baseline instead of the hand as it is (``blind``: it
+    feels nothing; ``frozen``: its motors never move; tasks/baselines.py)."""
     import time
 
     started = time.perf_counter()
@@ -164,6 +169,7 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
     model, scene, to_flange = setup.model, setup.scene, setup.to_flange
     sim = SimHand(model, NoiseModel(seed=seed))
     driven = TaskSimHand(sim, scene.monitor)
+    seen = baseline_hand(driven, controller)
     tactile = TactileProcessor(patches(hand.sensor_map), machine.baseline_frames)
     plain = [str(c["name"]) for c in hand.sensor_map["covers"]
              if str(c["name"]) not in tactile.fingers]  # fmt: skip
@@ -172,8 +178,9 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
         return TrialResult(task.name, hand.name, seed, Verdict(False, f"unfit hand: {cannot}"),
                            None, tactile.fingers, driven.motors,
                            dict(machine.thresholds), [], np.zeros((0, 7)), [], scene.values,
-                           0.0, time.perf_counter() - started, refused=cannot)  # fmt: skip
-    controller = Controller(machine, driven, tactile, to_flange)
+                           0.0, time.perf_counter() - started, refused=cannot,
+                           controller=controller)  # fmt: skip
+    runner = Controller(machine, seen, tactile, to_flange)
     dt = 1.0 / machine.frame_rate_hz
     ticks, poses, qpos, mounts = [], [], [], []
     setup_s = time.perf_counter() - started
@@ -185,7 +192,7 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
     root = model.body("flange" if _has_body(model, "flange") else "mount").id
     held_by = []
     while True:
-        ticks.append(controller.tick(dt))
+        ticks.append(runner.tick(dt))
         poses.append(np.concatenate([sim.data.xpos[logged], sim.data.xquat[logged]]))
         qpos.append(sim.data.qpos.copy())
         mounts.append(np.concatenate([sim.data.mocap_pos[arm], sim.data.mocap_quat[arm]]))
@@ -194,7 +201,7 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
             watch(model, sim.data)
         if follow is not None:
             follow(ticks[-1], sim.data)
-        if controller.outcome is not None or sim.time >= machine.time_limit_s:
+        if runner.outcome is not None or sim.time >= machine.time_limit_s:
             break
         driven.advance(dt)
     record = TrialRecord(
@@ -203,18 +210,16 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
         object_pose=np.array(poses),
         flange=np.array(held_by),
         p_max=np.array([t.p_max for t in ticks]),
-        outcome=controller.outcome,
-        why=controller.why,
+        outcome=runner.outcome,
+        why=runner.why,
     )
     failed = None
-    if controller.outcome == "success":
+    if runner.outcome == "success":
         verdict = scene.judge(record)
     else:
-        entered = [s for _, s in controller.transitions]
-        failed = (
-            entered[-2] if controller.outcome == "failure" and len(entered) > 1 else entered[-1]
-        )
-        why = controller.why if controller.outcome else f"out of time ({machine.time_limit_s} s)"
+        entered = [s for _, s in runner.transitions]
+        failed = entered[-2] if runner.outcome == "failure" and len(entered) > 1 else entered[-1]
+        why = runner.why if runner.outcome else f"out of time ({machine.time_limit_s} s)"
         judged = scene.judge(record)  # what else went wrong (the egg broke, say), if anything
         also = "" if judged.success else f"; {judged.why}"
         verdict = Verdict(False, f"failed in state {failed}: {why}{also}")
@@ -229,7 +234,7 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
         thresholds=dict(machine.thresholds),
         ticks=ticks,
         object_pose=record.object_pose,
-        transitions=controller.transitions,
+        transitions=runner.transitions,
         values=scene.values,
         simulated_s=sim.time,
         wall_s=time.perf_counter() - started,
@@ -238,4 +243,5 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
         qpos=np.array(qpos),
         mount_pose=np.array(mounts),
         hand_pose=record.flange,
+        controller=controller,
     )

@@ -64,7 +64,7 @@ BIN_INSIDE = 0.34  # m, square
 BIN_WALL = 0.22  # m, high
 BIN_THICKNESS = 0.01  # m
 POUR_TILT = 30.0  # degrees below level, the neck down
-HELD = 0.08  # m
+HELD = 0.010  # m: a kept bottle may shift this much in the hand (it rolls a little on the knit)
 
 
 def _bin(spec: mujoco.MjSpec, floor: float) -> None:
