@@ -207,8 +207,8 @@ def _trial(hand, seed: int, path: list[str], watch=None):  # type: ignore[no-unt
     scenes, angles = [], []
     scissors = task("scissors")
 
-    def build(spec, info, rng):  # type: ignore[no-untyped-def]
-        scenes.append(scissors.build(spec, info, rng))
+    def build(spec, info, rng, ranges=None):  # type: ignore[no-untyped-def]
+        scenes.append(scissors.build(spec, info, rng, ranges))
         return scenes[-1]
 
     def frame(model: mujoco.MjModel, data: mujoco.MjData) -> None:

@@ -10,7 +10,7 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from handloom.tasks import egg
 from handloom.tasks.controller import _slerp
-from handloom.tasks.scene import HandInfo, TrialRecord
+from handloom.tasks.scene import HandInfo, TrialRecord, scene_ranges
 
 
 def _scene():
@@ -43,9 +43,12 @@ def test_the_scene_is_an_egg_of_the_stated_size_and_mass_on_a_table():
     scene, model, data = _scene()
     g = model.geom("egg")
     assert g.size.tolist() == pytest.approx([egg.RADIUS, egg.RADIUS, egg.HALF_LENGTH])
-    assert egg.MASS[0] <= model.body("egg").mass[0] <= egg.MASS[1]
+    ranges = scene_ranges("egg")
+    low, high = ranges["egg_mass_kg"]
+    assert low <= model.body("egg").mass[0] <= high
     assert data.body("egg").xpos[2] == pytest.approx(egg.RADIUS)
-    assert abs(scene.values["egg_dx_m"]) <= egg.POSITION_JITTER
+    low, high = ranges["egg_dx_m"]
+    assert low <= scene.values["egg_dx_m"] <= high
 
 
 def test_a_lifted_shaken_and_returned_egg_succeeds_and_each_fault_is_named():

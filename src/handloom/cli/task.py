@@ -34,11 +34,13 @@ def list_command(as_json: JsonOpt = False) -> None:
     out, _ = consoles()
     known = tasks()
     if as_json:
-        out.print(json.dumps([{"task": t.name, "does": t.summary, "needs": t.needs}
+        out.print(json.dumps([{"task": t.name, "does": t.summary, "needs": t.needs,
+                               "scene_ranges": {k: list(v) for k, v in t.machine().scene.items()}}
                               for t in known.values()], indent=2))  # fmt: skip
         return
     for t in known.values():
-        out.print(f"{t.name}: {t.summary}\n  needs: {t.needs}")
+        drawn = ", ".join(f"{k} {lo:g}..{hi:g}" for k, (lo, hi) in t.machine().scene.items())
+        out.print(f"{t.name}: {t.summary}\n  needs: {t.needs}\n  drawn per trial: {drawn}")
 
 
 @task_app.command("run")

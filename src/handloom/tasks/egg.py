@@ -22,6 +22,10 @@ The judge reads only the egg's path, not the state names: lifted at least
 :data:`LIFT` above its rest, held still in the hand while up (moved at most :data:`SLIP`
 relative to the flange) and not turned in it by more than :data:`TURN_DEG` (a pinch the egg
 rolls in is not a hold), back on the table within :data:`PLACED` of where it was, unbroken.
+
+The ranges every trial draws from (mass, friction, placement, the read-out's noise and the
+rest) are the ``[scene]`` table of the task's data file (tasks/data/*.toml); each value drawn is
+in the trial's ``values``.
 """
 
 from __future__ import annotations
@@ -31,16 +35,13 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from handloom.tasks.arm_weld import hang_on_weld, start_on_arm
-from handloom.tasks.scene import HandInfo, Scene, TrialRecord, Verdict
+from handloom.tasks.scene import HandInfo, Ranges, Scene, TrialRecord, Verdict, draw, scene_ranges
 
 RADIUS = 0.0225  # m, the egg's half width
 HALF_LENGTH = 0.030  # m
-MASS = (0.055, 0.065)  # kg
-POSITION_JITTER = 0.004  # m, each way in x and y: where the egg is put down
 BREAKING_FORCE = 25.0  # N on one contact
 CRUSHING_LOAD = 30.0  # N: half the sum of the hand's normal forces on the egg at one instant
 TURN_DEG = 20.0  # the most the egg may turn in the hand while lifted
-FRICTION = 0.6
 LIFT = 0.03  # m
 SLIP = 0.010  # m
 PLACED = 0.02  # m
@@ -86,8 +87,12 @@ class _Watch:
             self.squeeze, self.squeeze_time = total / 2, float(data.time)
 
 
-def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scene:
-    mass = float(rng.uniform(*MASS))
+def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator,
+          ranges: Ranges | None = None) -> Scene:  # fmt: skip
+    """The scene for one trial, its random values drawn from ``ranges`` (the machine file's
+    ``[scene]`` table; None: the shipped one)."""
+    ranges = scene_ranges("egg", ranges)
+    mass = draw(rng, ranges, "egg_mass_kg")
     # A hand fixed to the moved (mocap) body has no velocity in MuJoCo, so its pads' friction
     # never acts on the egg: a pinch slid up the shell and left it on the table, whatever the
     # friction. Hung from the arm on a weld, the pads carry the egg (tasks/arm_weld.py).
@@ -96,7 +101,9 @@ def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scen
     # soft-contact pinch otherwise creeps out under its own weight (egg scene only).
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     spec.option.noslip_iterations = NOSLIP_ITERATIONS
-    dx, dy = (float(v) for v in rng.uniform(-POSITION_JITTER, POSITION_JITTER, 2))
+    dx, dy = draw(rng, ranges, "egg_dx_m"), draw(rng, ranges, "egg_dy_m")
+    friction = draw(rng, ranges, "friction")
+    noise = draw(rng, ranges, "noise_scale")
     spec.worldbody.add_geom(
         name="table", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.3, 0.3, 0.01],
         pos=[0, 0, TABLE_TOP], rgba=[0.55, 0.45, 0.35, 1],
@@ -117,7 +124,7 @@ def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scen
     egg.add_freejoint()
     egg.add_geom(
         name="egg", type=mujoco.mjtGeom.mjGEOM_ELLIPSOID, size=[RADIUS, RADIUS, HALF_LENGTH],
-        friction=[FRICTION, 0.005, 0.0005], condim=6, rgba=[0.95, 0.9, 0.8, 1],
+        friction=[friction, 0.005, 0.0005], condim=6, rgba=[0.95, 0.9, 0.8, 1],
     )  # fmt: skip
     watch = _Watch()
     rest = TABLE_TOP + RADIUS
@@ -164,5 +171,11 @@ def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scen
         object_body="egg",
         judge=judge,
         monitor=watch,
-        values={"egg_mass_kg": mass, "egg_dx_m": dx, "egg_dy_m": dy},
+        values={
+            "egg_mass_kg": mass,
+            "egg_dx_m": dx,
+            "egg_dy_m": dy,
+            "friction": friction,
+            "noise_scale": noise,
+        },
     )

@@ -88,10 +88,16 @@ class Machine(_Strict):
     thresholds: dict[str, float]
     waypoints: dict[str, Waypoint]
     states: dict[str, State]
+    # The scene's randomised ranges: name → [low, high], drawn uniformly each trial (the task's
+    # scene module names what each is; a machine file without one uses the task's shipped one).
+    scene: dict[str, tuple[float, float]] = {}
 
 
 def _problems(machine: Machine) -> list[str]:
     out = []
+    for name, (low, high) in machine.scene.items():
+        if not low <= high:
+            out.append(f"scene.{name}: its low end {low:g} is above its high end {high:g}")
     if machine.start not in machine.states:
         out.append(f"start: {machine.start!r} is not a state")
     elif not machine.states[machine.start].wrist:

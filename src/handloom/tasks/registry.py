@@ -11,12 +11,13 @@ import numpy as np
 from handloom.errors import HandloomError
 from handloom.tasks.egg import build as build_egg
 from handloom.tasks.machine import Machine, machine_needs, shipped_machine
-from handloom.tasks.scene import HandInfo, Scene
+from handloom.tasks.scene import HandInfo, Ranges, Scene
 from handloom.tasks.scissors import build as build_scissors
 from handloom.tasks.water_bottle import build as build_water_bottle
 from handloom.tasks.wing_screw import build as build_wing_screw
 
-Builder = Callable[[mujoco.MjSpec, HandInfo, np.random.Generator], Scene]
+# The spec, the hand, the trial's random generator and the scene's ranges (None: shipped).
+Builder = Callable[[mujoco.MjSpec, HandInfo, np.random.Generator, Ranges | None], Scene]
 
 
 class UnknownTask(HandloomError):

@@ -8,7 +8,7 @@ trial's random values from ``rng``.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -16,6 +16,33 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
+
+from handloom.errors import HandloomError
+
+Ranges = Mapping[str, tuple[float, float]]
+
+
+class SceneRangeError(HandloomError):
+    """A machine file's ``[scene]`` table names a range its task does not draw."""
+
+
+def scene_ranges(task: str, given: Ranges | None = None) -> dict[str, tuple[float, float]]:
+    """The task's randomised ranges: its shipped ``[scene]`` table (tasks/data/TASK.toml), with
+    ``given`` (a machine file's own) over it; a name the task does not draw is refused."""
+    from handloom.tasks.machine import shipped_machine
+
+    shipped = dict(shipped_machine(task).scene)
+    unknown = sorted(set(given or {}) - set(shipped))
+    if unknown:
+        raise SceneRangeError(f"task {task}: scene: {', '.join(unknown)} is not drawn by this "
+                              f"task (its ranges: {', '.join(sorted(shipped))})")  # fmt: skip
+    return {**shipped, **(given or {})}
+
+
+def draw(rng: np.random.Generator, ranges: Ranges, name: str) -> float:
+    """One uniform draw from the named range."""
+    low, high = ranges[name]
+    return float(rng.uniform(low, high))
 
 
 @dataclass(frozen=True)

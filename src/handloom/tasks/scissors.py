@@ -9,8 +9,9 @@ on its pressure threshold rather than pushing on. The scissors' geometry is in
 The scene's frame is the paper hand's grasp point (the centroid of its thumb's sensing points)
 as the hand stands in the scissors, fingers down, thumb level, palm and blades facing -x; the
 machine's waypoints place that point. Random by seed: where the scissors lie
-(±:data:`PLACE_JITTER` in x and y) and their mass (:data:`~handloom.tasks.scissors_model.MASS`),
-and where each sheet's edge (±:data:`EDGE_JITTER`) and face (±:data:`FACE_JITTER`) are.
+(``scissors_dx_m``, ``scissors_dy_m``) and their mass (``scissors_mass_kg``), and where each
+sheet's edge (``paper_dx_m``, ``acrylic_dx_m``) and face (``paper_dy_m``, ``acrylic_dy_m``) are:
+the ranges of the ``[scene]`` table in tasks/data/scissors.toml.
 
 The hand hangs from the arm on a stiff weld (:mod:`~handloom.tasks.arm_weld`), so that it
 carries the scissors instead of shoving them along with contacts that sink in step by step.
@@ -30,11 +31,10 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from handloom.tasks.arm_weld import hang_on_weld, start_on_arm
-from handloom.tasks.scene import HandInfo, Scene, TrialRecord, Verdict
+from handloom.tasks.scene import HandInfo, Ranges, Scene, TrialRecord, Verdict, draw, scene_ranges
 from handloom.tasks.scissors_cut import ACRYLIC_CUT_FORCE, CutWatch, SheetState
 from handloom.tasks.scissors_model import (
     ACRYLIC_THICKNESS,
-    MASS,
     PAPER_THICKNESS,
     SHEET_HEIGHT,
     Sheet,
@@ -46,14 +46,11 @@ from handloom.tasks.scissors_model import (
 # Where the pivot lies from the grasp point of the paper hand standing on the scissors: under
 # the thumb's first joint (its axis is the scissors' pivot axis), 10 cm below the thumb.
 PIVOT = np.array([0.0102, 0.0458, -0.100])
-PLACE_JITTER = (0.00025, 0.001)  # m, each way in x (less than the handles' play) and y
 # The sheets' stations: their edges 40 cm ahead of the stand (-x), the acrylic 20 cm aside.
 PAPER_EDGE = -0.40
 ACRYLIC_SIDE = -0.20
 CUT_HEIGHT = 0.08  # the grasp point's height while cutting
 SHEET_GAP = 0.002  # the sheet's lower face above the lower blade's line, as aimed
-EDGE_JITTER = 0.005
-FACE_JITTER = 0.0005
 SLIP = 0.008  # m
 LIFT = 0.04  # m: the scissors must leave the stand by this much
 # s: the longest the blade may push on the acrylic. The threshold stops the thumb within a few
@@ -88,12 +85,16 @@ class _Watch:
         self.slip = max(self.slip, float(np.linalg.norm(held - self._held)))
 
 
-def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scene:
-    mass = float(rng.uniform(*MASS))
-    jitter = np.array(PLACE_JITTER)
-    dx, dy = (float(v) for v in rng.uniform(-jitter, jitter))
-    paper_dx, acrylic_dx = (float(v) for v in rng.uniform(-EDGE_JITTER, EDGE_JITTER, 2))
-    paper_dy, acrylic_dy = (float(v) for v in rng.uniform(-FACE_JITTER, FACE_JITTER, 2))
+def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator,
+          ranges: Ranges | None = None) -> Scene:  # fmt: skip
+    """The scene for one trial, its random values drawn from ``ranges`` (the machine file's
+    ``[scene]`` table; None: the shipped one)."""
+    ranges = scene_ranges("scissors", ranges)
+    mass = draw(rng, ranges, "scissors_mass_kg")
+    dx, dy = draw(rng, ranges, "scissors_dx_m"), draw(rng, ranges, "scissors_dy_m")
+    paper_dx, acrylic_dx = draw(rng, ranges, "paper_dx_m"), draw(rng, ranges, "acrylic_dx_m")
+    paper_dy, acrylic_dy = draw(rng, ranges, "paper_dy_m"), draw(rng, ranges, "acrylic_dy_m")
+    noise = draw(rng, ranges, "noise_scale")
     pivot = PIVOT + np.array([dx, dy, 0.0])
     hang_on_weld(spec)
     add_stand(spec, PIVOT)
@@ -149,5 +150,5 @@ def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scen
         monitor=watch,
         values={"scissors_mass_kg": mass, "scissors_dx_m": dx, "scissors_dy_m": dy,
                 "paper_dx_m": paper_dx, "paper_dy_m": paper_dy,
-                "acrylic_dx_m": acrylic_dx, "acrylic_dy_m": acrylic_dy},
+                "acrylic_dx_m": acrylic_dx, "acrylic_dy_m": acrylic_dy, "noise_scale": noise},
     )  # fmt: skip

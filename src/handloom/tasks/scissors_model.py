@@ -65,7 +65,6 @@ THUMB_PAD_RADIUS = 0.003
 BOSS_PROUD = 0.001  # how far a boss stands out of the palmar wall
 THUMB_REST_END = -0.100  # the handle's end under the thumb's tip, from the pivot
 THUMB_REST_WIDTH = 0.045  # how far it reaches on the thumb's palmar side
-MASS = (0.05, 0.09)
 LOWER_SHARE = 0.55  # of the mass, the half with the large handle
 FRICTION = 0.8  # knitted cover on the printed handle (assumed; MuJoCo takes the larger)
 

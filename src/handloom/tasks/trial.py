@@ -8,6 +8,7 @@ runs out. The scene's judge then says whether the task was done, and why not.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -24,7 +25,7 @@ from handloom.tasks.hand_model import HandFiles
 from handloom.tasks.interface import Hand
 from handloom.tasks.machine import GROUPS, Machine, Waypoint
 from handloom.tasks.registry import Task
-from handloom.tasks.scene import Scene, TrialRecord, Verdict
+from handloom.tasks.scene import Scene, TrialRecord, Verdict, scene_ranges
 from handloom.tasks.sim_hand import TaskSimHand
 from handloom.tasks.tactile import TactileProcessor, patches
 
@@ -74,6 +75,15 @@ class TrialResult:
             "simulated_s": round(self.simulated_s, 2),
             "values": {k: round(v, 4) for k, v in self.values.items()},
         }
+
+
+def _noise(seed: int, scale: float) -> NoiseModel:
+    """The read-out's noise model for ``seed``, its read noise and drift ``scale`` times the
+    board model's (the scene draws the scale from its ``noise_scale`` range)."""
+    base = NoiseModel(seed=seed)
+    if scale == 1.0:
+        return base
+    return dataclasses.replace(base, noise=base.noise * scale, drift=base.drift * scale)
 
 
 def flange_for(scene: Scene, grasp_point: NDArray[np.float64]) -> Callable[[Waypoint], Pose]:
@@ -139,7 +149,7 @@ def trial_setup(task: Task, hand: HandFiles, seed: int, machine: Machine) -> Tri
     start state puts it, compiled: the same for a run and for a replay of its log."""
     rng = np.random.default_rng(seed)
     spec = mujoco.MjSpec.from_file(str(hand.xml))
-    scene = task.build(spec, hand.info, rng)
+    scene = task.build(spec, hand.info, rng, scene_ranges(task.name, machine.scene))
     anchor = hand.info.grasp_point if scene.anchor is None else scene.anchor
     to_flange = flange_for(scene, anchor)
     position, turn = to_flange(machine.waypoints[machine.states[machine.start].wrist[0]])
@@ -167,7 +177,7 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
     machine = machine or task.machine()
     setup = trial_setup(task, hand, seed, machine)
     model, scene, to_flange = setup.model, setup.scene, setup.to_flange
-    sim = SimHand(model, NoiseModel(seed=seed))
+    sim = SimHand(model, _noise(seed, scene.values.get("noise_scale", 1.0)))
     driven = TaskSimHand(sim, scene.monitor)
     seen = baseline_hand(driven, controller)
     tactile = TactileProcessor(patches(hand.sensor_map), machine.baseline_frames)

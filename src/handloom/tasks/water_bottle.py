@@ -4,8 +4,8 @@ into a bin.
 
 The scene's frame has its origin where the bottle's centre is handed over, z up, x along the
 bottle (its neck toward -x), and the bin on the floor toward +x. The bottle is held there by
-the person (a weld to the world) until :data:`RELEASE` s, after the controller's baseline, and
-then let go 5 mm above the fingers.
+the person (a weld to the world) until its ``release_s`` (drawn), after the controller's
+baseline, and then let go 5 mm above the fingers.
 
 Numbers and their sources:
 
@@ -15,8 +15,8 @@ Numbers and their sources:
   finish), 20 mm long;
 - mass: an empty 1 L bottle with its cap weighs 25–35 g; a full one holds 0.95–1.0 kg of
   water (filled to the shoulder or the neck), so the draws are
-  :data:`EMPTY_MASS` and :data:`FULL_MASS`; whether it is full is drawn too, even odds;
-- where it is put: :data:`JITTER_X` along the fingers and :data:`JITTER_Y` across them (a
+  ``empty_mass_kg`` and ``full_mass_kg``; whether it is full is drawn too, even odds;
+- where it is put: ``bottle_dx_m`` along the fingers and ``bottle_dy_m`` across them (a
   person's hand-over, from a fixed place as the paper's objects were), its axis at 36 mm on
   the palm's y axis, the lower fingers spanning 30–50 mm (the machine's ``hold`` waypoint
   puts it there). The bottle's rounded end
@@ -36,6 +36,10 @@ the hand (it stays within :data:`HELD` of where it sat in the hand's frame), and
 at the end. An empty bottle must end at rest inside the bin. A full bottle in the bin, or an
 empty one still in the hand, was taken for the other: the hand did not tell them apart. No water
 is simulated: pouring is judged by the tilt, and the bottle keeps its mass while it pours.
+
+The ranges every trial draws from (mass, friction, placement, the read-out's noise and the
+rest) are the ``[scene]`` table of the task's data file (tasks/data/*.toml); each value drawn is
+in the trial's ``values``.
 """
 
 from __future__ import annotations
@@ -45,19 +49,13 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from handloom.tasks.arm_weld import hang_on_weld, start_on_arm
-from handloom.tasks.scene import HandInfo, Scene, TrialRecord, Verdict
+from handloom.tasks.scene import HandInfo, Ranges, Scene, TrialRecord, Verdict, draw, scene_ranges
 
 RADIUS = 0.040  # m, the bottle's body
 LENGTH = 0.260  # m, body with its rounded base and shoulder
 NECK_RADIUS = 0.0135  # m
 NECK_LENGTH = 0.020  # m
-EMPTY_MASS = (0.025, 0.035)  # kg
-FULL_MASS = (0.975, 1.035)  # kg, bottle and water
-FRICTION = 0.5
 ROLLING = 0.002  # m: the knit gives under the bottle, so it does not roll freely
-JITTER_X = 0.002  # m, each way
-JITTER_Y = 0.0025  # m, each way
-RELEASE = (1.8, 2.2)  # s, when the person lets go (after the 15 baseline frames, 1.4 s)
 DROP_HEIGHT = 0.45  # m, from the hand-over point down to the floor
 BIN_CENTRE = (0.45, -0.08)  # m, in the scene's frame (x, y)
 BIN_INSIDE = 0.34  # m, square
@@ -81,7 +79,8 @@ def _bin(spec: mujoco.MjSpec, floor: float) -> None:
                       pos=[dx * (half + t), dy * (half + t), h], rgba=grey)  # fmt: skip
 
 
-def _bottle(spec: mujoco.MjSpec, at: list[float], mass: float, full: bool) -> None:
+def _bottle(spec: mujoco.MjSpec, at: list[float], mass: float, full: bool, friction: float
+            ) -> None:  # fmt: skip
     body = spec.worldbody.add_body(name="bottle", pos=at)
     # Its own z along the scene's x, the neck toward -x.
     x, y, z, w = Rotation.from_euler("y", -90, degrees=True).as_quat()
@@ -96,12 +95,12 @@ def _bottle(spec: mujoco.MjSpec, at: list[float], mass: float, full: bool) -> No
     clear = [0.75, 0.85, 0.95, 0.6] if not full else [0.3, 0.55, 0.9, 0.8]
     body.add_geom(
         name="bottle", type=mujoco.mjtGeom.mjGEOM_CAPSULE, size=[RADIUS, half - RADIUS, 0],
-        friction=[FRICTION, 0.005, ROLLING], condim=6, rgba=clear,
+        friction=[friction, 0.005, ROLLING], condim=6, rgba=clear,
     )  # fmt: skip
     body.add_geom(
         name="bottle-neck", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
         size=[NECK_RADIUS, NECK_LENGTH / 2, 0], pos=[0, 0, half + NECK_LENGTH / 2 - 0.004],
-        friction=[FRICTION, 0.005, 0.0005], rgba=[0.9, 0.9, 0.95, 1],
+        friction=[friction, 0.005, 0.0005], rgba=[0.9, 0.9, 0.95, 1],
     )  # fmt: skip
     body.add_site(name="bottle-neck", pos=[0, 0, half + NECK_LENGTH])
     # The person's hold until the release: a weld to the world at the hand-over pose.
@@ -139,12 +138,18 @@ def _neck_down_deg(poses: np.ndarray) -> np.ndarray:
     return result
 
 
-def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scene:
+def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator,
+          ranges: Ranges | None = None) -> Scene:  # fmt: skip
+    """The scene for one trial, its random values drawn from ``ranges`` (the machine file's
+    ``[scene]`` table; None: the shipped one)."""
+    ranges = scene_ranges("water_bottle", ranges)
     full = bool(rng.random() < 0.5)
-    mass = float(rng.uniform(*(FULL_MASS if full else EMPTY_MASS)))
-    dx = float(rng.uniform(-JITTER_X, JITTER_X))
-    dy = float(rng.uniform(-JITTER_Y, JITTER_Y))
-    release = float(rng.uniform(*RELEASE))
+    mass = draw(rng, ranges, "full_mass_kg" if full else "empty_mass_kg")
+    dx = draw(rng, ranges, "bottle_dx_m")
+    dy = draw(rng, ranges, "bottle_dy_m")
+    release = draw(rng, ranges, "release_s")
+    friction = draw(rng, ranges, "friction")
+    noise = draw(rng, ranges, "noise_scale")
     floor = -DROP_HEIGHT
     spec.worldbody.add_geom(
         name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[1.0, 1.0, 0.01],
@@ -152,7 +157,7 @@ def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scen
     )  # fmt: skip
     hang_on_weld(spec)
     _bin(spec, floor)
-    _bottle(spec, [dx, dy, 0.0], mass, full)
+    _bottle(spec, [dx, dy, 0.0], mass, full, friction)
     person = _Person(release)
 
     def judge(record: TrialRecord) -> Verdict:
@@ -208,5 +213,7 @@ def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scen
             "bottle_dx_m": dx,
             "bottle_dy_m": dy,
             "release_s": release,
+            "friction": friction,
+            "noise_scale": noise,
         },
     )

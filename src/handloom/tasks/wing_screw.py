@@ -30,6 +30,10 @@ Numbers and their sources:
 
 The judge reads the screw's turn (kept by the scene's watch every physics step) and the
 flange's path, not the state names.
+
+The ranges every trial draws from (mass, friction, placement, the read-out's noise and the
+rest) are the ``[scene]`` table of the task's data file (tasks/data/*.toml); each value drawn is
+in the trial's ``values``.
 """
 
 from __future__ import annotations
@@ -40,15 +44,11 @@ import mujoco
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from handloom.tasks.scene import HandInfo, Scene, TrialRecord, Verdict
+from handloom.tasks.scene import HandInfo, Ranges, Scene, TrialRecord, Verdict, draw, scene_ranges
 
 PITCH = 0.001  # m a turn (M6 coarse)
-TURNS_TO_SEAT = (2.5, 3.5)  # turns left before the head seats, drawn per trial
-MASS = (0.008, 0.012)  # kg
-POSITION_JITTER = 0.0015  # m, each way in x and y: where the hole is
 # The wings' angle at the start, clockwise (seen from above) from the finger at the wrist's 0°,
 # drawn per trial: ahead of the finger, so it is lowered beside a wing, never onto one.
-WING_AHEAD_DEG = (35.0, 110.0)
 HUB_RADIUS = 0.006
 HUB_HEIGHT = 0.030
 LOBE = (0.007, 0.003, 0.011)  # m: an ellipsoid's semi-axes, radial, thick, tall
@@ -68,17 +68,18 @@ ARMATURE = 1e-4  # kg·m²
 FRICTION = 0.5  # the wing's steel (or zinc) on the knitted cover: assumed
 
 
-def torque_at(turned: float, seat: float) -> float:
+def torque_at(turned: float, seat: float, stiffness: float = SEAT_STIFFNESS) -> float:
     """The torque (N·m) it takes to turn the screw ``turned`` radians from its start, when its
-    head seats after ``seat`` radians."""
-    return RUNNING_TORQUE + SEAT_STIFFNESS * max(0.0, turned - seat)
+    head seats after ``seat`` radians and the torque then rises ``stiffness`` N·m a radian."""
+    return RUNNING_TORQUE + stiffness * max(0.0, turned - seat)
 
 
 class _Watch:
     """Sets the screw's friction from its turn every step; keeps its largest turn."""
 
-    def __init__(self, seat: float) -> None:
+    def __init__(self, seat: float, stiffness: float = SEAT_STIFFNESS) -> None:
         self.seat = seat
+        self.stiffness = stiffness
         self.dof = -1
         self.qpos = -1
         self.turned = 0.0  # rad, the largest turn (the screw never turns back)
@@ -92,7 +93,7 @@ class _Watch:
         turned = float(data.qpos[self.qpos])
         if turned > self.turned:
             self.turned, self.peak_time = turned, float(data.time)
-        model.dof_frictionloss[self.dof] = torque_at(turned, self.seat)
+        model.dof_frictionloss[self.dof] = torque_at(turned, self.seat, self.stiffness)
 
 
 def wrist_angles(flange: np.ndarray) -> np.ndarray:
@@ -103,7 +104,7 @@ def wrist_angles(flange: np.ndarray) -> np.ndarray:
 
 
 def _add_screw(spec: mujoco.MjSpec, at: tuple[float, float], height: float, ahead: float,
-               mass: float) -> None:  # fmt: skip
+               mass: float, friction: float = FRICTION) -> None:  # fmt: skip
     body = spec.worldbody.add_body(name="screw", pos=[at[0], at[1], height])
     # The finger starts on the hand's -x side, which points to -x in the scene; "ahead" is
     # clockwise from there seen from above (the way it turns to tighten).
@@ -129,7 +130,7 @@ def _add_screw(spec: mujoco.MjSpec, at: tuple[float, float], height: float, ahea
     steel = [0.62, 0.64, 0.68, 1]
     body.add_geom(name="screw-hub", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
                   size=[HUB_RADIUS, HUB_HEIGHT / 2, 0], pos=[0, 0, HUB_HEIGHT / 2],
-                  friction=[FRICTION, 0.005, 0.0001], rgba=steel)  # fmt: skip
+                  friction=[friction, 0.005, 0.0001], rgba=steel)  # fmt: skip
     body.add_geom(name="screw-shank", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
                   size=[0.003, 0.008, 0], pos=[0, 0, -0.008], contype=0, conaffinity=0,
                   rgba=steel)  # fmt: skip
@@ -142,7 +143,7 @@ def _add_screw(spec: mujoco.MjSpec, at: tuple[float, float], height: float, ahea
                       contype=0, conaffinity=0, rgba=steel)  # fmt: skip
         body.add_geom(name=f"screw-wing{k}", type=mujoco.mjtGeom.mjGEOM_ELLIPSOID,
                       size=list(LOBE), pos=[side * LOBE_CENTRE, 0, LOBE_HEIGHT],
-                      friction=[FRICTION, 0.005, 0.0001], condim=3, solref=CONTACT_SOLREF,
+                      friction=[friction, 0.005, 0.0001], condim=3, solref=CONTACT_SOLREF,
                       rgba=steel)  # fmt: skip
     # The thread: the screw sinks a pitch a turn (stiff, as the hand's contacts are: 2 ms).
     spec.add_equality(type=mujoco.mjtEq.mjEQ_JOINT, name1="screw-sink", name2="screw-turn",
@@ -150,19 +151,28 @@ def _add_screw(spec: mujoco.MjSpec, at: tuple[float, float], height: float, ahea
                       solref=[0.002, 1.0])  # fmt: skip
 
 
-def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scene:
-    turns = float(rng.uniform(*TURNS_TO_SEAT))
-    mass = float(rng.uniform(*MASS))
-    dx, dy = (float(v) for v in rng.uniform(-POSITION_JITTER, POSITION_JITTER, 2))
-    ahead = float(rng.uniform(*WING_AHEAD_DEG))
+def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator,
+          ranges: Ranges | None = None) -> Scene:  # fmt: skip
+    """The scene for one trial, its random values drawn from ``ranges`` (the machine file's
+    ``[scene]`` table; None: the shipped one)."""
+    ranges = scene_ranges("wing_screw", ranges)
+    turns = draw(rng, ranges, "screw_turns_to_seat")
+    mass = draw(rng, ranges, "screw_mass_kg")
+    dx, dy = draw(rng, ranges, "screw_dx_m"), draw(rng, ranges, "screw_dy_m")
+    ahead = draw(rng, ranges, "wing_ahead_deg")
+    friction = draw(rng, ranges, "friction")
+    # The seat's stiffness as the turn it takes from seated to tight (TIGHT_TORQUE).
+    to_tight = draw(rng, ranges, "seat_tight_after_deg")
+    stiffness = (TIGHT_TORQUE - RUNNING_TORQUE) / math.radians(to_tight)
+    noise = draw(rng, ranges, "noise_scale")
     seat = 2 * math.pi * turns
     height = turns * PITCH  # the head's seat above the plate
     spec.worldbody.add_geom(
         name="plate", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.06, 0.06, 0.003],
         pos=[0, 0, -0.003], rgba=[0.5, 0.52, 0.55, 1], contype=0, conaffinity=0,
     )  # fmt: skip
-    _add_screw(spec, (dx, dy), height, ahead, mass)
-    watch = _Watch(seat)
+    _add_screw(spec, (dx, dy), height, ahead, mass, friction)
+    watch = _Watch(seat, stiffness)
 
     def judge(record: TrialRecord) -> Verdict:
         wrist = np.degrees(wrist_angles(record.flange))
@@ -174,7 +184,7 @@ def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scen
         if watch.turned < seat:
             return Verdict(False, f"the screw is not seated: turned {turned:.2f} of the "
                                   f"{turns:.2f} turns to its seat")  # fmt: skip
-        torque = torque_at(watch.turned, seat)
+        torque = torque_at(watch.turned, seat, stiffness)
         if torque < TIGHT_TORQUE:
             return Verdict(False, f"seated but loose: {torque:.2f} N·m (tight is "
                                   f"{TIGHT_TORQUE:g} N·m)")  # fmt: skip
@@ -199,6 +209,9 @@ def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scen
             "screw_dx_m": dx,
             "screw_dy_m": dy,
             "wing_ahead_deg": ahead,
+            "friction": friction,
+            "seat_tight_after_deg": to_tight,
+            "noise_scale": noise,
         },
         anchor=anchor,
     )
