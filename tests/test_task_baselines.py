@@ -13,13 +13,13 @@ import pytest
 from typer.testing import CliRunner
 
 from handloom.cli import app
+from handloom.sim.hand import SimHand
+from handloom.sim.readout import NoiseModel
 from handloom.tasks.baselines import BlindHand, FrozenHand
 from handloom.tasks.hand_model import hand_files
 from handloom.tasks.registry import task
 from handloom.tasks.sim_hand import TaskSimHand
 from handloom.tasks.trial import run_trial, trial_setup
-from handloom.sim.hand import SimHand
-from handloom.sim.readout import NoiseModel
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 runner = CliRunner()

@@ -17,7 +17,7 @@ from handloom.cli import app
 from handloom.tasks.hand_model import hand_files
 from handloom.tasks.machine import Machine, parse_machine, shipped_machine, shipped_machine_text
 from handloom.tasks.registry import task
-from handloom.tasks.scissors_cut import CutWatch, SheetState
+from handloom.tasks.scissors_cut import ACRYLIC_CUT_FORCE, CutWatch, SheetState
 from handloom.tasks.scissors_model import (
     ACRYLIC_THICKNESS,
     BLADE_LENGTH,
@@ -112,15 +112,25 @@ def test_a_weak_push_does_not_cut_paper_through():
     assert 0.03 < watch.paper.reach < 0.06
 
 
-def test_acrylic_stops_the_blades_however_hard_they_are_pushed():
+def test_acrylic_stops_the_blades_below_its_cut_force():
     acrylic = Sheet("acrylic", -0.03, -0.0015, (-0.05, 0.05), ACRYLIC_THICKNESS)
     model, data, watch = _scissors_alone(acrylic)
-    _close(model, data, watch, torque=1.0)
+    _close(model, data, watch, torque=1.0)  # 33 N at the sheet's edge, 3 cm out
     stop = np.arctan((0.0015 + ACRYLIC_THICKNESS) / 0.03)
-    assert watch.acrylic.engaged
+    assert watch.acrylic.engaged and not watch.acrylic.cut
     assert watch.lowest_angle == pytest.approx(stop, abs=0.02)  # open on the sheet
     assert watch.acrylic.pressed < ACRYLIC_THICKNESS / 2
-    assert watch.acrylic.peak_force > 20  # the thumb's push, borne by the sheet
+    assert 20 < watch.acrylic.peak_force < ACRYLIC_CUT_FORCE  # the thumb's push, borne by it
+    assert watch.acrylic.pushed_s > 2.0  # pushed on for most of the 4 s
+
+
+def test_a_push_past_its_cut_force_cuts_the_acrylic():
+    acrylic = Sheet("acrylic", -0.03, -0.0015, (-0.05, 0.05), ACRYLIC_THICKNESS)
+    model, data, watch = _scissors_alone(acrylic)
+    _close(model, data, watch, torque=2.5)  # 83 N at the sheet's edge
+    assert watch.acrylic.cut
+    assert watch.acrylic.peak_force > ACRYLIC_CUT_FORCE
+    assert watch.lowest_angle < 0.01  # the blades bit through and shut
 
 
 def test_a_sheet_outside_the_blades_is_not_touched():

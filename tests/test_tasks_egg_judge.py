@@ -68,6 +68,55 @@ def test_a_lifted_shaken_and_returned_egg_succeeds_and_each_fault_is_named():
     assert "put back 50 mm from its place" in scene.judge(_record(lift, still, away, start)).why
 
 
+def test_an_egg_that_turns_in_the_hand_while_lifted_fails():
+    scene, _, _ = _scene()
+    start = np.array([scene.values["egg_dx_m"], scene.values["egg_dy_m"], egg.RADIUS])
+    lift = np.concatenate([np.zeros(5), np.linspace(0, 0.08, 10), np.full(10, 0.08),
+                           np.linspace(0.08, 0, 10)])  # fmt: skip
+    record = _record(lift, np.zeros((len(lift), 3)), start, start)
+    rolled = Rotation.from_euler("x", np.where(np.arange(len(lift)) >= 20, 35.0, 0.0)[:, None],
+                                 degrees=True).as_quat()  # fmt: skip
+    record.object_pose[:, 3:] = rolled[:, [3, 0, 1, 2]]  # rolled 35° in the pinch, held up
+    assert "the egg turned 35° in the hand" in scene.judge(record).why
+    slight = Rotation.from_euler("x", np.where(np.arange(len(lift)) >= 20, 10.0, 0.0)[:, None],
+                                 degrees=True).as_quat()  # fmt: skip
+    record.object_pose[:, 3:] = slight[:, [3, 0, 1, 2]]
+    assert scene.judge(record).success, scene.judge(record).why
+
+
+def _pinched(per_contact: float) -> str:
+    """The egg squeezed from both sides by two pads of two spheres each, every sphere pressing
+    ``per_contact`` N (each contact under the one-contact limit); the judge's verdict."""
+    spec = mujoco.MjSpec()
+    mount = spec.worldbody.add_body(name="mount", mocap=True, pos=[0, 0, 0.3])
+    mount.add_geom(size=[0.01, 0, 0], mass=0.1, contype=0, conaffinity=0)
+    scene = egg.build(spec, HandInfo("h", {"points": []}), np.random.default_rng(4))
+    dx, dy = scene.values["egg_dx_m"], scene.values["egg_dy_m"]
+    for side in (1, -1):
+        pad = spec.worldbody.add_body(
+            name=f"pad{side:+d}", pos=[dx, dy + side * (egg.RADIUS + 0.004), egg.RADIUS]
+        )
+        pad.add_joint(type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 1, 0])
+        for x in (-0.008, 0.008):
+            pad.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.004], pos=[x, 0, 0],
+                         mass=0.01)  # fmt: skip
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    assert scene.monitor is not None
+    for side in (1, -1):
+        data.xfrc_applied[model.body(f"pad{side:+d}").id, 1] = -side * 2 * per_contact
+    for _ in range(600):
+        mujoco.mj_step(model, data)
+        scene.monitor(data)
+    start = np.array([dx, dy, egg.RADIUS])
+    return scene.judge(_record(np.full(3, 0.05), np.zeros((3, 3)), start, start)).why
+
+
+def test_the_egg_is_crushed_by_the_whole_squeeze_though_no_one_contact_breaks_it():
+    assert "the egg was crushed" in _pinched(0.75 * egg.CRUSHING_LOAD)  # 22.5 N a contact
+    assert "crushed" not in _pinched(0.4 * egg.CRUSHING_LOAD)  # 12 N a contact: 24 N squeeze
+
+
 @pytest.mark.parametrize("press", [0.5, 1.2])
 def test_the_egg_breaks_above_the_limit_and_not_below(press):
     scene, model, data = _scene()

@@ -42,7 +42,7 @@ def test_the_run_reports_trials_successes_and_each_verdict(egg_run):
     assert report["successes"] == sum(v["success"] for v in report["verdicts"])
     verdict = report["verdicts"][0]
     assert verdict["seed"] == 0 and verdict["why"]
-    assert verdict["states"][0] == "zero" and verdict["states"][-1] in ("done", "fail")
+    assert verdict["states"][0] == "zero" and verdict["states"][-1] == "done"  # it succeeds
 
 
 def test_the_paper_hand_picks_up_shakes_and_puts_back_the_egg_far_below_its_breaking_force(egg_run):

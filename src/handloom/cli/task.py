@@ -134,18 +134,17 @@ def run_command(
 
 
 def _by_kind(results: list[TrialResult]) -> dict[str, dict[str, float]]:
-    """The water bottle's rate for full and for empty bottles apart (a hand that bins every
-    bottle unfelt sorts every empty one): ``full_bottles`` and ``empty_bottles``, each with its
-    trials, successes and rate; nothing for the other tasks."""
-    drawn = [r for r in results if "full" in r.values]
-    if not drawn:
-        return {}
-    out = {}
-    for kind, full in (("full_bottles", True), ("empty_bottles", False)):
-        these = [r for r in drawn if bool(r.values["full"]) is full]
-        won = sum(r.verdict.success for r in these)
-        out[kind] = {"trials": len(these), "successes": won,
-                     "rate": won / len(these) if these else 0.0}  # fmt: skip
+    """The parts of the job judged apart, over the trials (the water bottle's full and empty
+    bottles: a hand that bins every bottle unfelt sorts every empty one): ``full_bottles`` and
+    ``empty_bottles``, each with its trials, successes and rate; nothing for the other tasks."""
+    out: dict[str, dict[str, float]] = {}
+    for r in results:
+        for part, ok in r.verdict.parts.items():
+            tally = out.setdefault(f"{part}s", {"trials": 0, "successes": 0, "rate": 0.0})
+            tally["trials"] += 1
+            tally["successes"] += int(ok)
+    for tally in out.values():
+        tally["rate"] = tally["successes"] / tally["trials"]
     return out
 
 

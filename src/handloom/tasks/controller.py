@@ -124,6 +124,8 @@ class Controller:
         self.transitions.append((now, name))
         state = self.machine.states[name]
         self._since = now
+        if state.rezero:
+            self.tactile.rezero()
         for key, goal in state.motors.items():
             for motor in self._motors_of(key):
                 low, high = self.hand.motor_range(motor)

@@ -68,6 +68,9 @@ class State(_Strict):
     wrist_seconds: float = Field(default=1.0, gt=0)  # per leg
     motors: dict[str, float] = {}  # motor or group → goal (rad), clipped to the motor's range
     ramp: dict[str, float] = {}  # motor or group → speed (rad/s; + flexes), to its range's end
+    # Take the tactile baseline again on entering (as at the start): a second object is
+    # weighed against a fresh zero, not one the read-out's drift has carried since the start.
+    rezero: bool = False
     end: Literal["success", "failure"] | None = None
     why: str = ""  # an end state's reason
     next: tuple[Transition, ...] = ()

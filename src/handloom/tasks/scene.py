@@ -64,6 +64,9 @@ class HandInfo:
 class Verdict:
     success: bool
     why: str
+    # Each part of the job judged apart, where a trial does several (the water bottle: the full
+    # and the empty bottle): a baseline that does one part by luck shows in them.
+    parts: dict[str, bool] = field(default_factory=dict)
 
 
 @dataclass
@@ -77,6 +80,7 @@ class TrialRecord:
     p_max: NDArray[np.float64]  # per frame and finger
     outcome: str | None  # the controller's end: "success", "failure" or None (out of time)
     why: str
+    others: dict[str, NDArray[np.float64]] = field(default_factory=dict)  # also_logged poses
 
 
 @dataclass
@@ -89,3 +93,4 @@ class Scene:
     values: dict[str, float] = field(default_factory=dict)  # this trial's random draws
     # The point of the hand (m, the hand's frame) that waypoints place; None: the grasp point.
     anchor: NDArray[np.float64] | None = None
+    also_logged: tuple[str, ...] = ()  # more bodies whose poses the judge reads, every frame

@@ -96,6 +96,11 @@ class TactileProcessor:
         """True once the baseline frames are in."""
         return self._zero is not None
 
+    def rezero(self) -> None:
+        """Take the baseline again from the next ``baseline_frames`` frames (p_max is zero
+        while it is taken)."""
+        self._sum, self._count, self._zero, self._zero_points = None, 0, None, None
+
     def _baseline(self, frame: NDArray[np.generic]) -> tuple[NDArray[Any], bool]:
         """The frame, checked; while the baseline is being taken it is added to it (and False)."""
         values = np.asarray(frame)

@@ -69,6 +69,7 @@ class TrialResult:
             "controller": self.controller,
             "success": self.verdict.success,
             "why": self.verdict.why,
+            **({"parts": dict(self.verdict.parts)} if self.verdict.parts else {}),
             "failed_state": self.failed_state,
             "refused": self.refused,
             "states": [s for _, s in self.transitions],
@@ -193,6 +194,8 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
     runner = Controller(machine, seen, tactile, to_flange)
     dt = 1.0 / machine.frame_rate_hz
     ticks, poses, qpos, mounts = [], [], [], []
+    others = {name: model.body(name).id for name in scene.also_logged}
+    other_poses: dict[str, list[NDArray[np.float64]]] = {name: [] for name in others}
     setup_s = time.perf_counter() - started
     started, cpu = time.perf_counter(), time.process_time()
     logged = model.body(scene.object_body).id  # looked up once: the loop runs 11 times a second
@@ -204,6 +207,8 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
     while True:
         ticks.append(runner.tick(dt))
         poses.append(np.concatenate([sim.data.xpos[logged], sim.data.xquat[logged]]))
+        for name, body in others.items():
+            other_poses[name].append(np.concatenate([sim.data.xpos[body], sim.data.xquat[body]]))
         qpos.append(sim.data.qpos.copy())
         mounts.append(np.concatenate([sim.data.mocap_pos[arm], sim.data.mocap_quat[arm]]))
         held_by.append(np.concatenate([sim.data.xpos[root], sim.data.xquat[root]]))
@@ -218,6 +223,7 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
         times=np.array([t.time for t in ticks]),
         states=[t.state for t in ticks],
         object_pose=np.array(poses),
+        others={name: np.array(p) for name, p in other_poses.items()},
         flange=np.array(held_by),
         p_max=np.array([t.p_max for t in ticks]),
         outcome=runner.outcome,
@@ -232,7 +238,7 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
         why = runner.why if runner.outcome else f"out of time ({machine.time_limit_s} s)"
         judged = scene.judge(record)  # what else went wrong (the egg broke, say), if anything
         also = "" if judged.success else f"; {judged.why}"
-        verdict = Verdict(False, f"failed in state {failed}: {why}{also}")
+        verdict = Verdict(False, f"failed in state {failed}: {why}{also}", judged.parts)
     return TrialResult(
         task=task.name,
         hand=hand.name,
