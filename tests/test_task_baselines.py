@@ -66,19 +66,19 @@ def test_the_blind_egg_hand_closes_on_until_it_crushes_the_egg(egg_hand):
 
 def test_the_cli_runs_a_baseline_and_reports_the_bottles_apart():
     """Blind on the bottle: every bottle goes to the bin unfelt, so every empty one is sorted
-    and no full one: the two rates apart say so (seeds 2 and 0: one of each)."""
+    and no full one; each trial has one of each, so no trial succeeds, and the rates apart say
+    why."""
     args = ["task", "run", "water_bottle", str(EXAMPLES / "water_bottle.json"), "--json",
-            "--controller", "blind", "--trials", "3", "--seed", "0"]  # fmt: skip
+            "--controller", "blind", "--trials", "2", "--seed", "1000"]  # fmt: skip
     result = runner.invoke(app, args)
     assert result.exit_code == 0, result.output
     report = json.loads(result.stdout)
     assert report["controller"] == "blind"
     assert {v["controller"] for v in report["verdicts"]} == {"blind"}
-    full, empty = report["full_bottles"], report["empty_bottles"]
-    assert full["trials"] + empty["trials"] == 3 and full["trials"] >= 1 and empty["trials"] >= 1
-    assert full["successes"] == 0 and full["rate"] == 0.0
-    assert empty["successes"] == empty["trials"]  # unfelt, binned: what no judge can tell apart
-    assert report["successes"] == empty["successes"]
+    assert report["successes"] == 0
+    assert report["full_bottles"] == {"trials": 2, "successes": 0, "rate": 0.0}
+    assert report["empty_bottles"] == {"trials": 2, "successes": 2, "rate": 1.0}
+    assert all("taken for empty" in v["why"] for v in report["verdicts"])
 
 
 def test_an_unknown_controller_is_refused_before_any_work():

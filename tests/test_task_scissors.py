@@ -82,15 +82,16 @@ def _scissors_alone(sheet: Sheet) -> tuple[mujoco.MjModel, mujoco.MjData, CutWat
     return model, mujoco.MjData(model), watch
 
 
-def _close(model: mujoco.MjModel, data: mujoco.MjData, watch: CutWatch, torque: float) -> None:
-    """Shut the blades as a thumb does: a servo whose goal moves at 0.3 rad/s, its torque
-    limited to ``torque`` (N·m)."""
+def _close(model: mujoco.MjModel, data: mujoco.MjData, watch: CutWatch, torque: float,
+           gain: float = 5.0) -> None:  # fmt: skip
+    """Shut the blades as a thumb does: a servo (``gain`` N·m a radian) whose goal moves at
+    0.3 rad/s, its torque limited to ``torque`` (N·m)."""
     dof = int(model.joint("scissors_hinge").dofadr[0])
     adr = int(model.joint("scissors_hinge").qposadr[0])
     for step in range(8000):  # 4 s
         watch(data)
         goal = max(-OPEN_ANGLE - 0.1, -0.3 * step * model.opt.timestep)
-        push = 5.0 * (goal - data.qpos[adr]) - 0.05 * data.qvel[dof]
+        push = gain * (goal - data.qpos[adr]) - 0.05 * data.qvel[dof]
         data.qfrc_applied[dof] += float(np.clip(push, -torque, torque))
         mujoco.mj_step(model, data)
 
@@ -127,7 +128,7 @@ def test_acrylic_stops_the_blades_below_its_cut_force():
 def test_a_push_past_its_cut_force_cuts_the_acrylic():
     acrylic = Sheet("acrylic", -0.03, -0.0015, (-0.05, 0.05), ACRYLIC_THICKNESS)
     model, data, watch = _scissors_alone(acrylic)
-    _close(model, data, watch, torque=2.5)  # 83 N at the sheet's edge
+    _close(model, data, watch, torque=2.5, gain=50.0)  # up to 83 N at the sheet's edge
     assert watch.acrylic.cut
     assert watch.acrylic.peak_force > ACRYLIC_CUT_FORCE
     assert watch.lowest_angle < 0.01  # the blades bit through and shut

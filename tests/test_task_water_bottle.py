@@ -1,7 +1,8 @@
-"""The water-bottle task, run for real in MuJoCo on the paper's bottle hand: a full bottle is
-weighed as full and poured, an empty one weighed as empty and dropped in the bin, a machine
-that mistakes one for the other is failed by the judge, and a hand without the two lower
-fingers is turned away with the reason."""
+"""The water-bottle task, run for real in MuJoCo on the paper's bottle hand: each trial hands
+over a full and an empty bottle in a drawn order; the full one is weighed as full, poured and
+given back, the empty one weighed as empty and dropped in the bin, a machine that mistakes one
+for the other is failed by the judge, and a hand without the two lower fingers is turned away
+with the reason."""
 
 from __future__ import annotations
 
@@ -20,7 +21,7 @@ from handloom.tasks.registry import task
 from handloom.tasks.trial import run_trial
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
-FULL_SEED, EMPTY_SEED = 2, 0  # the seeds' draws: full (993 g) and empty (28 g)
+FULL_SEED, EMPTY_SEED = 2, 0  # the seeds' first bottles: full (993 g) and empty (28 g)
 LOWER = ("lower-left", "lower-right")
 runner = CliRunner()
 
@@ -43,25 +44,32 @@ def _weighed(result) -> float:
     return float(max(readings))
 
 
-def test_a_full_bottle_is_weighed_as_full_and_poured(bottle_hand):
+def test_a_full_bottle_is_weighed_as_full_poured_and_given_back_then_the_empty_one_binned(
+    bottle_hand,
+):
     result = run_trial(task("water_bottle"), bottle_hand, FULL_SEED)
     assert result.values["full"] == 1.0
     threshold = result.thresholds["full"]
     assert _weighed(result) >= threshold  # the tactile reading made the decision
     states = [s for _, s in result.transitions]
     assert "pour" in states and "to_bin" not in states
+    assert states.index("give") < states.index("zero2") < states.index("to_bin2")
     assert result.verdict.success, result.verdict.why
-    assert "poured" in result.verdict.why
-    # Held: the bottle is still up in the hand at the end, far above the floor.
-    assert result.object_pose[-1, 2] > -0.1
+    assert result.verdict.parts == {"full_bottle": True, "empty_bottle": True}
+    assert "poured" in result.verdict.why and "handed back" in result.verdict.why
+    # Given back: the first bottle is put aside by the person, up off the floor.
+    assert result.object_pose[-1, 2] > 0.1
 
 
-def test_an_empty_bottle_is_weighed_as_empty_and_lands_in_the_bin(bottle_hand):
+def test_an_empty_bottle_is_weighed_as_empty_and_lands_in_the_bin_then_the_full_one_poured(
+    bottle_hand,
+):
     result = run_trial(task("water_bottle"), bottle_hand, EMPTY_SEED)
     assert result.values["full"] == 0.0
     assert _weighed(result) < result.thresholds["full"]
     states = [s for _, s in result.transitions]
     assert "to_bin" in states and "pour" not in states
+    assert states.index("come_back") < states.index("zero2") < states.index("pour2")
     assert result.verdict.success, result.verdict.why
     end = result.object_pose[-1, :3]
     assert end[2] < -0.3  # down in the bin, not on the hand
