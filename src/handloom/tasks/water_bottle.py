@@ -331,7 +331,11 @@ def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator,
         by_kind = {("full_bottle" if b.full else "empty_bottle"): ok
                    for b, (ok, _) in zip((first, second), results, strict=True)}  # fmt: skip
         ok = all(good for good, _ in results)
-        said = [why for good, why in results if good != ok] if not ok else [w for _, w in results]
+        said = (
+            [why for good, why in results if good or ok]
+            if ok
+            else [why for good, why in results if not good]
+        )
         return Verdict(ok, "; ".join(said), parts=by_kind)
 
     return Scene(
