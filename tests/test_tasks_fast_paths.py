@@ -69,3 +69,28 @@ def test_the_mounts_path_is_the_steady_step_by_step_interpolation(flip):
     middle = Slerp([0, 1], ends)((steps // 2 + 1) / steps)
     ours = Rotation.from_quat(turns[steps // 2][[1, 2, 3, 0]])
     assert (ours * middle.inv()).magnitude() < 1e-3
+
+
+def test_the_boards_noise_has_the_models_statistics_however_it_is_drawn():
+    """The noise as the model states it, measured on frames with nothing pressed, over a 32 × 32
+    board: each channel's offset uniform in [0, offset), the read's noise and the drift's random
+    walk of their stated sizes (the test above checks the drawing-ahead, not the model). A
+    noise twice the model's, or a drift that does not grow with time, fails here."""
+    noise = NoiseModel(seed=11)
+    readout = Readout((), 32, 32, noise)
+    dt, count = 0.1, 100
+    frames = np.array([readout.frame(np.zeros(0), k * dt) for k in range(count)], dtype=float)
+    # The offset: the first frame is the offset plus one read's noise (no drift yet).
+    first = frames[0].ravel()
+    assert abs(first.mean() - noise.offset / 2) < 0.05 * noise.offset
+    assert first.min() > -3 * noise.noise and first.max() < noise.offset + 3 * noise.noise
+    # Frame to frame: two reads' noise and one drift step, sd sqrt(2 noise² + drift² dt).
+    clear = frames.min(axis=0) > 0  # channels never clipped at 0, where the spread is whole
+    assert clear.sum() > 300
+    steps = np.diff(frames[:, clear], axis=0)
+    expected = np.sqrt(2 * noise.noise**2 + noise.drift**2 * dt + 2 / 12)  # + two roundings
+    assert steps.std() == pytest.approx(expected, rel=0.05)
+    # The drift over the run: its spread grows as drift × √t (the reads' noise added).
+    late = (frames[-1] - frames[0])[clear]
+    spread = np.sqrt(noise.drift**2 * (count - 1) * dt + 2 * noise.noise**2)
+    assert late.std() == pytest.approx(spread, rel=0.1)
