@@ -29,13 +29,19 @@ def test_flex_curls_toward_the_sensors_and_spread_opens_outward(name, tmp_path):
         low, high = hand.motor_range(motor)
         turn = 0.1 if hand.motor_role(motor) == "flex" else 0.1 * hand.outward(motor)
         sign = 1.0
-        if not low <= turn <= high:  # a turned finger that can only sweep inward (the egg's)
+        if not low <= turn <= high:
+            # Only a finger turned to sweep in the palm's plane (the egg's inner two, a spread
+            # joint beyond a knuckle) may have no room outward: it is tried inward, and must
+            # move inward; any other motor out of range is a fault.
+            turned = model.body_parentid[body] != palm and hand.motor_role(motor) == "spread"
+            assert turned, f"{name} {motor}: 0.1 rad outward is outside its range {low, high}"
             turn, sign = -turn, -1.0
+            assert low <= turn <= high, f"{name} {motor}: no room either way in {low, high}"
         data.qpos[:] = 0
         mujoco.mj_kinematics(model, data)
         mujoco.mj_comPos(model, data)
         before = data.subtree_com[body].copy()
-        data.qpos[joint.qposadr[0]] = np.clip(turn, low, high)
+        data.qpos[joint.qposadr[0]] = turn
         mujoco.mj_kinematics(model, data)
         mujoco.mj_comPos(model, data)
         after = data.subtree_com[body] - data.xpos[palm]
