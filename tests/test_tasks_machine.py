@@ -97,3 +97,38 @@ def test_what_a_task_needs_is_read_from_its_machine_so_a_changed_machine_changes
         "state close waits for 3 of finger1, finger2, finger3, finger4 over the grasp threshold"
     )
     assert tasks()["egg"].needs.endswith(said)
+
+
+def test_each_task_states_its_random_ranges_and_a_machine_file_may_set_its_own():
+    from handloom.tasks.scene import SceneRangeError, scene_ranges
+
+    for name in tasks():
+        ranges = scene_ranges(name)
+        assert "noise_scale" in ranges and all(lo <= hi for lo, hi in ranges.values())
+    mine = scene_ranges("egg", {"egg_mass_kg": (0.05, 0.05)})
+    assert mine["egg_mass_kg"] == (0.05, 0.05)
+    assert mine["friction"] == scene_ranges("egg")["friction"]  # the rest: the task's own
+    with pytest.raises(SceneRangeError, match="scene: egg_colour is not drawn by this task"):
+        scene_ranges("egg", {"egg_colour": (0.0, 1.0)})
+
+
+def test_a_range_upside_down_is_refused_with_its_name():
+    text = shipped_machine_text("egg").replace(
+        "egg_mass_kg = [0.044, 0.078]", "egg_mass_kg = [0.078, 0.044]"
+    )
+    with pytest.raises(TaskFileError, match=r"scene\.egg_mass_kg: its low end 0.078 is above"):
+        parse_machine(text, "mine.toml")
+
+
+def test_task_list_shows_each_tasks_ranges():
+    import json
+
+    from typer.testing import CliRunner
+
+    from handloom.cli import app
+
+    result = CliRunner().invoke(app, ["task", "list", "--json"])
+    assert result.exit_code == 0, result.output
+    listed = {t["task"]: t for t in json.loads(result.stdout)}
+    assert listed["egg"]["scene_ranges"]["egg_mass_kg"] == [0.044, 0.078]
+    assert listed["water_bottle"]["scene_ranges"]["friction"] == [0.35, 0.65]
