@@ -17,7 +17,7 @@ from handloom.cli import app
 from handloom.tasks.hand_model import hand_files
 from handloom.tasks.machine import Machine, parse_machine, shipped_machine, shipped_machine_text
 from handloom.tasks.registry import task
-from handloom.tasks.scissors_cut import CutWatch, SheetState
+from handloom.tasks.scissors_cut import ACRYLIC_CUT_FORCE, CutWatch, SheetState
 from handloom.tasks.scissors_model import (
     ACRYLIC_THICKNESS,
     BLADE_LENGTH,
@@ -82,15 +82,16 @@ def _scissors_alone(sheet: Sheet) -> tuple[mujoco.MjModel, mujoco.MjData, CutWat
     return model, mujoco.MjData(model), watch
 
 
-def _close(model: mujoco.MjModel, data: mujoco.MjData, watch: CutWatch, torque: float) -> None:
-    """Shut the blades as a thumb does: a servo whose goal moves at 0.3 rad/s, its torque
-    limited to ``torque`` (N·m)."""
+def _close(model: mujoco.MjModel, data: mujoco.MjData, watch: CutWatch, torque: float,
+           gain: float = 5.0) -> None:  # fmt: skip
+    """Shut the blades as a thumb does: a servo (``gain`` N·m a radian) whose goal moves at
+    0.3 rad/s, its torque limited to ``torque`` (N·m)."""
     dof = int(model.joint("scissors_hinge").dofadr[0])
     adr = int(model.joint("scissors_hinge").qposadr[0])
     for step in range(8000):  # 4 s
         watch(data)
         goal = max(-OPEN_ANGLE - 0.1, -0.3 * step * model.opt.timestep)
-        push = 5.0 * (goal - data.qpos[adr]) - 0.05 * data.qvel[dof]
+        push = gain * (goal - data.qpos[adr]) - 0.05 * data.qvel[dof]
         data.qfrc_applied[dof] += float(np.clip(push, -torque, torque))
         mujoco.mj_step(model, data)
 
@@ -112,15 +113,25 @@ def test_a_weak_push_does_not_cut_paper_through():
     assert 0.03 < watch.paper.reach < 0.06
 
 
-def test_acrylic_stops_the_blades_however_hard_they_are_pushed():
+def test_acrylic_stops_the_blades_below_its_cut_force():
     acrylic = Sheet("acrylic", -0.03, -0.0015, (-0.05, 0.05), ACRYLIC_THICKNESS)
     model, data, watch = _scissors_alone(acrylic)
-    _close(model, data, watch, torque=1.0)
+    _close(model, data, watch, torque=1.0)  # 33 N at the sheet's edge, 3 cm out
     stop = np.arctan((0.0015 + ACRYLIC_THICKNESS) / 0.03)
-    assert watch.acrylic.engaged
+    assert watch.acrylic.engaged and not watch.acrylic.cut
     assert watch.lowest_angle == pytest.approx(stop, abs=0.02)  # open on the sheet
     assert watch.acrylic.pressed < ACRYLIC_THICKNESS / 2
-    assert watch.acrylic.peak_force > 20  # the thumb's push, borne by the sheet
+    assert 20 < watch.acrylic.peak_force < ACRYLIC_CUT_FORCE  # the thumb's push, borne by it
+    assert watch.acrylic.pushed_s > 2.0  # pushed on for most of the 4 s
+
+
+def test_a_push_past_its_cut_force_cuts_the_acrylic():
+    acrylic = Sheet("acrylic", -0.03, -0.0015, (-0.05, 0.05), ACRYLIC_THICKNESS)
+    model, data, watch = _scissors_alone(acrylic)
+    _close(model, data, watch, torque=2.5, gain=50.0)  # up to 83 N at the sheet's edge
+    assert watch.acrylic.cut
+    assert watch.acrylic.peak_force > ACRYLIC_CUT_FORCE
+    assert watch.lowest_angle < 0.01  # the blades bit through and shut
 
 
 def test_a_sheet_outside_the_blades_is_not_touched():
@@ -207,8 +218,8 @@ def _trial(hand, seed: int, path: list[str], watch=None):  # type: ignore[no-unt
     scenes, angles = [], []
     scissors = task("scissors")
 
-    def build(spec, info, rng):  # type: ignore[no-untyped-def]
-        scenes.append(scissors.build(spec, info, rng))
+    def build(spec, info, rng, ranges=None):  # type: ignore[no-untyped-def]
+        scenes.append(scissors.build(spec, info, rng, ranges))
         return scenes[-1]
 
     def frame(model: mujoco.MjModel, data: mujoco.MjData) -> None:

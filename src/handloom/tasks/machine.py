@@ -68,6 +68,9 @@ class State(_Strict):
     wrist_seconds: float = Field(default=1.0, gt=0)  # per leg
     motors: dict[str, float] = {}  # motor or group → goal (rad), clipped to the motor's range
     ramp: dict[str, float] = {}  # motor or group → speed (rad/s; + flexes), to its range's end
+    # Take the tactile baseline again on entering (as at the start): a second object is
+    # weighed against a fresh zero, not one the read-out's drift has carried since the start.
+    rezero: bool = False
     end: Literal["success", "failure"] | None = None
     why: str = ""  # an end state's reason
     next: tuple[Transition, ...] = ()
@@ -88,10 +91,16 @@ class Machine(_Strict):
     thresholds: dict[str, float]
     waypoints: dict[str, Waypoint]
     states: dict[str, State]
+    # The scene's randomised ranges: name → [low, high], drawn uniformly each trial (the task's
+    # scene module names what each is; a machine file without one uses the task's shipped one).
+    scene: dict[str, tuple[float, float]] = {}
 
 
 def _problems(machine: Machine) -> list[str]:
     out = []
+    for name, (low, high) in machine.scene.items():
+        if not low <= high:
+            out.append(f"scene.{name}: its low end {low:g} is above its high end {high:g}")
     if machine.start not in machine.states:
         out.append(f"start: {machine.start!r} is not a state")
     elif not machine.states[machine.start].wrist:

@@ -9,15 +9,19 @@ on its pressure threshold rather than pushing on. The scissors' geometry is in
 The scene's frame is the paper hand's grasp point (the centroid of its thumb's sensing points)
 as the hand stands in the scissors, fingers down, thumb level, palm and blades facing -x; the
 machine's waypoints place that point. Random by seed: where the scissors lie
-(±:data:`PLACE_JITTER` in x and y) and their mass (:data:`~handloom.tasks.scissors_model.MASS`),
-and where each sheet's edge (±:data:`EDGE_JITTER`) and face (±:data:`FACE_JITTER`) are.
+(``scissors_dx_m``, ``scissors_dy_m``) and their mass (``scissors_mass_kg``), and where each
+sheet's edge (``paper_dx_m``, ``acrylic_dx_m``) and face (``paper_dy_m``, ``acrylic_dy_m``) are:
+the ranges of the ``[scene]`` table in tasks/data/scissors.toml.
 
 The hand hangs from the arm on a stiff weld (:mod:`~handloom.tasks.arm_weld`), so that it
 carries the scissors instead of shoving them along with contacts that sink in step by step.
 
 The judge reads the scene's watch, which runs every physics step: held (after the lift, the
 scissors move at most :data:`SLIP` in the palm's frame), paper cut through, acrylic met by the
-blade and not cut, and the trial ended by the controller's threshold.
+blade and not cut (it gives past
+:data:`~handloom.tasks.scissors_cut.ACRYLIC_CUT_FORCE`), pushed on for at most
+:data:`ACRYLIC_PUSH_S` (the threshold must stop the thumb, not the sheet), and the trial ended
+by the controller's threshold. The verdict says how hard and how long the thumb pushed on it.
 """
 
 from __future__ import annotations
@@ -27,11 +31,10 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from handloom.tasks.arm_weld import hang_on_weld, start_on_arm
-from handloom.tasks.scene import HandInfo, Scene, TrialRecord, Verdict
-from handloom.tasks.scissors_cut import CutWatch, SheetState
+from handloom.tasks.scene import HandInfo, Ranges, Scene, TrialRecord, Verdict, draw, scene_ranges
+from handloom.tasks.scissors_cut import ACRYLIC_CUT_FORCE, CutWatch, SheetState
 from handloom.tasks.scissors_model import (
     ACRYLIC_THICKNESS,
-    MASS,
     PAPER_THICKNESS,
     SHEET_HEIGHT,
     Sheet,
@@ -43,16 +46,17 @@ from handloom.tasks.scissors_model import (
 # Where the pivot lies from the grasp point of the paper hand standing on the scissors: under
 # the thumb's first joint (its axis is the scissors' pivot axis), 10 cm below the thumb.
 PIVOT = np.array([0.0102, 0.0458, -0.100])
-PLACE_JITTER = (0.00025, 0.001)  # m, each way in x (less than the handles' play) and y
 # The sheets' stations: their edges 40 cm ahead of the stand (-x), the acrylic 20 cm aside.
 PAPER_EDGE = -0.40
 ACRYLIC_SIDE = -0.20
 CUT_HEIGHT = 0.08  # the grasp point's height while cutting
 SHEET_GAP = 0.002  # the sheet's lower face above the lower blade's line, as aimed
-EDGE_JITTER = 0.005
-FACE_JITTER = 0.0005
 SLIP = 0.008  # m
 LIFT = 0.04  # m: the scissors must leave the stand by this much
+# s: the longest the blade may push on the acrylic. The threshold stops the thumb within a few
+# frames of the blade meeting the sheet (0.1-0.4 s in the paper hand's trials); a hand that
+# pushes on until its motor's range ends or the state's 5 s run out fails here.
+ACRYLIC_PUSH_S = 1.5
 
 
 class _Watch:
@@ -81,12 +85,16 @@ class _Watch:
         self.slip = max(self.slip, float(np.linalg.norm(held - self._held)))
 
 
-def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scene:
-    mass = float(rng.uniform(*MASS))
-    jitter = np.array(PLACE_JITTER)
-    dx, dy = (float(v) for v in rng.uniform(-jitter, jitter))
-    paper_dx, acrylic_dx = (float(v) for v in rng.uniform(-EDGE_JITTER, EDGE_JITTER, 2))
-    paper_dy, acrylic_dy = (float(v) for v in rng.uniform(-FACE_JITTER, FACE_JITTER, 2))
+def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator,
+          ranges: Ranges | None = None) -> Scene:  # fmt: skip
+    """The scene for one trial, its random values drawn from ``ranges`` (the machine file's
+    ``[scene]`` table; None: the shipped one)."""
+    ranges = scene_ranges("scissors", ranges)
+    mass = draw(rng, ranges, "scissors_mass_kg")
+    dx, dy = draw(rng, ranges, "scissors_dx_m"), draw(rng, ranges, "scissors_dy_m")
+    paper_dx, acrylic_dx = draw(rng, ranges, "paper_dx_m"), draw(rng, ranges, "acrylic_dx_m")
+    paper_dy, acrylic_dy = draw(rng, ranges, "paper_dy_m"), draw(rng, ranges, "acrylic_dy_m")
+    noise = draw(rng, ranges, "noise_scale")
     pivot = PIVOT + np.array([dx, dy, 0.0])
     hang_on_weld(spec)
     add_stand(spec, PIVOT)
@@ -121,13 +129,18 @@ def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scen
             return Verdict(False, f"the paper was cut {p.reach * 1000:.0f} mm, not through")
         if not a.engaged:
             return Verdict(False, "the acrylic never came between the blades")
-        if a.pressed > ACRYLIC_THICKNESS / 2:
-            return Verdict(False, "the blades went through the acrylic")
+        if a.cut or a.pressed > ACRYLIC_THICKNESS / 2:
+            return Verdict(False, f"the blades cut the acrylic: pushed {a.peak_force:.0f} N "
+                                  f"(it gives at {ACRYLIC_CUT_FORCE:g} N)")  # fmt: skip
         if a.peak_force <= 0:
             return Verdict(False, "the blades never closed on the acrylic: the cut ended first")
+        if a.pushed_s > ACRYLIC_PUSH_S:
+            return Verdict(False, f"the thumb pushed on the acrylic for {a.pushed_s:.1f} s (up "
+                                  f"to {a.peak_force:.1f} N): the threshold did not stop it "
+                                  f"within {ACRYLIC_PUSH_S:g} s")  # fmt: skip
         return Verdict(True, f"paper cut through; the acrylic stopped the blades at "
-                             f"{a.peak_force:.1f} N; scissors held within {slip * 1000:.1f} mm"
-                       )  # fmt: skip
+                             f"{a.peak_force:.1f} N, pushed {a.pushed_s:.2f} s; scissors held "
+                             f"within {slip * 1000:.1f} mm")  # fmt: skip
 
     return Scene(
         origin=np.zeros(3),
@@ -137,5 +150,5 @@ def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator) -> Scen
         monitor=watch,
         values={"scissors_mass_kg": mass, "scissors_dx_m": dx, "scissors_dy_m": dy,
                 "paper_dx_m": paper_dx, "paper_dy_m": paper_dy,
-                "acrylic_dx_m": acrylic_dx, "acrylic_dy_m": acrylic_dy},
+                "acrylic_dx_m": acrylic_dx, "acrylic_dy_m": acrylic_dy, "noise_scale": noise},
     )  # fmt: skip

@@ -10,6 +10,7 @@ judge then says whether the task was done, and why not.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -20,13 +21,14 @@ from scipy.spatial.transform import Rotation
 
 from handloom.sim.hand import SimHand
 from handloom.sim.readout import NoiseModel, ResponseModel
+from handloom.tasks.baselines import baseline_hand
 from handloom.tasks.board_hand import BoardHand
 from handloom.tasks.controller import Controller, Pose, Tick, motors_of
 from handloom.tasks.hand_model import HandFiles
 from handloom.tasks.interface import Hand
 from handloom.tasks.machine import GROUPS, Machine, Waypoint
 from handloom.tasks.registry import Task
-from handloom.tasks.scene import Scene, TrialRecord, Verdict
+from handloom.tasks.scene import Scene, TrialRecord, Verdict, scene_ranges
 from handloom.tasks.tactile import TactileProcessor, patches
 
 # Called once a frame with the trial's MuJoCo model and data (e.g. to draw a video frame).
@@ -61,18 +63,30 @@ class TrialResult:
     hand_pose: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 7)))
     # why the hand was turned away before any state ran (no physics), if it was
     refused: str | None = None
+    controller: str = "machine"  # or a baseline: "blind", "frozen" (tasks/baselines.py)
 
     def summary(self) -> dict[str, object]:
         return {
             "seed": self.seed,
+            "controller": self.controller,
             "success": self.verdict.success,
             "why": self.verdict.why,
+            **({"parts": dict(self.verdict.parts)} if self.verdict.parts else {}),
             "failed_state": self.failed_state,
             "refused": self.refused,
             "states": [s for _, s in self.transitions],
             "simulated_s": round(self.simulated_s, 2),
             "values": {k: round(v, 4) for k, v in self.values.items()},
         }
+
+
+def _noise(seed: int, scale: float) -> NoiseModel:
+    """The read-out's noise model for ``seed``, its read noise and drift ``scale`` times the
+    board model's (the scene draws the scale from its ``noise_scale`` range)."""
+    base = NoiseModel(seed=seed)
+    if scale == 1.0:
+        return base
+    return dataclasses.replace(base, noise=base.noise * scale, drift=base.drift * scale)
 
 
 def flange_for(scene: Scene, grasp_point: NDArray[np.float64]) -> Callable[[Waypoint], Pose]:
@@ -138,7 +152,7 @@ def trial_setup(task: Task, hand: HandFiles, seed: int, machine: Machine) -> Tri
     start state puts it, compiled: the same for a run and for a replay of its log."""
     rng = np.random.default_rng(seed)
     spec = mujoco.MjSpec.from_file(str(hand.xml))
-    scene = task.build(spec, hand.info, rng)
+    scene = task.build(spec, hand.info, rng, scene_ranges(task.name, machine.scene))
     anchor = hand.info.grasp_point if scene.anchor is None else scene.anchor
     to_flange = flange_for(scene, anchor)
     position, turn = to_flange(machine.waypoints[machine.states[machine.start].wrist[0]])
@@ -157,18 +171,22 @@ def _has_body(model: mujoco.MjModel, name: str) -> bool:
 
 def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = None,
               watch: Watcher | None = None, follow: Follower | None = None,
-              response: ResponseModel | None = None) -> TrialResult:  # fmt: skip
-    """``response``: the knit's response model, if not the default (``docs/simulation.md``)."""
+              response: ResponseModel | None = None, controller: str = "machine"
+              ) -> TrialResult:  # fmt: skip
+    """One trial; ``response``: the knit's response model, if not the default
+    (``docs/simulation.md``); ``controller`` runs a baseline instead of the hand as it is
+    (``blind``: it feels nothing; ``frozen``: its motors never move; tasks/baselines.py)."""
     import time
 
     started = time.perf_counter()
     machine = machine or task.machine()
     setup = trial_setup(task, hand, seed, machine)
     model, scene, to_flange = setup.model, setup.scene, setup.to_flange
-    sim = SimHand(model, NoiseModel(seed=seed))
+    sim = SimHand(model, _noise(seed, scene.values.get("noise_scale", 1.0)))
     if response is not None:
         sim.readout.response = response
     driven = BoardHand(sim, machine.frame_rate_hz, scene.monitor)
+    seen = baseline_hand(driven, controller)
     tactile = TactileProcessor(patches(hand.sensor_map), machine.baseline_frames)
     plain = [str(c["name"]) for c in hand.sensor_map["covers"]
              if str(c["name"]) not in tactile.fingers]  # fmt: skip
@@ -177,10 +195,13 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
         return TrialResult(task.name, hand.name, seed, Verdict(False, f"unfit hand: {cannot}"),
                            None, tactile.fingers, driven.motors,
                            dict(machine.thresholds), [], np.zeros((0, 7)), [], scene.values,
-                           0.0, time.perf_counter() - started, refused=cannot)  # fmt: skip
-    controller = Controller(machine, driven, tactile, to_flange)
+                           0.0, time.perf_counter() - started, refused=cannot,
+                           controller=controller)  # fmt: skip
+    runner = Controller(machine, seen, tactile, to_flange)
     dt = 1.0 / machine.frame_rate_hz
     ticks, poses, qpos, mounts = [], [], [], []
+    others = {name: model.body(name).id for name in scene.also_logged}
+    other_poses: dict[str, list[NDArray[np.float64]]] = {name: [] for name in others}
     setup_s = time.perf_counter() - started
     started, cpu = time.perf_counter(), time.process_time()
     logged = model.body(scene.object_body).id  # looked up once: the loop runs once a frame
@@ -192,8 +213,10 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
     frame = 0
     driven.advance_to_tick(frame)  # the first frame arrives one transfer after it was scanned
     while True:
-        ticks.append(controller.tick(dt))
+        ticks.append(runner.tick(dt))
         poses.append(np.concatenate([sim.data.xpos[logged], sim.data.xquat[logged]]))
+        for name, body in others.items():
+            other_poses[name].append(np.concatenate([sim.data.xpos[body], sim.data.xquat[body]]))
         qpos.append(sim.data.qpos.copy())
         mounts.append(np.concatenate([sim.data.mocap_pos[arm], sim.data.mocap_quat[arm]]))
         held_by.append(np.concatenate([sim.data.xpos[root], sim.data.xquat[root]]))
@@ -201,7 +224,7 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
             watch(model, sim.data)
         if follow is not None:
             follow(ticks[-1], sim.data)
-        if controller.outcome is not None or sim.time >= machine.time_limit_s:
+        if runner.outcome is not None or sim.time >= machine.time_limit_s:
             break
         frame += 1
         driven.advance_to_tick(frame)
@@ -209,23 +232,22 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
         times=np.array([t.time for t in ticks]),
         states=[t.state for t in ticks],
         object_pose=np.array(poses),
+        others={name: np.array(p) for name, p in other_poses.items()},
         flange=np.array(held_by),
         p_max=np.array([t.p_max for t in ticks]),
-        outcome=controller.outcome,
-        why=controller.why,
+        outcome=runner.outcome,
+        why=runner.why,
     )
     failed = None
-    if controller.outcome == "success":
+    if runner.outcome == "success":
         verdict = scene.judge(record)
     else:
-        entered = [s for _, s in controller.transitions]
-        failed = (
-            entered[-2] if controller.outcome == "failure" and len(entered) > 1 else entered[-1]
-        )
-        why = controller.why if controller.outcome else f"out of time ({machine.time_limit_s} s)"
+        entered = [s for _, s in runner.transitions]
+        failed = entered[-2] if runner.outcome == "failure" and len(entered) > 1 else entered[-1]
+        why = runner.why if runner.outcome else f"out of time ({machine.time_limit_s} s)"
         judged = scene.judge(record)  # what else went wrong (the egg broke, say), if anything
         also = "" if judged.success else f"; {judged.why}"
-        verdict = Verdict(False, f"failed in state {failed}: {why}{also}")
+        verdict = Verdict(False, f"failed in state {failed}: {why}{also}", judged.parts)
     return TrialResult(
         task=task.name,
         hand=hand.name,
@@ -237,7 +259,7 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
         thresholds=dict(machine.thresholds),
         ticks=ticks,
         object_pose=record.object_pose,
-        transitions=controller.transitions,
+        transitions=runner.transitions,
         values=scene.values,
         simulated_s=sim.time,
         wall_s=time.perf_counter() - started,
@@ -246,4 +268,5 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
         qpos=np.array(qpos),
         mount_pose=np.array(mounts),
         hand_pose=record.flange,
+        controller=controller,
     )
