@@ -2,8 +2,10 @@
 the wrist mount moved like the arm moves the real one.
 
 Everything is read from the MJCF alone (names and its ``readout`` numeric), so a hand written by
-``handloom sim export`` loads here without the design. A motor turns toward its goal no faster
-than its no-load speed (the servo's profile), and its torque is limited in the MJCF.
+``handloom sim export`` loads here without the design. A motor's goal moves no faster than its
+no-load speed (the servo's profile); its torque is limited in the MJCF to the goal current's and
+falls with speed along the motor's speed-torque line (the spool's damping); each hinge's dry
+friction follows its cables' present tension (:mod:`~handloom.sim.friction`), updated every step.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from handloom.sim.friction import friction_matrix
 from handloom.sim.hardware import MOTOR
 from handloom.sim.readout import NoiseModel, Readout
 
@@ -41,7 +44,12 @@ class SimHand:
         rows, columns = (int(v) for v in model.numeric("readout").data)
         self.readout = Readout(tuple(channels), rows, columns, noise or NoiseModel())
         self._mount = model.body("mount").mocapid[0]
+        self._hinge_dofs = np.array([model.joint(n).dofadr[0] for n in self.joints], dtype=np.intp)
+        self._friction = friction_matrix(model, self.joints)
+        self._slack = np.array(model.tendon_lengthspring[:, 1])
+        self._stiffness = np.array(model.tendon_stiffness)
         mujoco.mj_forward(model, self.data)
+        self._update_friction()
 
     @classmethod
     def load(cls, path: Path, noise: NoiseModel | None = None) -> SimHand:
@@ -66,6 +74,13 @@ class SimHand:
             ctrl = self.data.ctrl
             ctrl[:] = ctrl + np.clip(self._goal - ctrl, -most, most)
             mujoco.mj_step(self.model, self.data)
+            self._update_friction()
+
+    def _update_friction(self) -> None:
+        """Each hinge's dry friction from its cables' tension now (for the next step)."""
+        if len(self._hinge_dofs) and len(self._stiffness):
+            tension = self._stiffness * np.maximum(self.data.ten_length - self._slack, 0.0)
+            self.model.dof_frictionloss[self._hinge_dofs] = tension @ self._friction
 
     def joint_angles(self) -> dict[str, float]:
         return {n: float(self.data.joint(n).qpos[0]) for n in self.joints}
@@ -78,6 +93,13 @@ class SimHand:
             for i, n in enumerate(self.motors)
             if gear[i] != 0
         }
+
+    def motor_currents(self) -> dict[str, float]:
+        """Each motor's current (A), as a Dynamixel's Present Current reports it: its torque
+        over the torque constant, plus the standby draw."""
+        torque = np.abs(self.data.actuator_force)
+        current = torque / MOTOR.torque_constant + MOTOR.standby_current
+        return dict(zip(self.motors, current.tolist(), strict=True))
 
     def cable_tensions(self) -> dict[str, float]:
         """Each cable's tension (N): its stretch past its slack length times its stiffness."""

@@ -234,8 +234,10 @@ def mjcf(model: SimModel, springs: dict[str, float] | None = None, meshdir: str 
             name=f"{motor.name}-spool",
             type="slide",
             axis=numbers(motor.direction),
-            armature=f"{MOTOR.reflected_mass:g}",
-            damping=f"{MOTOR.spool_damping:g}",
+            # The horn's inertia, damping and gear friction, felt along the cable (÷ r², ÷ r)
+            armature=f"{MOTOR.reflected_inertia / motor.radius**2:.6g}",
+            damping=f"{MOTOR.back_emf_damping / motor.radius**2:.6g}",
+            frictionloss=f"{MOTOR.gear_friction / motor.radius:.6g}",
         )
         ET.SubElement(spool, "site", name=f"{motor.joint}-spool", size="0.002", group="4")
 

@@ -2,8 +2,10 @@
 one tick a read-out frame, as the real loop runs (read a frame, decide, send goals and the
 wrist's pose).
 
-The controller sees only what the hand interface gives (frames, motor ranges and roles, time),
-so the same object drives the simulation and a real hand.
+The controller sees only what the hand interface gives (frames, motor ranges and roles, present
+positions, time), so the same object drives the simulation and a real hand. Goals are joint
+angles; a ramp advances by its rate times the time measured since the last frame (a late frame
+moves it further), and it is done when its goal is at its joint's end and the motor is there.
 """
 
 from __future__ import annotations
@@ -23,6 +25,9 @@ from handloom.tasks.tactile import TactileProcessor
 Pose = tuple[NDArray[np.float64], Rotation]
 # A waypoint (the grasp point in the scene's frame) → where the flange goes.
 ToFlange = Callable[[Waypoint], Pose]
+# A motor is at its joint's end when its present position is this share of the range from it:
+# the same 2% the hand's cable model is held to (tests/test_tasks_units.py).
+AT_END = 0.02
 
 
 @dataclass(frozen=True)
@@ -89,6 +94,7 @@ class Controller:
         self.outcome: str | None = None  # "success" / "failure" once an end state is entered
         self.why = ""
         self.transitions: list[tuple[float, str]] = []  # (time, state entered)
+        self._last_tick: float | None = None  # when the last frame was read
         start = machine.states[machine.start]
         self.flange = _wrist_pose(to_flange(machine.waypoints[start.wrist[0]]))
         self._enter(machine.start, hand.time)
@@ -149,9 +155,13 @@ class Controller:
         return (p0 + u * (p1 - p0), turn), legs >= len(self._legs) - 1
 
     def _ramps_done(self) -> bool:
+        """Every ramp's goal is at its joint's end, and its motor has got there."""
         for motor, rate in self._ramps.items():
             low, high = self.hand.motor_range(motor)
+            end = high if rate > 0 else low
             if (rate > 0 and self.goals[motor] < high) or (rate < 0 and self.goals[motor] > low):
+                return False
+            if abs(self.hand.present_position(motor) - end) > AT_END * (high - low):
                 return False
         return True
 
@@ -179,8 +189,11 @@ class Controller:
 
     def tick(self, dt: float) -> Tick:
         """Read a frame, take the transition that holds, and send goals and the wrist's pose for
-        the next ``dt`` seconds."""
+        the next ``dt`` seconds (nominal: ramps move by the time measured since the last
+        frame, as a real loop's frames come late or early)."""
         now = self.hand.time
+        elapsed = 0.0 if self._last_tick is None else now - self._last_tick
+        self._last_tick = now
         frame = self.hand.tactile_frame()
         p_max = self.tactile.process(frame)
         state = self.machine.states[self.state]
@@ -197,7 +210,7 @@ class Controller:
                     break
         for motor, rate in self._ramps.items():
             low, high = self.hand.motor_range(motor)
-            self.goals[motor] = min(max(self.goals[motor] + rate * dt, low), high)
+            self.goals[motor] = min(max(self.goals[motor] + rate * elapsed, low), high)
         self.hand.set_motor_goals(self.goals)
         self.hand.move_wrist(*pose)
         return Tick(now, frame, p_max, self.state, dict(self.goals), np.concatenate(pose))

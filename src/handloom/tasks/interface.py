@@ -3,6 +3,10 @@
 The same controller object runs on the simulation (:class:`~handloom.tasks.sim_hand.TaskSimHand`)
 and, behind this protocol, on a real hand: Dynamixel motors, the read-out board and the arm.
 A controller never reads the physics; it sees only what a real hand would give it.
+
+One unit throughout: a motor is named by the joint it drives, and its goals, range and present
+position are that joint's angle (rad). The hand converts them to and from its motors' own angles
+through its cable model (:mod:`~handloom.sim.cable_map`), as a real hand's driver must.
 """
 
 from __future__ import annotations
@@ -22,7 +26,7 @@ class Hand(Protocol):
         ...
 
     def motor_range(self, motor: str) -> tuple[float, float]:
-        """The motor's goal range (rad): its joint's free range."""
+        """The motor's goal range (rad of its joint): the joint's free range."""
         ...
 
     def motor_role(self, motor: str) -> MotorRole:
@@ -38,7 +42,19 @@ class Hand(Protocol):
         middle, -1 if toward it (so ``spread = 0.3`` opens both sides of a hand alike)."""
         ...
 
-    def set_motor_goals(self, goals: dict[str, float]) -> None: ...
+    def set_motor_goals(self, goals: dict[str, float]) -> None:
+        """Goals as joint angles (rad); the hand turns each motor to the angle that holds its
+        joint there. Motors not named keep their goals."""
+        ...
+
+    def present_position(self, motor: str) -> float:
+        """Where the motor is (a Dynamixel's Present Position), as the joint angle (rad) it
+        holds an unloaded joint at: what the hand knows of its joint without a joint sensor."""
+        ...
+
+    def present_current(self, motor: str) -> float:
+        """The motor's current (A), a Dynamixel's Present Current: its torque's measure."""
+        ...
 
     def tactile_frame(self) -> NDArray[np.uint16]:
         """One frame from the read-out board (rows × columns, raw)."""

@@ -1,5 +1,8 @@
 """The :class:`~handloom.tasks.interface.Hand` protocol over the simulation's
-:class:`~handloom.sim.hand.SimHand`, with a hook the scene uses to watch every physics step."""
+:class:`~handloom.sim.hand.SimHand`, with a hook the scene uses to watch every physics step.
+
+Goals and present positions are joint angles; the hand's cable model
+(:class:`~handloom.sim.cable_map.CableMap`) turns them into the motors' angles and back."""
 
 from __future__ import annotations
 
@@ -9,12 +12,14 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from handloom.sim.cable_map import CableMap
 from handloom.sim.hand import SimHand
 from handloom.tasks.interface import MotorRole
 
 # A joint whose axis lies within this angle of the palm's normal turns in the palm's plane.
 SPREAD_COSINE = np.cos(np.radians(30))
 AMBIGUOUS = 0.2  # |cos| below this: a turn moves the finger across, not out or in
+REACH_SHARE = 0.8  # of a motor's torque limit: the most the cables may need to hold a joint
 
 
 class TaskSimHand:
@@ -26,7 +31,15 @@ class TaskSimHand:
         self._wrist_goal: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
         self._placed = False
         model = hand.model
-        self._range = {m: tuple(float(v) for v in model.joint(m).range) for m in hand.motors}
+        self.cable_map = CableMap(model)
+        # The goal range: the joint's free range, as far as the cables can hold it there within
+        # the motors' torque (with a margin for the hinge's friction and the motion's own).
+        limits = np.abs(model.actuator_forcerange[:, 1])
+        self._range = {
+            m: self.cable_map.reachable(i, REACH_SHARE * float(limits[i]))
+            for i, m in enumerate(hand.motors)
+        }
+        self._kp = np.array(model.actuator_gainprm[:, 0])
         # Body frames are parallel to the hand's at rest (sim/model.py), and the hand's palm
         # faces +z: the sensors' side, toward which the fingers flex.
         self._role: dict[str, MotorRole] = {
@@ -47,6 +60,9 @@ class TaskSimHand:
             for m in hand.motors
         }
         self._outward = {m: self._outward_sign(m) for m in hand.motors}
+        self._joint_goals = np.zeros(len(hand.motors))
+        # The last motor angles read and the joint angles they give (solved once a frame)
+        self._present: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
 
     def _outward_sign(self, motor: str) -> float:
         """From the model at rest, in the palm's frame: where a positive turn moves the finger's
@@ -87,7 +103,29 @@ class TaskSimHand:
         return self._outward[motor]
 
     def set_motor_goals(self, goals: dict[str, float]) -> None:
-        self.sim.set_motor_goals(goals)
+        """Joint angles (rad) → the motor angles that hold them, through the cable model."""
+        for joint, angle in goals.items():
+            if joint not in self.sim.motors:
+                raise KeyError(f"no motor drives {joint!r}: the motors are {self.sim.motors}")
+            self._joint_goals[self.sim.motors.index(joint)] = angle
+        self.sim.set_motor_goals(self.motor_goal_angles())
+
+    def motor_goal_angles(self) -> dict[str, float]:
+        """The motors' own goal angles (rad) for the joint goals: the angles that hold the
+        joints there, each ahead by what its position loop lags under the cables' pull."""
+        angles, torques = self.cable_map.holding(self._joint_goals)
+        goals = angles + torques / self._kp
+        return dict(zip(self.sim.motors, goals.tolist(), strict=True))
+
+    def present_position(self, motor: str) -> float:
+        motors = self.sim.motor_angles()
+        angles = np.array([motors[m] for m in self.sim.motors])
+        if self._present is None or not np.array_equal(self._present[0], angles):
+            self._present = (angles, self.cable_map.joint_angles(angles))
+        return float(self._present[1][self.sim.motors.index(motor)])
+
+    def present_current(self, motor: str) -> float:
+        return self.sim.motor_currents()[motor]
 
     def tactile_frame(self) -> NDArray[np.uint16]:
         return self.sim.tactile_frame()
