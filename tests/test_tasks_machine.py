@@ -86,7 +86,7 @@ def test_what_a_task_needs_is_read_from_its_machine_so_a_changed_machine_changes
     said = machine_needs(parse_machine(text, "egg.toml"))
     assert said == (
         "state close waits for both finger2 and finger3 over the grasp threshold; "
-        "it moves the motors k3, k5"
+        "it moves the motors k3, k5, j10, j14"
     )
     three = text.replace(
         'count = 2, fingers = ["finger2", "finger3"] }',
