@@ -27,7 +27,7 @@ GROUPS = ("all", "flex", "spread", "flex_distal", "flex_proximal")
 Condition = Literal[
     "baseline_done",  # the tactile baseline is taken (the first frames, before contact)
     "wrist_done",  # the wrist has reached the state's last waypoint
-    "motors_done",  # every ramp of the state has reached its motor's limit
+    "motors_done",  # every ramp of the state has reached its joint's end, and its motor is there
     "after",  # ``seconds`` in this state
     "fingers_over",  # at least ``count`` fingers (default all) at or over ``threshold``
     "fingers_under",  # at least ``count`` fingers (default all) under ``threshold``
@@ -66,8 +66,8 @@ class Waypoint(_Strict):
 class State(_Strict):
     wrist: tuple[str, ...] = ()  # waypoints visited in turn
     wrist_seconds: float = Field(default=1.0, gt=0)  # per leg
-    motors: dict[str, float] = {}  # motor or group → goal (rad), clipped to the motor's range
-    ramp: dict[str, float] = {}  # motor or group → speed (rad/s; + flexes), to its range's end
+    motors: dict[str, float] = {}  # motor or group → its joint's goal (rad), clipped to its range
+    ramp: dict[str, float] = {}  # motor or group → joint speed (rad/s; + flexes), to its range's end
     end: Literal["success", "failure"] | None = None
     why: str = ""  # an end state's reason
     next: tuple[Transition, ...] = ()
