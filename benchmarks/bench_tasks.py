@@ -10,6 +10,13 @@ share with the board's frames counted on the controller's side too.
 
     .venv/bin/python benchmarks/bench_tasks.py            # 20 trials a pair
     .venv/bin/python benchmarks/bench_tasks.py 5          # fewer
+    .venv/bin/python benchmarks/bench_tasks.py 3 --against OTHER/src
+
+``--against SRC`` compares two versions of the code side by side in one run instead: each
+paper hand's own task, the same seeds, run in turn by this checkout's ``src`` and by ``SRC``
+(each trial a fresh process, the two versions interleaved so that neither always runs on a
+busier machine): seconds per trial (wall, setup included) and real-time factor of each, and
+their ratio.
 """
 
 from __future__ import annotations
@@ -110,7 +117,66 @@ def _pair(task: Task, hand_name: str, trials: int, folder: Path) -> dict[str, ob
     return row
 
 
+def _one_trial(task_name: str, seed: int, folder: Path) -> dict[str, float]:
+    """One trial of a paper hand's own task, timed (the ``--trial`` worker's answer)."""
+    task = tasks()[task_name]
+    hand = hand_files(EXAMPLES / f"{task_name}.json", folder / task_name)
+    result = run_trial(task, hand, seed)
+    return {"wall_s": result.wall_s + result.setup_s, "simulated_s": result.simulated_s,
+            "success": float(result.verdict.success)}  # fmt: skip
+
+
+def _against(other_src: Path, count: int) -> list[dict[str, object]]:
+    """Each paper hand's own task, ``count`` seeds, run by this checkout and by ``other_src``."""
+    import os
+    import subprocess
+
+    ours = Path(__file__).resolve().parent.parent / "src"
+    # each version builds its hands once (their MJCF differ), then reuses them
+    folders = {
+        label: Path(tempfile.mkdtemp(prefix=f"bench-{label}-")) for label in ("this", "other")
+    }
+    rows = []
+    for name in tasks():
+        times: dict[str, list[dict[str, float]]] = {"this": [], "other": []}
+        for seed in range(count):
+            order = [("this", ours), ("other", other_src)]
+            for label, src in order if seed % 2 == 0 else order[::-1]:
+                env = dict(os.environ, PYTHONPATH=str(src))
+                out = subprocess.run(
+                    [sys.executable, __file__, "--trial", name, str(seed), str(folders[label])],
+                    env=env, capture_output=True, text=True, check=True,
+                )  # fmt: skip
+                times[label].append(json.loads(out.stdout.strip().splitlines()[-1]))
+        row: dict[str, object] = {"task": name, "trials": count}
+        for label, runs in times.items():
+            wall = sum(r["wall_s"] for r in runs)
+            row[label] = {
+                "seconds_per_trial": round(wall / len(runs), 2),
+                "real_time_factor": round(sum(r["simulated_s"] for r in runs) / wall, 2),
+                "successes": int(sum(r["success"] for r in runs)),
+            }
+        this, other = row["this"], row["other"]
+        assert isinstance(this, dict) and isinstance(other, dict)
+        row["time_ratio_this_over_other"] = round(
+            this["seconds_per_trial"] / other["seconds_per_trial"], 3
+        )
+        rows.append(row)
+    return rows
+
+
 if __name__ == "__main__":
+    if len(sys.argv) > 1 and sys.argv[1] == "--trial":  # a worker: one timed trial, as JSON
+        print(json.dumps(_one_trial(sys.argv[2], int(sys.argv[3]), Path(sys.argv[4]))))
+        sys.exit(0)
+    if "--against" in sys.argv:
+        at = sys.argv.index("--against")
+        count = int(sys.argv[1]) if at > 1 else 3
+        started = time.perf_counter()
+        compared = _against(Path(sys.argv[at + 1]).resolve(), count)
+        print(json.dumps({"rows": compared, "other_src": sys.argv[at + 1],
+                          "run_s": round(time.perf_counter() - started, 1)}, indent=2))  # fmt: skip
+        sys.exit(0)
     count = int(sys.argv[1]) if len(sys.argv) > 1 else 20
     folder = Path(tempfile.mkdtemp(prefix="bench-tasks-"))
     started = time.perf_counter()

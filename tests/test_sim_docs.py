@@ -60,3 +60,13 @@ def test_every_number_the_page_gives_for_the_hardware_is_the_codes():
     assert f"{CABLE.pretension:.0f} N in each cable" in PAGE
     assert f"r = {SPOOL.radius * 1000:.0f} mm" in PAGE
     assert f"{TIMESTEP * 1000:.1f} ms" in PAGE
+    from handloom.sim.hardware import PIN
+
+    assert f"{MOTOR.gear_ratio:g} : 1" in PAGE
+    assert f"{MOTOR.torque_constant:.2f} N·m/A" in PAGE
+    assert f"{MOTOR.back_emf_damping:.2f} N·m per rad/s" in PAGE
+    assert f"{MOTOR.reflected_inertia / SPOOL.radius**2:.1f} kg along the cable" in PAGE
+    assert f"{MOTOR.torque_limit / MOTOR.back_emf_damping:.2f} rad/s" in PAGE
+    assert f"{MOTOR.gear_friction:g} N·m at the horn" in PAGE
+    assert f"μ = {CABLE.friction:g}, capstan" in PAGE
+    assert f"μ = {PIN.friction:g} at the {PIN.radius * 1000:g} mm radius" in PAGE

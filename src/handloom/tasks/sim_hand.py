@@ -61,6 +61,7 @@ class TaskSimHand:
         }
         self._outward = {m: self._outward_sign(m) for m in hand.motors}
         self._joint_goals = np.zeros(len(hand.motors))
+        self._sent: NDArray[np.float64] | None = None  # the joint goals last converted
         # The last motor angles read and the joint angles they give (solved once a frame)
         self._present: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
 
@@ -108,7 +109,9 @@ class TaskSimHand:
             if joint not in self.sim.motors:
                 raise KeyError(f"no motor drives {joint!r}: the motors are {self.sim.motors}")
             self._joint_goals[self.sim.motors.index(joint)] = angle
-        self.sim.set_motor_goals(self.motor_goal_angles())
+        if self._sent is None or not np.array_equal(self._sent, self._joint_goals):
+            self.sim.set_motor_goals(self.motor_goal_angles())  # solved only when goals change
+            self._sent = self._joint_goals.copy()
 
     def motor_goal_angles(self) -> dict[str, float]:
         """The motors' own goal angles (rad) for the joint goals: the angles that hold the
