@@ -67,7 +67,7 @@ class State(_Strict):
     wrist: tuple[str, ...] = ()  # waypoints visited in turn
     wrist_seconds: float = Field(default=1.0, gt=0)  # per leg
     motors: dict[str, float] = {}  # motor or group → its joint's goal (rad), clipped to its range
-    ramp: dict[str, float] = {}  # motor or group → joint speed (rad/s; + flexes), to its range's end
+    ramp: dict[str, float] = {}  # motor or group → joint speed (rad/s; + flexes), to its end
     end: Literal["success", "failure"] | None = None
     why: str = ""  # an end state's reason
     next: tuple[Transition, ...] = ()
