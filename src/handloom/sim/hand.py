@@ -21,6 +21,10 @@ from handloom.sim.friction import friction_matrix
 from handloom.sim.hardware import MOTOR
 from handloom.sim.readout import NoiseModel, Readout
 
+# Steps between updates of the hinges' friction from the cables' tension: 2 ms at TIMESTEP, far
+# inside the time a grip's tension takes to change (tens of ms); every step would add a third
+# to a bare hand's step time in Python's overhead alone.
+FRICTION_EVERY = 4
 TOUCH_NAME = re.compile(r"touch-r(\d+)-c(\d+)(-on-.+)?$")  # -on-BODY: a second site, same point
 
 
@@ -48,6 +52,15 @@ class SimHand:
         self._friction = friction_matrix(model, self.joints)
         self._slack = np.array(model.tendon_lengthspring[:, 1])
         self._stiffness = np.array(model.tendon_stiffness)
+        # Views and buffers kept for the update every FRICTION_EVERY steps (Python's overhead
+        # there is most of its cost), and the hinges' dofs as a slice where they run in order.
+        self._lengths = self.data.ten_length
+        self._tension = np.zeros(model.ntendon)
+        self._hinge_friction = np.zeros(len(self.joints))
+        dofs = self._hinge_dofs
+        contiguous = len(dofs) > 0 and bool(np.all(np.diff(dofs) == 1))
+        self._hinge_slice = slice(int(dofs[0]), int(dofs[-1]) + 1) if contiguous else None
+        self._since_friction = 0
         mujoco.mj_forward(model, self.data)
         self._update_friction()
 
@@ -74,13 +87,24 @@ class SimHand:
             ctrl = self.data.ctrl
             ctrl[:] = ctrl + np.clip(self._goal - ctrl, -most, most)
             mujoco.mj_step(self.model, self.data)
-            self._update_friction()
+            self._since_friction += 1
+            if self._since_friction >= FRICTION_EVERY:
+                self._update_friction()
 
     def _update_friction(self) -> None:
-        """Each hinge's dry friction from its cables' tension now (for the next step)."""
-        if len(self._hinge_dofs) and len(self._stiffness):
-            tension = self._stiffness * np.maximum(self.data.ten_length - self._slack, 0.0)
-            self.model.dof_frictionloss[self._hinge_dofs] = tension @ self._friction
+        """Each hinge's dry friction from its cables' tension now (for the next steps)."""
+        self._since_friction = 0
+        if not len(self._hinge_dofs) or not len(self._stiffness):
+            return
+        tension = self._tension
+        np.subtract(self._lengths, self._slack, out=tension)
+        np.maximum(tension, 0.0, out=tension)
+        tension *= self._stiffness
+        np.dot(tension, self._friction, out=self._hinge_friction)
+        if self._hinge_slice is not None:
+            self.model.dof_frictionloss[self._hinge_slice] = self._hinge_friction
+        else:
+            self.model.dof_frictionloss[self._hinge_dofs] = self._hinge_friction
 
     def joint_angles(self) -> dict[str, float]:
         return {n: float(self.data.joint(n).qpos[0]) for n in self.joints}
