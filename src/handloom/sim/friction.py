@@ -5,7 +5,7 @@ between the spool and a pin it crosses the cable's tension differs by T·(1 - e^
 joint feels that difference times the cable's arm there as friction. The pin, a steel dowel in
 its printed hole, adds μ_pin·r_pin times the cable's pull on it (2·T·sin(φ/2) for a cable turned
 by φ there). Both are linear in each cable's tension, so a hand's friction is one matrix
-(cables × hinges) applied to the present tensions once a step and written to MuJoCo's
+(cables × hinges) applied to the present tensions every few steps and written to MuJoCo's
 ``dof_frictionloss``: a constant frictionloss (MuJoCo's own) could not grow as a grip tightens,
 and a tendon's frictionloss acts on the cable's stretch, not on its sliding.
 

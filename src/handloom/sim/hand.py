@@ -5,7 +5,7 @@ Everything is read from the MJCF alone (names and its ``readout`` numeric), so a
 ``handloom sim export`` loads here without the design. A motor's goal moves no faster than its
 no-load speed (the servo's profile); its torque is limited in the MJCF to the goal current's and
 falls with speed along the motor's speed-torque line (the spool's damping); each hinge's dry
-friction follows its cables' present tension (:mod:`~handloom.sim.friction`), updated every step.
+friction follows its cables' present tension (:mod:`~handloom.sim.friction`), updated every 2 ms.
 """
 
 from __future__ import annotations
