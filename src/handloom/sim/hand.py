@@ -2,8 +2,10 @@
 the wrist mount moved like the arm moves the real one.
 
 Everything is read from the MJCF alone (names and its ``readout`` numeric), so a hand written by
-``handloom sim export`` loads here without the design. A motor turns toward its goal no faster
-than its no-load speed (the servo's profile), and its torque is limited in the MJCF.
+``handloom sim export`` loads here without the design. A motor's goal moves no faster than its
+no-load speed (the servo's profile); its torque is limited in the MJCF to the goal current's and
+falls with speed along the motor's speed-torque line (the spool's damping); each hinge's dry
+friction follows its cables' present tension (:mod:`~handloom.sim.friction`), updated every 2 ms.
 """
 
 from __future__ import annotations
@@ -15,9 +17,14 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from handloom.sim.friction import friction_matrix
 from handloom.sim.hardware import MOTOR
 from handloom.sim.readout import NoiseModel, Readout
 
+# Steps between updates of the hinges' friction from the cables' tension: 2 ms at TIMESTEP, far
+# inside the time a grip's tension takes to change (tens of ms); every step would add a third
+# to a bare hand's step time in Python's overhead alone.
+FRICTION_EVERY = 4
 TOUCH_NAME = re.compile(r"touch-r(\d+)-c(\d+)(-on-.+)?$")  # -on-BODY: a second site, same point
 
 
@@ -41,7 +48,21 @@ class SimHand:
         rows, columns = (int(v) for v in model.numeric("readout").data)
         self.readout = Readout(tuple(channels), rows, columns, noise or NoiseModel())
         self._mount = model.body("mount").mocapid[0]
+        self._hinge_dofs = np.array([model.joint(n).dofadr[0] for n in self.joints], dtype=np.intp)
+        self._friction = friction_matrix(model, self.joints)
+        self._slack = np.array(model.tendon_lengthspring[:, 1])
+        self._stiffness = np.array(model.tendon_stiffness)
+        # Views and buffers kept for the update every FRICTION_EVERY steps (Python's overhead
+        # there is most of its cost), and the hinges' dofs as a slice where they run in order.
+        self._lengths = self.data.ten_length
+        self._tension = np.zeros(model.ntendon)
+        self._hinge_friction = np.zeros(len(self.joints))
+        dofs = self._hinge_dofs
+        contiguous = len(dofs) > 0 and bool(np.all(np.diff(dofs) == 1))
+        self._hinge_slice = slice(int(dofs[0]), int(dofs[-1]) + 1) if contiguous else None
+        self._since_friction = 0
         mujoco.mj_forward(model, self.data)
+        self._update_friction()
 
     @classmethod
     def load(cls, path: Path, noise: NoiseModel | None = None) -> SimHand:
@@ -66,6 +87,24 @@ class SimHand:
             ctrl = self.data.ctrl
             ctrl[:] = ctrl + np.clip(self._goal - ctrl, -most, most)
             mujoco.mj_step(self.model, self.data)
+            self._since_friction += 1
+            if self._since_friction >= FRICTION_EVERY:
+                self._update_friction()
+
+    def _update_friction(self) -> None:
+        """Each hinge's dry friction from its cables' tension now (for the next steps)."""
+        self._since_friction = 0
+        if not len(self._hinge_dofs) or not len(self._stiffness):
+            return
+        tension = self._tension
+        np.subtract(self._lengths, self._slack, out=tension)
+        np.maximum(tension, 0.0, out=tension)
+        tension *= self._stiffness
+        np.dot(tension, self._friction, out=self._hinge_friction)
+        if self._hinge_slice is not None:
+            self.model.dof_frictionloss[self._hinge_slice] = self._hinge_friction
+        else:
+            self.model.dof_frictionloss[self._hinge_dofs] = self._hinge_friction
 
     def joint_angles(self) -> dict[str, float]:
         return {n: float(self.data.joint(n).qpos[0]) for n in self.joints}
@@ -78,6 +117,13 @@ class SimHand:
             for i, n in enumerate(self.motors)
             if gear[i] != 0
         }
+
+    def motor_currents(self) -> dict[str, float]:
+        """Each motor's current (A), as a Dynamixel's Present Current reports it: its torque
+        over the torque constant, plus the standby draw."""
+        torque = np.abs(self.data.actuator_force)
+        current = torque / MOTOR.torque_constant + MOTOR.standby_current
+        return dict(zip(self.motors, current.tolist(), strict=True))
 
     def cable_tensions(self) -> dict[str, float]:
         """Each cable's tension (N): its stretch past its slack length times its stiffness."""
