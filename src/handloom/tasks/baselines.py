@@ -54,6 +54,12 @@ class _Wrapped:
     def set_motor_goals(self, goals: dict[str, float]) -> None:
         self.hand.set_motor_goals(goals)
 
+    def present_position(self, motor: str) -> float:
+        return self.hand.present_position(motor)
+
+    def present_current(self, motor: str) -> float:
+        return self.hand.present_current(motor)
+
     def tactile_frame(self) -> NDArray[np.uint16]:
         return self.hand.tactile_frame()
 
