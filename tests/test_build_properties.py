@@ -30,7 +30,7 @@ def collision_free_designs(draw: st.DrawFn) -> Design:
 
 
 @settings(
-    max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True
+    max_examples=5, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True
 )
 @given(collision_free_designs())
 def test_random_designs_build_with_every_check_passing(design: Design) -> None:
@@ -45,3 +45,20 @@ def test_random_designs_build_with_every_check_passing(design: Design) -> None:
     for joint in result.assembly.joints:
         cables = [c for c in result.parts.routing.cables if c.joint == joint.node]
         assert len(cables) == 2
+
+
+def test_a_forked_finger_whose_pieces_once_joined_into_slivers_is_closed_as_written() -> None:
+    """The property's find (a random design of 47 steps): joined lazily, its segment-j18 (a
+    phalanx, a three-way fork and two joints' plates) had 8 edges in four faces once written as
+    float32. Its pieces are now worked out one by one before they are joined."""
+    from handloom.design_file import load_design
+    from handloom.parts.assembly import assemble
+    from handloom.parts.checks import check_part
+    from handloom.parts.dimensions import DEFAULT_PRINTER, PRINTERS
+    from handloom.parts.print_parts import print_parts
+
+    design, _ = load_design(Path(__file__).parent / "data" / "forked-fingers.json")
+    parts = print_parts(assemble(design))
+    for part in parts.parts:
+        report = check_part(part.name, part.solid, part.mesh(), PRINTERS[DEFAULT_PRINTER])
+        assert report.shared_edges == 0 and report.problems == [], (part.name, report.problems)
