@@ -86,3 +86,15 @@ def test_an_unknown_controller_is_refused_before_any_work():
                                  "--controller", "deaf"])  # fmt: skip
     assert result.exit_code != 0
     assert "--controller 'deaf'" in result.output and "blind, frozen" in result.output
+
+
+def test_the_frozen_wing_screw_hand_never_turns_the_screw():
+    """The wing-screw hand has no motor: the arm's turn screws the wing in, so the frozen
+    baseline holds the wrist's turn too, and the screw stays where it started."""
+    hand = hand_files(EXAMPLES / "wing_screw.json")
+    result = run_trial(task("wing_screw"), hand, 1000, controller="frozen")
+    assert not result.verdict.success, result.verdict.why
+    turns = result.hand_pose[:, 3:]  # the hand's turn as it really was, every frame
+    assert np.abs(turns @ turns[0]).min() > 0.995  # never turned (under 11°: the weld's give)
+    screwed = run_trial(task("wing_screw"), hand, 1000)  # the same trial as the machine runs it
+    assert np.abs(screwed.hand_pose[:, 3:] @ screwed.hand_pose[0, 3:]).min() < 0.9

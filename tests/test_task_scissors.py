@@ -249,7 +249,7 @@ def test_the_paper_hand_cuts_the_paper_through_and_the_threshold_ends_the_cut(sc
     cut = shipped_machine("scissors").thresholds["cut"]
     assert result.ticks[-1].p_max.max() >= cut
     assert watch.slip < 0.003  # held on the hand throughout
-    assert result.simulated_s < 16
+    assert result.simulated_s < 20  # inside the machine's 30 s, at the board's 6.9 Hz frames
 
 
 def test_the_acrylic_stops_the_blades_and_the_threshold_ends_the_cut(scissors_hand):
@@ -264,7 +264,7 @@ def test_the_acrylic_stops_the_blades_and_the_threshold_ends_the_cut(scissors_ha
     assert acrylic.pressed < ACRYLIC_THICKNESS / 2  # not cut
     assert angles[-1] > 0.03  # the blades stayed open on it
     assert not watch.cut.paper.engaged
-    assert result.simulated_s < 16
+    assert result.simulated_s < 20  # inside the machine's 30 s, at the board's 6.9 Hz frames
 
 
 def test_a_pair_dropped_in_the_lift_fails_where_it_is_dropped(scissors_hand):

@@ -51,7 +51,7 @@ def test_the_paper_hand_picks_up_shakes_and_puts_back_the_egg_far_below_its_brea
     verdict = report["verdicts"][0]
     assert verdict["success"], verdict["why"]
     assert verdict["states"] == ["zero", "approach", "close", "squeeze", "lift", "shake",
-                                 "lower", "release", "retreat", "done"]  # fmt: skip
+                                 "lower", "set_down", "release", "retreat", "done"]  # fmt: skip
     peak = float(re.search(r"peak force ([\d.]+) N", verdict["why"]).group(1))
     assert 1.0 < peak < egg.BREAKING_FORCE / 2  # pressed enough to hold it, nowhere near 25 N
 

@@ -4,8 +4,10 @@ nothing, or on a hand whose motors never move.
 - ``machine``: the hand as it is (the default);
 - ``blind``: every frame the board sends is the first one it sent, so after the zero mean every
   finger reads 0 for the whole trial; the machine, the motors and the arm run as they would;
-- ``frozen``: the motors never get a goal (they hold where the trial started); the frames and
-  the arm run as they would.
+- ``frozen``: no motor moves: the hand's never get a goal (they hold where the trial started),
+  and the arm carries the hand without turning it (the wrist keeps the start's orientation), so
+  a hand with no motor of its own, whose turn is the arm's (the wing screw's), is frozen too;
+  the frames and the arm's travel run as they would.
 
 A judge that passes either baseline passes a hand that does not do the job (docs/tasks.md).
 """
@@ -88,10 +90,20 @@ class BlindHand(_Wrapped):
 
 
 class FrozenHand(_Wrapped):
-    """No motor goal is ever sent: every motor holds where it started."""
+    """No motor goal is ever sent: every motor holds where it started; the wrist goes where it
+    is sent, turned as it was first sent."""
+
+    def __init__(self, hand: Hand) -> None:
+        super().__init__(hand)
+        self._turn: NDArray[np.float64] | None = None
 
     def set_motor_goals(self, goals: dict[str, float]) -> None:
         return None
+
+    def move_wrist(self, position: NDArray[np.float64], quaternion: NDArray[np.float64]) -> None:
+        if self._turn is None:
+            self._turn = np.array(quaternion, dtype=np.float64)
+        self.hand.move_wrist(position, self._turn.copy())
 
 
 def baseline_hand(hand: Hand, kind: str) -> Hand:
