@@ -28,16 +28,13 @@ import tempfile
 import time
 from pathlib import Path
 
-import mujoco
-import numpy as np
-
 from handloom.sim.hand import SimHand
 from handloom.sim.readout import NoiseModel
 from handloom.tasks.board_hand import BoardHand
 from handloom.tasks.hand_model import HandFiles, hand_files
 from handloom.tasks.registry import Task, tasks
 from handloom.tasks.sim_hand import TaskSimHand
-from handloom.tasks.trial import TrialResult, flange_for, run_trial
+from handloom.tasks.trial import TrialResult, run_trial, trial_setup
 
 REPEATS = 7
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -53,15 +50,9 @@ def _replay(task: Task, hand: HandFiles, result: TrialResult, frames: bool = Tru
     making its frame each tick, as it does whether anything reads it; no processing, no
     machine, no record."""
     machine = task.machine()
-    spec = mujoco.MjSpec.from_file(str(hand.xml))
-    scene = task.build(spec, hand.info, np.random.default_rng(result.seed))
-    anchor = hand.info.grasp_point if scene.anchor is None else scene.anchor
-    position, turn = flange_for(scene, anchor)(
-        machine.waypoints[machine.states[machine.start].wrist[0]]
-    )
-    x, y, z, w = turn.as_quat()
-    spec.body("mount").pos, spec.body("mount").quat = position.tolist(), [w, x, y, z]
-    sim = SimHand(spec.compile(), NoiseModel(seed=result.seed))
+    setup = trial_setup(task, hand, result.seed, machine)  # the trial's scene, mount and cables
+    scene = setup.scene
+    sim = SimHand(setup.model, NoiseModel(seed=result.seed))
     # With frames, the board's clock as in the trial (scanned while stepping, read on arrival).
     driven = (BoardHand(sim, machine.frame_rate_hz, scene.monitor) if frames
               else TaskSimHand(sim, scene.monitor))  # fmt: skip

@@ -27,6 +27,7 @@ from handloom.tasks.controller import Controller, Pose, Tick, motors_of
 from handloom.tasks.hand_model import HandFiles
 from handloom.tasks.interface import Hand
 from handloom.tasks.machine import GROUPS, Machine, Waypoint
+from handloom.tasks.pretension import PRETENSION, draw_pretension, set_pretension
 from handloom.tasks.registry import Task
 from handloom.tasks.scene import Scene, TrialRecord, Verdict, scene_ranges
 from handloom.tasks.tactile import TactileProcessor, patches
@@ -152,7 +153,13 @@ def trial_setup(task: Task, hand: HandFiles, seed: int, machine: Machine) -> Tri
     start state puts it, compiled: the same for a run and for a replay of its log."""
     rng = np.random.default_rng(seed)
     spec = mujoco.MjSpec.from_file(str(hand.xml))
-    scene = task.build(spec, hand.info, rng, scene_ranges(task.name, machine.scene))
+    cables = [tendon.name for tendon in spec.tendons]  # the hand's own, before the scene's
+    ranges = scene_ranges(task.name, machine.scene)
+    scene = task.build(spec, hand.info, rng, ranges)
+    tension = draw_pretension(rng, ranges)  # drawn after the scene's: its draws stay as they were
+    if tension is not None:
+        set_pretension(spec, cables, tension)
+        scene.values[PRETENSION] = tension
     anchor = hand.info.grasp_point if scene.anchor is None else scene.anchor
     to_flange = flange_for(scene, anchor)
     position, turn = to_flange(machine.waypoints[machine.states[machine.start].wrist[0]])
