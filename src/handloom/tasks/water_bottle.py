@@ -17,12 +17,11 @@ Numbers and their sources:
   water (filled to the shoulder or the neck), so the draws are
   ``empty_mass_kg`` and ``full_mass_kg``; whether it is full is drawn too, even odds;
 - where it is put: ``bottle_dx_m`` along the fingers and ``bottle_dy_m`` across them (a
-  person's hand-over, from a fixed place as the paper's objects were), its axis at 36 mm on
-  the palm's y axis, the lower fingers spanning 30–50 mm (the machine's ``hold`` waypoint
-  puts it there). The bottle's rounded end
-  touches a finger at one point, and the fingers' sensing points feel only within 2.7 mm of
-  themselves: wider draws put the bottle between them, where no finger feels it
-  (docs/tasks.md says more);
+  person's hand-over, ±5 mm each way as issue 24 asks) about the place the machine's ``hold``
+  waypoint chooses, the bottle's axis 37.8 mm along the palm's y axis, where the lower fingers
+  span 30–50 mm. The bottle's rounded end touches a finger at one point, and nothing but friction
+  holds it across the finger: laid near a finger's edge it rolls off (docs/tasks.md says
+  more);
 - friction 0.5 between PET and the knitted cover (assumed: none is published; PET on nylon is
   0.2–0.4 dry, a knit grips more), and rolling friction :data:`ROLLING`: the cover's 2 mm of
   knit gives under the bottle, so a round bottle lying on a finger does not roll away on the
