@@ -70,7 +70,7 @@ def _scissors_alone(sheet: Sheet) -> tuple[mujoco.MjModel, mujoco.MjData, CutWat
     spec.option.gravity = [0, 0, 0]
     spec.compiler.degree = False  # as the hand's MJCF: radians
     spec.option.timestep = 0.0005  # as the hand's
-    add_scissors(spec, np.zeros(3), 0.07)
+    add_scissors(spec, np.zeros(3))  # the paper pair
     spec.add_equality(
         type=mujoco.mjtEq.mjEQ_WELD, name1="scissors", objtype=mujoco.mjtObj.mjOBJ_BODY
     )  # held where they are

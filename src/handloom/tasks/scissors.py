@@ -8,10 +8,20 @@ on its pressure threshold rather than pushing on. The scissors' geometry is in
 
 The scene's frame is the paper hand's grasp point (the centroid of its thumb's sensing points)
 as the hand stands in the scissors, fingers down, thumb level, palm and blades facing -x; the
-machine's waypoints place that point. Random by seed: where the scissors lie
-(``scissors_dx_m``, ``scissors_dy_m``) and their mass (``scissors_mass_kg``), and where each
-sheet's edge (``paper_dx_m``, ``acrylic_dx_m``) and face (``paper_dy_m``, ``acrylic_dy_m``) are:
-the ranges of the ``[scene]`` table in tasks/data/scissors.toml.
+machine's waypoints place that point. Random by seed, the ranges of the ``[scene]`` table in
+tasks/data/scissors.toml: the pair (:class:`~handloom.tasks.scissors_model.Pair`: blade length,
+the large hole's length, the fingers' and the thumb's play, where the pivot sits from the
+handles, mass, the handles' and the pivot's friction), where it lies on the hand within its
+play (``scissors_dx_m``, ``scissors_dy_m``), and where each sheet's edge (``paper_dx_m``,
+``acrylic_dx_m``) and face (``paper_dy_m``, ``acrylic_dy_m``) are, ±5 mm each.
+
+Why the ±5 mm of placement is the sheets' and not the pair's on its stand: the trial starts with
+the pair put on the hand (in the paper, by a person), its closed handles round the fingers and
+the thumb with under a millimetre of play, so the pair cannot lie 5 mm off the hand without its
+handles running through the fingers. Where the hand stands (the stand with the pair on it) may
+be 5 mm off from where the arm's waypoints expect the sheets, which is the same as each sheet
+5 mm off: that the machine must cope with, in both directions of the sheet's plane's normal and
+along the cut.
 
 The hand hangs from the arm on a stiff weld (:mod:`~handloom.tasks.arm_weld`), so that it
 carries the scissors instead of shoving them along with contacts that sink in step by step.
@@ -37,6 +47,7 @@ from handloom.tasks.scissors_model import (
     ACRYLIC_THICKNESS,
     PAPER_THICKNESS,
     SHEET_HEIGHT,
+    Pair,
     Sheet,
     add_scissors,
     add_sheet,
@@ -57,6 +68,17 @@ LIFT = 0.04  # m: the scissors must leave the stand by this much
 # frames of the blade meeting the sheet (0.1-0.4 s in the paper hand's trials); a hand that
 # pushes on until its motor's range ends or the state's 5 s run out fails here.
 ACRYLIC_PUSH_S = 1.5
+# The pair's shape: each ``[scene]`` range's name, and the Pair field it draws.
+PAIR_RANGES = {
+    "blade_length_m": "blade_length",
+    "ring_length_m": "ring_length",
+    "finger_play_m": "finger_play",
+    "thumb_play_m": "thumb_play",
+    "pivot_dx_m": "pivot_dx",
+    "pivot_dy_m": "pivot_dy",
+    "handle_friction": "friction",
+    "pivot_friction_nm": "pivot_friction",
+}
 
 
 class _Watch:
@@ -95,10 +117,13 @@ def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator,
     paper_dx, acrylic_dx = draw(rng, ranges, "paper_dx_m"), draw(rng, ranges, "acrylic_dx_m")
     paper_dy, acrylic_dy = draw(rng, ranges, "paper_dy_m"), draw(rng, ranges, "acrylic_dy_m")
     noise = draw(rng, ranges, "noise_scale")
+    # Drawn after the values above, so that those stay what they were for a seed.
+    shape = {name: draw(rng, ranges, name) for name in PAIR_RANGES}
+    pair = Pair(mass=mass, **{field: shape[name] for name, field in PAIR_RANGES.items()})
     pivot = PIVOT + np.array([dx, dy, 0.0])
     hang_on_weld(spec)
     add_stand(spec, PIVOT)
-    add_scissors(spec, pivot, mass)
+    add_scissors(spec, pivot, pair)
     blade_z = PIVOT[2] + CUT_HEIGHT
     z = (blade_z - SHEET_HEIGHT / 2, blade_z + SHEET_HEIGHT / 2)
     paper = Sheet("paper", PAPER_EDGE + paper_dx, PIVOT[1] - SHEET_GAP + paper_dy, z,
@@ -112,7 +137,8 @@ def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator,
     )
     add_sheet(spec, paper, [0.97, 0.97, 0.95, 1])
     add_sheet(spec, acrylic, [0.7, 0.85, 0.95, 0.6])
-    watch = _Watch(CutWatch(SheetState(paper), SheetState(acrylic)), float(pivot[2]))
+    watch = _Watch(CutWatch(SheetState(paper), SheetState(acrylic), pair.blade_length),
+                   float(pivot[2]))  # fmt: skip
 
     def judge(record: TrialRecord) -> Verdict:
         if watch.lifted_at is None:
@@ -150,5 +176,6 @@ def build(spec: mujoco.MjSpec, hand: HandInfo, rng: np.random.Generator,
         monitor=watch,
         values={"scissors_mass_kg": mass, "scissors_dx_m": dx, "scissors_dy_m": dy,
                 "paper_dx_m": paper_dx, "paper_dy_m": paper_dy,
-                "acrylic_dx_m": acrylic_dx, "acrylic_dy_m": acrylic_dy, "noise_scale": noise},
+                "acrylic_dx_m": acrylic_dx, "acrylic_dy_m": acrylic_dy, "noise_scale": noise,
+                **shape},
     )  # fmt: skip
