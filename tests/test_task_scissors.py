@@ -17,12 +17,18 @@ from handloom.cli import app
 from handloom.tasks.hand_model import hand_files
 from handloom.tasks.machine import Machine, parse_machine, shipped_machine, shipped_machine_text
 from handloom.tasks.registry import task
+from handloom.tasks.scene import scene_ranges
 from handloom.tasks.scissors_cut import ACRYLIC_CUT_FORCE, CutWatch, SheetState
 from handloom.tasks.scissors_model import (
     ACRYLIC_THICKNESS,
+    BAR,
     BLADE_LENGTH,
+    FINGER_HALF,
+    FIRST_PAIR,
+    FRICTION,
     OPEN_ANGLE,
     PAPER_THICKNESS,
+    Pair,
     Sheet,
     add_scissors,
 )
@@ -63,21 +69,22 @@ def test_a_threshold_is_data():
     assert parse_machine(text, "mine.toml").thresholds["cut"] == 12.5
 
 
-def _scissors_alone(sheet: Sheet) -> tuple[mujoco.MjModel, mujoco.MjData, CutWatch]:
+def _scissors_alone(sheet: Sheet, pair: Pair = FIRST_PAIR
+                    ) -> tuple[mujoco.MjModel, mujoco.MjData, CutWatch]:  # fmt: skip
     """The scissors held still in the air with a sheet between their blades, the hinge driven
     shut by a torque as a thumb would."""
     spec = mujoco.MjSpec()
     spec.option.gravity = [0, 0, 0]
     spec.compiler.degree = False  # as the hand's MJCF: radians
     spec.option.timestep = 0.0005  # as the hand's
-    add_scissors(spec, np.zeros(3))  # the paper pair
+    add_scissors(spec, np.zeros(3), pair)
     spec.add_equality(
         type=mujoco.mjtEq.mjEQ_WELD, name1="scissors", objtype=mujoco.mjtObj.mjOBJ_BODY
     )  # held where they are
     far = {"paper": Sheet("paper", -9.0, 9.0, (-1, 1), PAPER_THICKNESS),
            "acrylic": Sheet("acrylic", -9.0, 9.0, (-1, 1), ACRYLIC_THICKNESS)}  # fmt: skip
     far[sheet.name] = sheet
-    watch = CutWatch(SheetState(far["paper"]), SheetState(far["acrylic"]))
+    watch = CutWatch(SheetState(far["paper"]), SheetState(far["acrylic"]), pair.blade_length)
     model = spec.compile()
     return model, mujoco.MjData(model), watch
 
@@ -103,6 +110,71 @@ def test_paper_between_the_blades_is_cut_through():
     assert watch.paper.engaged and watch.paper.through
     assert watch.paper.reach == BLADE_LENGTH
     assert watch.lowest_angle < 0.01  # closed
+
+
+def test_a_short_pair_cuts_through_at_its_own_tips():
+    paper = Sheet("paper", -0.03, -0.0015, (-0.05, 0.05), PAPER_THICKNESS)
+    model, data, watch = _scissors_alone(paper, Pair(blade_length=0.09))
+    _close(model, data, watch, torque=0.5)
+    assert model.geom("lower_blade").size[0] == pytest.approx(0.09 / 2 - 0.004)
+    assert watch.paper.through and watch.paper.reach == 0.09
+
+
+def test_each_trial_draws_office_scissors_at_least_as_wide_as_the_issue():
+    """Issue 24: mass ±20 %, friction ±30 %, placement ±5 mm, noise up to twice; and a range of
+    pairs (blade length, handle holes, pivot), not one."""
+    ranges = scene_ranges("scissors")
+    low, high = ranges["scissors_mass_kg"]
+    assert low <= 0.8 * (low + high) / 2 and high >= 1.2 * (low + high) / 2
+    low, high = ranges["handle_friction"]
+    assert low <= 0.7 * FRICTION + 1e-9 and high >= 1.3 * FRICTION - 1e-9
+    low, high = ranges["pivot_friction_nm"]
+    assert (
+        low <= 0.7 * FIRST_PAIR.pivot_friction + 1e-9
+        and high >= 1.3 * FIRST_PAIR.pivot_friction - 1e-9
+    )
+    for sheet in ("paper", "acrylic"):
+        for axis in ("dx", "dy"):
+            assert ranges[f"{sheet}_{axis}_m"] == pytest.approx((-0.005, 0.005))
+    assert ranges["noise_scale"][1] >= 2.0
+    for shape, least in [("blade_length_m", 0.02), ("ring_length_m", 0.005),
+                         ("finger_play_m", 0.0004), ("thumb_play_m", 0.0004),
+                         ("pivot_dx_m", 0.005), ("pivot_dy_m", 0.002)]:  # fmt: skip
+        low, high = ranges[shape]
+        assert high - low >= least - 1e-9, shape
+
+
+def test_a_drawn_pair_is_built_to_its_shape_with_its_handles_on_the_hand():
+    """The pair's holes and blades are its own; its pivot moves from the handles, which stay
+    where the hand stands (the large hole's far end, the thumb's bosses)."""
+
+    def built(pair: Pair) -> mujoco.MjModel:
+        spec = mujoco.MjSpec()
+        add_scissors(spec, np.zeros(3), pair)
+        return spec.compile()
+
+    first, other = FIRST_PAIR, Pair(blade_length=0.095, ring_length=0.07, finger_play=0.0008,
+                                thumb_play=0.0007, pivot_dx=0.003, pivot_dy=-0.001)  # fmt: skip
+    a, b = built(first), built(other)
+    for model, pair in ((a, first), (b, other)):
+        ends = model.geom("ring_end+1").pos[1] - model.geom("ring_end-1").pos[1]
+        assert ends == pytest.approx(pair.ring_length + BAR)
+        sides = model.geom("ring_side+1").pos[0] - model.geom("ring_side-1").pos[0]
+        assert sides == pytest.approx(2 * (FINGER_HALF + pair.finger_play) + BAR)
+        assert model.geom("lower_blade").size[0] == pytest.approx(pair.blade_length / 2 - 0.004)
+        assert (
+            model.dof_frictionloss[model.joint("scissors_hinge").dofadr[0]] == pair.pivot_friction
+        )
+    assert b.body("scissors").pos == pytest.approx([0.003, -0.001, 0.0])  # the pivot moved
+
+    # The handles did not: the large hole's far end, and the bosses along the thumb (across it,
+    # they stand off by the pair's own play). The upper half's body sits at the pivot.
+    def world(model: mujoco.MjModel, geom: str) -> np.ndarray:
+        return model.body("scissors").pos + model.geom(geom).pos
+
+    assert world(b, "ring_end+1") == pytest.approx(world(a, "ring_end+1"), abs=1e-9)
+    assert world(b, "thumb_pad0")[1:] == pytest.approx(world(a, "thumb_pad0")[1:], abs=1e-9)
+    assert world(b, "thumb_pad0")[0] == pytest.approx(world(a, "thumb_pad0")[0] - 0.0004)
 
 
 def test_a_weak_push_does_not_cut_paper_through():
@@ -148,8 +220,10 @@ def scissors_hand(tmp_path_factory):
 
 def test_the_paper_hand_in_the_scissors_spreads_in_the_large_hole(scissors_hand):
     """A short real trial: the scissors put on and the spread, up to the grip. The pointer and
-    the middle finger both press the large handle's ends."""
+    the middle finger both press the large handle's ends (the first pair's 66 mm hole: in the
+    longest drawn holes, 68-70 mm, the pointer's spread stops short of its end)."""
     full = shipped_machine("scissors")
+    full = full.model_copy(update={"scene": {"ring_length_m": (0.066, 0.066)}})
     spread = full.states["spread"]
     short = {name: full.states[name] for name in ("zero", "don", "done")}
     short["spread"] = spread.model_copy(update={"next": (
@@ -248,7 +322,9 @@ def test_the_paper_hand_cuts_the_paper_through_and_the_threshold_ends_the_cut(sc
     assert angles[-1] < 0.02  # shut on the paper
     cut = shipped_machine("scissors").thresholds["cut"]
     assert result.ticks[-1].p_max.max() >= cut
-    assert watch.slip < 0.003  # held on the hand throughout
+    # Held on the hand throughout: the drawn pairs' play lets them move up to 4.3 mm on it
+    # (seeds 0-23; the judge's limit is 8 mm).
+    assert watch.slip < 0.005
     assert result.simulated_s < 20  # inside the machine's 30 s, at the board's 6.9 Hz frames
 
 

@@ -23,7 +23,7 @@ import numpy as np
 from handloom.tasks.hand_model import HandFiles, hand_files
 from handloom.tasks.machine import Machine, parse_machine, shipped_machine_text
 from handloom.tasks.registry import task
-from handloom.tasks.scene import HandInfo, Scene
+from handloom.tasks.scene import HandInfo, Ranges, Scene
 from handloom.tasks.trial import TrialResult, run_trial
 
 CARRIED = ("lift", "open", "to_paper", "forward_paper", "paper_done", "to_acrylic",
@@ -48,8 +48,9 @@ def one_trial(hand: HandFiles, seed: int, machine: Machine
     scissors = task("scissors")
     scenes: list[Scene] = []
 
-    def build(spec: mujoco.MjSpec, info: HandInfo, rng: np.random.Generator) -> Scene:
-        scenes.append(scissors.build(spec, info, rng))
+    def build(spec: mujoco.MjSpec, info: HandInfo, rng: np.random.Generator,
+              ranges: Ranges | None = None) -> Scene:  # fmt: skip
+        scenes.append(scissors.build(spec, info, rng, ranges))
         return scenes[-1]
 
     cuts: list[tuple[bool, bool, bool]] = []

@@ -104,6 +104,9 @@ class Pair:
     pivot_friction: float = 0.002  # N·m, the blades rubbing at the pivot (frictionloss)
 
 
+FIRST_PAIR = Pair()  # the pair the paper hand was fitted to
+
+
 @dataclass(frozen=True)
 class Sheet:
     """A sheet's cut edge (x; it runs on toward -x), its face toward the lower blade (y; its
@@ -139,7 +142,7 @@ def _inertia(body: mujoco.MjsBody, mass: float, centre: tuple[float, float, floa
     body.explicitinertial = True
 
 
-def add_scissors(spec: mujoco.MjSpec, pivot: NDArray[np.float64], pair: Pair = Pair()) -> None:
+def add_scissors(spec: mujoco.MjSpec, pivot: NDArray[np.float64], pair: Pair = FIRST_PAIR) -> None:
     """The scissors, open, the handles where the paper pair's are for its pivot at ``pivot``
     (the scene's frame); this pair's own pivot lies ``pair.pivot_dx``, ``pair.pivot_dy`` from
     there."""
