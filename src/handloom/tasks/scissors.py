@@ -65,7 +65,8 @@ SHEET_GAP = 0.002  # the sheet's lower face above the lower blade's line, as aim
 SLIP = 0.008  # m
 LIFT = 0.04  # m: the scissors must leave the stand by this much
 # s: the longest the blade may push on the acrylic. The threshold stops the thumb within a few
-# frames of the blade meeting the sheet (0.1-0.4 s in the paper hand's trials); a hand that
+# frames of the blade meeting the sheet (0.1-0.4 s in the paper hand's trials on the first pair,
+# 0.4-0.9 s on the drawn pairs at the slower close, seeds 1000-1019); a hand that
 # pushes on until its motor's range ends or the state's 5 s run out fails here.
 ACRYLIC_PUSH_S = 1.5
 # The pair's shape: each ``[scene]`` range's name, and the Pair field it draws.

@@ -18,7 +18,8 @@ with office scissors; no published value fits a pair exactly), 2 N here; 2 mm ac
 shear strength about 60 MPa) needs its edge crushed and sheared: 60 N at the blade is taken as
 the force at which an office pair's blades bite into it (assumed; no measurement of scissors on
 acrylic is published). The paper hand's thumb, stopped by its threshold, puts 24-41 N on it
-(seeds 0-3), so the margin is half again; a thumb that pushes on does cut it.
+on the first pair (seeds 0-3), so the margin is half again; a thumb that pushes on does cut it.
+On the drawn pairs it puts 13-47 N on it, and 61-82 N on 3 of seeds 1000-1019 (docs/tasks.md).
 The acrylic's damping goes on the hinge's own damping (``dof_damping``, which MuJoCo's
 implicit integrators take implicitly), not into the torque applied: applied explicitly it was
 unstable once the sheet's edge lay far out along the blade (its damping about the hinge grows
