@@ -61,20 +61,44 @@ def test_the_thread_sinks_the_screw_by_its_pitch_and_holds_it_untouched(hand):
 
 def test_the_friction_rises_once_the_head_seats():
     seat = 2 * math.pi * 3
-    assert wing_screw.torque_at(0.0, seat) == wing_screw.torque_at(seat, seat)
-    assert wing_screw.torque_at(seat, seat) == pytest.approx(wing_screw.RUNNING_TORQUE)
-    assert wing_screw.torque_at(seat + math.radians(45), seat) == pytest.approx(
-        wing_screw.RUNNING_TORQUE + 1.0
+    stiffness = 1.0  # N·m a radian
+    assert wing_screw.torque_at(0.0, seat, stiffness) == wing_screw.torque_at(seat, seat, stiffness)
+    assert wing_screw.torque_at(seat, seat, stiffness) == pytest.approx(wing_screw.RUNNING_TORQUE)
+    assert wing_screw.torque_at(seat + 0.5, seat, stiffness) == pytest.approx(
+        wing_screw.RUNNING_TORQUE + 0.5
     )
+
+
+def test_the_shipped_scene_is_as_wide_as_the_issue_asks_and_its_seat_stiff():
+    """The hole ±5 mm, the wings anywhere in the half turn (the head is two-fold symmetric),
+    mass ±20 %, friction ±30 %, noise up to twice; tight a few degrees past seated."""
+    ranges = task("wing_screw").machine().scene
+    for name in ("screw_dx_m", "screw_dy_m"):
+        assert ranges[name][0] <= -0.005 and ranges[name][1] >= 0.005
+    assert ranges["wing_ahead_deg"][0] <= 0.0 and ranges["wing_ahead_deg"][1] >= 180.0
+    mass, friction = ranges["screw_mass_kg"], ranges["friction"]
+    assert mass[1] / mass[0] >= 1.2 / 0.8 - 1e-9 and friction[1] / friction[0] >= 1.3 / 0.7 - 1e-9
+    assert ranges["noise_scale"] == (1.0, 2.0)
+    low, high = ranges["seat_tight_after_deg"]
+    assert 1.0 <= low < high <= 6.0  # a stiff seat, drawn
+    # Drawn as the scene does, tight after that turn and over-tightened a few degrees later.
+    for to_tight in (low, high):
+        stiffness = (wing_screw.TIGHT_TORQUE - wing_screw.RUNNING_TORQUE) / math.radians(to_tight)
+        tight = wing_screw.torque_at(math.radians(to_tight), 0.0, stiffness)
+        assert tight == pytest.approx(wing_screw.TIGHT_TORQUE)
+        over = (wing_screw.OVER_TORQUE - wing_screw.RUNNING_TORQUE) / stiffness
+        assert math.degrees(over) < 25.0
 
 
 def test_the_paper_hand_screws_it_in_and_stops_when_it_feels_it_tight(hand):
     result = run_trial(task("wing_screw"), hand, seed=0)
     assert result.verdict.success, result.verdict.why
     states = [s for _, s in result.transitions]
-    assert states[:4] == ["zero", "lower", "turn", "lift"] and states[-2:] == ["tightened", "done"]
-    strokes = states.count("turn")
-    assert strokes >= 5 and states.count("back") == strokes - 1  # half a turn at a time
+    assert states[:4] == ["zero", "lower1", "turn1", "return1"]
+    assert states[-2:] == ["tightened", "done"]
+    strokes = sum(1 for s in states if s.startswith("lower"))
+    returns = sum(1 for s in states if s.startswith("return"))
+    assert strokes >= 5 and returns == strokes - 1  # half a turn at a time
     # Measured here, not read from the verdict: the screw turned past its seat and sank by the
     # thread's pitch; the wrist never spanned more than a turn.
     turns = result.values["screw_turns_to_seat"]
@@ -91,8 +115,9 @@ def test_the_paper_hand_screws_it_in_and_stops_when_it_feels_it_tight(hand):
 
 def test_a_machine_that_stops_at_the_noise_is_judged_loose(hand):
     text = shipped_machine_text("wing_screw")
-    assert "seated = 60.0" in text and "tight = 100.0" in text
-    text = text.replace("seated = 60.0", "seated = 4.0").replace("tight = 100.0", "tight = 4.0")
+    assert "seated = 40.0" in text and "tight = 100.0" in text and "bump = 100.0" in text
+    for name, value in (("seated", "40.0"), ("tight", "100.0"), ("bump", "100.0")):
+        text = text.replace(f"{name} = {value}", f"{name} = 4.0")
     machine = parse_machine(text, "loose.toml")
     result = run_trial(task("wing_screw"), hand, seed=1, machine=machine)
     assert not result.verdict.success

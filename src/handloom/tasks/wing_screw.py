@@ -6,8 +6,8 @@ screw is tight (and not over-tightened), without the wrist turning past its rang
 The screw is a body on a hinge about the hole's axis and a slide along it, coupled by the
 thread's pitch (a MuJoCo joint equality), so it sinks as it turns. Its friction torque is the
 hinge's dry friction (``frictionloss``), set every physics step from how far it has turned:
-:data:`RUNNING_TORQUE` until the head reaches the plate, then rising by
-:data:`SEAT_STIFFNESS` per radian turned past that (the clamp load builds as it is turned).
+:data:`RUNNING_TORQUE` until the head reaches the plate, then rising linearly with the turn
+past that (the clamp load builds as it is turned), as steeply as the trial's seat draws.
 
 Numbers and their sources:
 
@@ -16,12 +16,18 @@ Numbers and their sources:
   wing is modelled as a rounded lobe (an ellipsoid, 20 mm long, 4 mm thick, 26 mm tall) whose
   widest point is :data:`LOBE_HEIGHT` above the head's seat. The paper's finger clears a hub up
   to 16 mm and meets wings that reach 8-32 mm from the axis (docs/paper-hands.md);
-- mass 8-12 g (a steel M6 × 20 wing screw weighs about 10 g);
+- mass 8-12 g (a steel M6 × 20 wing screw weighs about 10 g), drawn ± 20 % around that;
+- where the hole is: up to 5 mm off the wrist's axis each way (the issue's placement);
+- the wings' start angle: anywhere in a half turn ahead of the finger, 0-180°: the head is
+  two-fold symmetric (two wings), so that half turn holds every pose it can be in, and the
+  finger may be lowered onto a wing;
 - running torque 0.02 N·m: a free-running, lightly oiled M6 thread (the prevailing torque of
   a free-running fastener is a few hundredths of a newton metre); assumed;
-- after seating, the torque rises by 1 N·m over 45° of turn (the clamped parts and a washer
-  compress): assumed, a soft joint, so that a controller ticking at 11 frames a second can
-  stop in time, as the authors' did;
+- after seating, a stiff seat: the torque reaches :data:`TIGHT_TORQUE` 2-5° past seated (drawn
+  per trial) and goes on rising at the same rate, so that it is over-tightened
+  (:data:`OVER_TORQUE`) about four times as far past seated, 8.5-21°: assumed (a steel screw
+  seating on a plate and a washer; ISO 5393 calls a joint hard when its torque rises from snug
+  to the target within 30° of turn, and 0.25 N·m is a small part of an M6's full torque);
 - tight: at least :data:`TIGHT_TORQUE` = 0.25 N·m, the low end of finger-tight for M6;
   over-tightened: past :data:`OVER_TORQUE` = 1.0 N·m, more than fingers give a wing screw and
   enough to bend a zinc die-cast wing (assumed);
@@ -47,15 +53,12 @@ from scipy.spatial.transform import Rotation
 from handloom.tasks.scene import HandInfo, Ranges, Scene, TrialRecord, Verdict, draw, scene_ranges
 
 PITCH = 0.001  # m a turn (M6 coarse)
-# The wings' angle at the start, clockwise (seen from above) from the finger at the wrist's 0°,
-# drawn per trial: ahead of the finger, so it is lowered beside a wing, never onto one.
 HUB_RADIUS = 0.006
 HUB_HEIGHT = 0.030
 LOBE = (0.007, 0.003, 0.011)  # m: an ellipsoid's semi-axes, radial, thick, tall
 LOBE_CENTRE = 0.024  # m from the axis: the lobes reach 17-31 mm out
 LOBE_HEIGHT = 0.016  # m above the head's seat: the wings' widest point
 RUNNING_TORQUE = 0.02  # N·m
-SEAT_STIFFNESS = 1.0 / math.radians(45.0)  # N·m per radian past seated
 TIGHT_TORQUE = 0.25  # N·m
 OVER_TORQUE = 1.0  # N·m
 WRIST_SPAN_DEG = 360.0
@@ -68,7 +71,7 @@ ARMATURE = 1e-4  # kg·m²
 FRICTION = 0.5  # the wing's steel (or zinc) on the knitted cover: assumed
 
 
-def torque_at(turned: float, seat: float, stiffness: float = SEAT_STIFFNESS) -> float:
+def torque_at(turned: float, seat: float, stiffness: float) -> float:
     """The torque (N·m) it takes to turn the screw ``turned`` radians from its start, when its
     head seats after ``seat`` radians and the torque then rises ``stiffness`` N·m a radian."""
     return RUNNING_TORQUE + stiffness * max(0.0, turned - seat)
@@ -77,7 +80,7 @@ def torque_at(turned: float, seat: float, stiffness: float = SEAT_STIFFNESS) -> 
 class _Watch:
     """Sets the screw's friction from its turn every step; keeps its largest turn."""
 
-    def __init__(self, seat: float, stiffness: float = SEAT_STIFFNESS) -> None:
+    def __init__(self, seat: float, stiffness: float) -> None:
         self.seat = seat
         self.stiffness = stiffness
         self.dof = -1
