@@ -182,7 +182,8 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
               ) -> TrialResult:  # fmt: skip
     """One trial; ``response``: the knit's response model, if not the default
     (``docs/simulation.md``); ``controller`` runs a baseline instead of the hand as it is
-    (``blind``: it feels nothing; ``frozen``: its motors never move; tasks/baselines.py)."""
+    (``blind``: it feels nothing; ``frozen``: its motors never move and its wrist never turns;
+    tasks/baselines.py)."""
     import time
 
     started = time.perf_counter()
