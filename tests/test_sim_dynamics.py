@@ -17,15 +17,17 @@ STILL = 1e-3  # rad/s and rad: what "at rest" allows
 OTHERS = 0.05  # rad: how far a joint may move while another joint's motor alone turns
 REACH = 0.1  # rad: how close to an end of its free range a motor brings its joint
 INSIDE = 0.01  # rad: aimed this far inside each end, so no motor pushes its joint on a stop
-# A held joint's reach is bounded by the stretch of the cables holding it (k·arm² each, against
-# its motor's whole force). The bound leaves out that a holding loop's own joint may turn so its
-# two cables share the stretch (when their lanes differ), which lets the held joint go farther:
-# up to half as far again on the random designs, so the bound is allowed twice.
-HELD_SLACK = 2.0
+# A held joint's reach is bounded by the stretch of the cables holding it against its motor's
+# whole force (``_held_reach``, linear in the arms at the turn's start and end): what the
+# bowstrung spans' change between those two poses moves it by (the held joints measure 0.19-0.90
+# of the bound: random-3's k1 the most).
+HELD_SLACK = 1.05
+SLACK = 1.0  # N: a released cable under this is slack (its pulling side carries hundreds)
 HELD_OTHERS = 0.15  # rad: a holding loop's joint, pulled along while a held joint is driven
-# The effective arm is bounded by two quasi-static limits; the joint's weight, the motors'
-# finite stiffness and the arms' change along the turn (bowstrung spans) move it within this.
-ARM_TOLERANCE = 1.15
+# The effective arm lies between two quasi-static limits, each taken at the turn's start and
+# end: a numerical margin only (on the paper and random hands every arm lies inside both, the
+# closest 5% inside the longer).
+ARM_TOLERANCE = 1.02
 
 
 def _hand(name: str) -> SimHand:
@@ -120,19 +122,29 @@ def _following(arms: dict[str, np.ndarray], hand: SimHand, joint: str) -> dict[s
 def _held_reach(hand: SimHand, poses: list[dict[str, np.ndarray]], joint: str,
                 holding: list[int]) -> float:  # fmt: skip
     """How far (rad) a held joint can turn at most: its motor's whole force (torque limit over
-    spool radius) on its pulling cable's arm, against the stretch of every cable that turning
-    stretches (the holding loops' and its own released side), k·arm² each; the arms taken at
+    spool radius) on its pulling cable's arm, against the stiffness of what the turn stretches.
+    That is each holding loop's two cables, with the loop's own joint free to turn so they share
+    the stretch (Σk·a² − (Σk·a·b)²/Σk·b², a the arms about this pin, b about the loop's own),
+    and its own released side unless the motor's pay-out left it slack. The arms are taken at
     whichever of ``poses`` (moment arms at the start and the end of the turn) allows more."""
     model = hand.model
     actuator = model.actuator(f"motor-{joint}")
     force = float(model.actuator_forcerange[actuator.id, 1])  # N·m of the motor's torque
     force *= float(model.actuator_gear[actuator.id, 0])  # over the spool radius: N on the cable
-    pull = pulling_cable(hand, joint)
-    release = [i for i, t in enumerate(hand.tendons) if t.startswith(f"{joint}-") and i != pull]
-    k = model.tendon_stiffness
+    tensions = hand.cable_tensions()
+    own = [i for i, t in enumerate(hand.tendons) if t.startswith(f"{joint}-")]
+    pull = max(own, key=lambda i: tensions[hand.tendons[i]])  # the side the motor winds in
+    taut = [i for i in own if i != pull and tensions[hand.tendons[i]] > SLACK]
+    loops: dict[str, list[int]] = {}
+    for i in holding:
+        loops.setdefault(hand.tendons[i].split("-")[0], []).append(i)
+    k = np.asarray(model.tendon_stiffness, dtype=float)
     reach = 0.0
     for arms in poses:
-        stiffness = sum(float(k[i]) * float(arms[joint][i]) ** 2 for i in holding + release)
+        stiffness = sum(k[i] * float(arms[joint][i]) ** 2 for i in taut)
+        for other, ids in loops.items():
+            a, b, kk = arms[joint][ids], arms[other][ids], k[ids]
+            stiffness += float(kk @ a**2 - (kk @ (a * b)) ** 2 / (kk @ b**2))
         reach = max(reach, force * abs(float(arms[joint][pull])) / stiffness)
     return reach
 

@@ -14,6 +14,7 @@ from handloom.sim.readout import (
     GAIN,
     NoiseModel,
     Readout,
+    ResponseModel,
     frame_bytes,
     frame_from_bytes,
 )
@@ -22,6 +23,7 @@ from sim_hands import HANDS, exported
 
 PROBE_RADIUS = 0.001  # m: a blunt pin, smaller than the gap between sensing points
 START = 0.004  # m: the probe starts this far off the surface, along the point's normal
+PRESS = 8.0  # N: a firm press, where a raw unit of the reading is under 1% of the force
 
 
 def _probed(name: str, touch_index: int) -> tuple[SimHand, int]:
@@ -43,6 +45,29 @@ def _probed(name: str, touch_index: int) -> tuple[SimHand, int]:
     return SimHand(model, NoiseModel(enabled=False)), int(model.joint("probe").dofadr[0])
 
 
+def _probe_contact(hand: SimHand, axis: np.ndarray, press: float) -> tuple[float, float, float]:
+    """The probe's contact normal force (N) and the range the press (N) allows it: with the
+    facet's normal at θ to the slide, N·cos θ ± μ·N·sin θ = press (static friction either way)."""
+    model, data = hand.model, hand.data
+    probe = model.body("probe").id
+    wrench = np.zeros(6)
+    normal, low, high = 0.0, 0.0, 0.0
+    for i in range(data.ncon):
+        contact = data.contact[i]
+        bodies = {int(model.geom_bodyid[contact.geom1]), int(model.geom_bodyid[contact.geom2])}
+        if probe not in bodies:
+            continue
+        mujoco.mj_contactForce(model, data, i, wrench)
+        cos = abs(float(np.dot(contact.frame[:3], axis)))
+        sin = float(np.sqrt(max(0.0, 1 - cos**2)))
+        mu = float(contact.friction[0])
+        normal += wrench[0]
+        low = max(low, press / (cos + mu * sin))
+        high = max(high, press / max(cos - mu * sin, 1e-9))
+    assert normal > 0, "the probe touches nothing"
+    return normal, low, high
+
+
 def _press(hand: SimHand, dof: int, force: float) -> np.ndarray:
     hand.data.qfrc_applied[dof] = force
     hand.step(0.4)
@@ -58,10 +83,18 @@ def test_a_probe_on_a_sensing_point_raises_its_channel_and_no_other(name, index)
     touch = exported(name).model.touches[index]
     hand, dof = _probed(name, index)
     assert hand.tactile_frame().max() == 0  # noise off, nothing pressed
-    frame = _press(hand, dof, 1.0)
-    # the touch is the contact's normal force: the press itself where the hull is square to
-    # the point's normal, more where its facet leans (the probe slides along the normal)
-    assert GAIN * 0.9 <= frame[touch.row_channel, touch.column_channel] <= GAIN * 1.6
+    frame = _press(hand, dof, PRESS)
+    normal, low, high = _probe_contact(hand, touch.normal, PRESS)
+    # the press, balanced along the slide by the contact's normal force and its friction: the
+    # normal force is the press itself where the hull is square to the point's normal, more
+    # where its facet leans, within the friction cone's two extremes
+    assert low * (1 - 1e-3) <= normal <= high * (1 + 1e-3), (normal, low, high)
+    # the channel reads that normal force through the knit's response (one pressed junction: no
+    # sneak path), to the raw unit
+    response = ResponseModel()
+    g = normal / response.half_force
+    expected = response.full * g / (1 + g)
+    assert abs(int(frame[touch.row_channel, touch.column_channel]) - expected) <= 0.5 + 1e-6
     others = frame.copy()
     others[touch.row_channel, touch.column_channel] = 0
     assert others.max() == 0, np.argwhere(others)
