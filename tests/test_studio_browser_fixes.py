@@ -107,7 +107,8 @@ def test_a_typed_value_applies_on_enter_and_a_bad_one_keeps_the_last_good(browse
         assert _save(page, path) and _lengthen_edits(path)[-1] == 0.92
         box.select_text()  # the first keystroke replaces the 0.92
         box.press_sequentially("100", delay=50)  # each keystroke reaches the server
-        # on a loaded machine the keystrokes may still be on their way: Enter once they came
+        # on a loaded machine the keystrokes may still be on their way: Enter once they came (none
+        # is applied before it, however late they arrive)
         _wait(lambda: view.shape.boxes["lengthen"].value == "100" or "100 is outside"
               in view.message.content, "the typed 100 at the server")  # fmt: skip
         box.press("Enter")

@@ -1,5 +1,5 @@
-"""Typed values in the Shape mode's boxes: applied on Enter (the form's submit) or once typing
-pauses, checked as a number in the slider's range, refused in the Studio's own words, and a
+"""Typed values in the Shape mode's boxes: applied on Enter (the form's submit) and only then,
+checked as a number in the slider's range, refused in the Studio's own words, and a
 refused value leaves the edit before it in place (in the document and in the saved file)."""
 
 from __future__ import annotations
@@ -65,29 +65,22 @@ def test_a_typed_value_applies_on_enter_only(egg):
     assert state.current.shape == before.shape
 
 
-def test_a_value_typed_and_left_applies_after_a_pause(egg):
+def test_a_value_typed_slowly_and_left_waits_for_enter(egg):
+    """Issue 28's first case: 1.4 entered, then 1e9 typed a key every 2 s: nothing is applied
+    while it is typed, and on Enter the refusal keeps the 1.4."""
     import time
 
     shape = egg.shape
-    egg.select("t16")
-    shape.boxes["lengthen"].value = "1.2"  # nobody presses Enter
-    deadline = time.time() + 30
-    while shape.sliders["lengthen"].value != 1.2:
-        assert time.time() < deadline, "the typed value was never applied"
-        time.sleep(0.1)
-    assert "lengthen" in egg.state.undo_stack[-1][1]
-
-
-def test_a_pause_in_typing_never_takes_the_box_away(egg):
-    shape = egg.shape
-    egg.select("t16")
-    shape.sliders["lengthen"].value = 0.92
-    shape.boxes["lengthen"].value = ""  # emptied, and a pause
-    egg.do(lambda: shape.apply_typed("lengthen", paused=True))
-    assert shape.boxes["lengthen"].value == "", "an emptied box waits for the value"
-    shape.boxes["lengthen"].value = "10"  # on the way to 1.05? a pause: refused, kept
-    assert not egg.do(lambda: shape.apply_typed("lengthen", paused=True))
-    assert shape.boxes["lengthen"].value == "10" and shape.sliders["lengthen"].value == 0.92
-    shape.boxes["lengthen"].value = "1.05"
-    egg.do(shape.apply_typed)  # Enter
-    assert shape.sliders["lengthen"].value == 1.05
+    egg.select("t12")
+    _type(egg, "lengthen", "1.4")
+    assert shape.sliders["lengthen"].value == 1.4
+    steps = len(egg.state.undo_stack)
+    for end in range(1, 4):
+        shape.boxes["lengthen"].value = "1e9"[:end]  # "1" is a value in range: not applied
+        time.sleep(2.0)  # a slow typist (the Studio once applied a value after a 1.5 s pause)
+        assert shape.sliders["lengthen"].value == 1.4 and len(egg.state.undo_stack) == steps
+        assert shape.boxes["lengthen"].value == "1e9"[:end], "the box keeps what is typed"
+    assert not egg.do(shape.apply_typed)  # Enter
+    assert "1e9 is outside that; the shape keeps lengthen 1.4" in egg.message.content
+    assert shape.sliders["lengthen"].value == 1.4 and shape.boxes["lengthen"].value == "1.4"
+    assert _saved_lengthen(egg)[-1] == 1.4

@@ -5,8 +5,9 @@ the library refuses is undone on screen, with its reason shown.
 
 A slider reads as the edit made since the part was selected: moving it again replaces its
 earlier edit, and a handle's drag (from grabbing it to letting go) is one edit too, so each
-gesture is one step to undo. A typed value applies on Enter (or once typing pauses), checked as
-a number in the slider's range; a refused one leaves the edit before it in place."""
+gesture is one step to undo. A typed value applies on Enter, and only then (each keystroke
+reaches the server, and a value half typed is no value), checked as a number in the slider's
+range; a refused one leaves the edit before it in place."""
 
 from __future__ import annotations
 
@@ -33,7 +34,6 @@ SLIDERS: dict[str, tuple[float, float, float, float]] = {
     "bend": (-30.0, 30.0, 0.5, 0.0),
 }
 PART, FINGER = "the selected part", "its whole finger"
-TYPED_PAUSE = 1.5  # s: a typed value not yet applied applies once typing pauses this long
 HANDLE_SIZE = 0.5  # of the part's size: a handle big enough to grab, small beside the part
 # viser draws a number box beside each slider that sends every keystroke as a value (typing
 # "100" moves the slider to 1, then 10…): the Studio hides it and gives each slider a box of
@@ -348,29 +348,21 @@ class ShapePanel:
                 text = str(self.boxes[op].value)
                 if text == number_text(self.accepted[op]):
                     self.typed.pop(op, None)
-                    return
-                self.typed[op] = text  # each keystroke: kept, not applied
-            self.studio.later(f"typed {op}", lambda: self.apply_typed(op, paused=True),
-                              TYPED_PAUSE)  # fmt: skip
+                else:
+                    self.typed[op] = text  # each keystroke: kept, applied on Enter
 
         return typed
 
-    def apply_typed(self, only: str | None = None, paused: bool = False) -> None:
-        """Apply the values typed and not applied yet (Enter, or a pause in typing). A value
-        that is not a number in the slider's range is refused and the edit before it stays;
-        on Enter its box shows the value the shape keeps. After a pause the box keeps what
-        was typed (the designer may be typing still), and an emptied box waits for more."""
+    def apply_typed(self, only: str | None = None) -> None:
+        """Apply the values typed and not applied yet (Enter). A value that is not a number in
+        the slider's range is refused, the edit before it stays and its box shows the value
+        the shape keeps."""
         for op in [o for o in list(self.typed) if only is None or o == only]:
-            if paused and not self.typed[op].strip():
-                continue
             text = self.typed.pop(op)
             try:
                 value = typed_value(op, text, self.accepted[op])
             except StudioError:
-                if paused:
-                    self.typed[op] = text  # Enter checks it again
-                else:
-                    self._set_quietly(op, self.accepted[op])
+                self._set_quietly(op, self.accepted[op])
                 raise
             if value != self.accepted[op]:
                 self.slide(op, value)
