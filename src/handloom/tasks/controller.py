@@ -19,7 +19,15 @@ from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
 from handloom.tasks.interface import Hand
-from handloom.tasks.machine import GROUPS, Machine, State, TaskFileError, Transition, Waypoint
+from handloom.tasks.machine import (
+    CONTINUE,
+    GROUPS,
+    Machine,
+    State,
+    TaskFileError,
+    Transition,
+    Waypoint,
+)
 from handloom.tasks.tactile import TactileProcessor
 
 Pose = tuple[NDArray[np.float64], Rotation]
@@ -95,6 +103,10 @@ class Controller:
         self.why = ""
         self.transitions: list[tuple[float, str]] = []  # (time, state entered)
         self._last_tick: float | None = None  # when the last frame was read
+        self._path: tuple[str, ...] = ()  # the waypoints of the present state's wrist path
+        # The waypoints the last path had not reached when its state was left, for a
+        # ``wrist = "continue"`` to go on with.
+        self._unfinished: tuple[str, ...] = ()
         start = machine.states[machine.start]
         self.flange = _wrist_pose(to_flange(machine.waypoints[start.wrist[0]]))
         self._enter(machine.start, hand.time)
@@ -138,13 +150,31 @@ class Controller:
                 self.goals[motor] = float(np.clip(goal * self._sign(key, motor), low, high))
         self._ramps = {m: rate * self._sign(key, m) for key, rate in state.ramp.items()
                        for m in self._motors_of(key)}  # fmt: skip
-        # The wrist's path: from where it is, through each waypoint, one leg per wrist_seconds.
+        if state.wrist == (CONTINUE,):
+            self._path = self._unfinished
+            if not self._path:
+                self.outcome = "failure"
+                self.why = (
+                    f"states.{name}.wrist: 'continue' has no unfinished path to go on with (the "
+                    f"path before it ran to its end)"
+                )
+        else:
+            self._path = state.wrist
+        # The wrist's path: from where it is, through each waypoint, one leg per wrist_seconds
+        # (a continued one's first leg, from where the wrist stopped, too).
         self._legs = [self.flange] + [
-            _wrist_pose(self.to_flange(self.machine.waypoints[w])) for w in state.wrist
+            _wrist_pose(self.to_flange(self.machine.waypoints[w])) for w in self._path
         ]
         if state.end is not None:
             self.outcome = state.end
             self.why = self.why or state.why
+
+    def _unreached(self, state: State, now: float) -> tuple[str, ...]:
+        """The waypoints of the path not reached by ``now``: a state that holds the wrist
+        leaves the path as it found it."""
+        if not self._path:
+            return self._unfinished
+        return self._path[int((now - self._since) / state.wrist_seconds) :]
 
     def _wrist_at(self, state: State, now: float) -> tuple[WristPose, bool]:
         if len(self._legs) == 1:
@@ -206,6 +236,7 @@ class Controller:
                     if self.machine.states[t.to].end == "failure":
                         self.why = t.why
                     self.flange = pose
+                    self._unfinished = self._unreached(state, now)
                     self._enter(t.to, now)
                     state = self.machine.states[self.state]
                     pose, wrist_done = self._wrist_at(state, now)

@@ -1,9 +1,10 @@
 """A controller as data: the states, transitions, thresholds and wrist waypoints of one task,
 read from a TOML file and checked before anything runs.
 
-Each state may move the wrist along waypoints, set motor goals, and ramp motors at a speed;
-it leaves by the first of its transitions whose condition holds, or it is an end state
-(``end = "success"`` or ``"failure"``). Motors are named by their joint, or by group: ``all``,
+Each state may move the wrist along waypoints (or go on along the path an earlier state left
+unfinished: ``wrist = "continue"``), set motor goals, and ramp motors at a speed; it leaves by
+the first of its transitions whose condition holds, or it is an end state (``end = "success"``
+or ``"failure"``). Motors are named by their joint, or by group: ``all``,
 ``flex`` (curl a finger toward its sensors), ``spread`` (turn it in the palm's plane; a
 positive value turns every finger away from the palm's middle), and ``flex_distal`` /
 ``flex_proximal`` (the outermost flex motor of each finger / the flex motors before it), so one
@@ -22,6 +23,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from handloom.errors import HandloomError
 from handloom.files import read_text
 
+# A state's ``wrist = "continue"``: go on along the waypoints the last path left unreached.
+CONTINUE = "continue"
 # flex_distal: the outermost flex motor of each finger; flex_proximal: the flex motors before it
 GROUPS = ("all", "flex", "spread", "flex_distal", "flex_proximal")
 Condition = Literal[
@@ -64,7 +67,10 @@ class Waypoint(_Strict):
 
 
 class State(_Strict):
-    wrist: tuple[str, ...] = ()  # waypoints visited in turn
+    # Waypoints visited in turn, or (CONTINUE,): the ones the last state that moved the wrist
+    # had not reached when it was left; none: the wrist holds where it is (and a path left
+    # unfinished stays so, for a later state to continue).
+    wrist: tuple[str, ...] = ()
     wrist_seconds: float = Field(default=1.0, gt=0)  # per leg
     motors: dict[str, float] = {}  # motor or group → its joint's goal (rad), clipped to its range
     ramp: dict[str, float] = {}  # motor or group → joint speed (rad/s; + flexes), to its end
@@ -96,8 +102,50 @@ class Machine(_Strict):
     scene: dict[str, tuple[float, float]] = {}
 
 
+def _finished_on_entry(machine: Machine, reached: set[str]) -> dict[str, bool]:
+    """Whether the wrist certainly has no unfinished path when each state is entered: every way
+    in from a ``reached`` state leaves a path at its end (``wrist_done``) or comes from a state
+    that holds the wrist and was itself entered so (the greatest such answer, so that a loop of
+    holding states keeps it)."""
+    finished = dict.fromkeys(machine.states, True)
+    changed = True
+    while changed:
+        changed = False
+        for name in reached:
+            state = machine.states[name]
+            for t in state.next:
+                done = t.when == "wrist_done" if state.wrist else finished[name]
+                if t.to in finished and finished[t.to] and not done:
+                    finished[t.to], changed = False, True
+    return finished
+
+
+def _continue_problems(machine: Machine, reached: set[str]) -> list[str]:
+    """Each way into a ``wrist = "continue"`` state that certainly has nothing to continue."""
+    finished, out = _finished_on_entry(machine, reached), []
+    for name in sorted(reached):
+        state = machine.states[name]
+        for k, t in enumerate(state.next):
+            target = machine.states.get(t.to)
+            if target is None or target.wrist != (CONTINUE,):
+                continue
+            if state.wrist and t.when == "wrist_done":
+                why = "its path is at its end"
+            elif not state.wrist and finished[name]:
+                why = "it holds the wrist, and every path before it ran to its end"
+            else:
+                continue
+            out.append(
+                f"states.{t.to}.wrist: 'continue' has no unfinished path to go on with when "
+                f"states.{name}.next[{k}] enters it ({why})"
+            )
+    return out
+
+
 def _problems(machine: Machine) -> list[str]:
     out = []
+    if CONTINUE in machine.waypoints:
+        out.append(f"waypoints.{CONTINUE}: the name is taken (wrist = {CONTINUE!r}); rename it")
     for name, (low, high) in machine.scene.items():
         if not low <= high:
             out.append(f"scene.{name}: its low end {low:g} is above its high end {high:g}")
@@ -105,10 +153,17 @@ def _problems(machine: Machine) -> list[str]:
         out.append(f"start: {machine.start!r} is not a state")
     elif not machine.states[machine.start].wrist:
         out.append(f"states.{machine.start}: the start state names the wrist's first waypoint")
+    elif CONTINUE in machine.states[machine.start].wrist:
+        out.append(
+            f"states.{machine.start}.wrist: the start state has no path to continue; it names "
+            f"the wrist's first waypoint"
+        )
     for name, state in machine.states.items():
         where = f"states.{name}"
+        if CONTINUE in state.wrist and len(state.wrist) > 1:
+            out.append(f"{where}.wrist: {CONTINUE!r} stands alone, not in a list of waypoints")
         for waypoint in state.wrist:
-            if waypoint not in machine.waypoints:
+            if waypoint != CONTINUE and waypoint not in machine.waypoints:
                 out.append(f"{where}.wrist: {waypoint!r} is not in [waypoints]")
         if state.end is not None and state.next:
             out.append(f"{where}: an end state has no transitions (next)")
@@ -141,6 +196,7 @@ def _problems(machine: Machine) -> list[str]:
                 out.append(f"states.{name}: cannot be reached from {machine.start!r}")
         if not any(machine.states[n].end == "success" for n in reached):
             out.append("states: no success end state can be reached")
+        out.extend(_continue_problems(machine, reached))
     return out
 
 
