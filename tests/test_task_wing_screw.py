@@ -149,3 +149,14 @@ def test_the_shipped_machine_turns_no_leg_the_ambiguous_half_turn():
     for state in machine.states.values():
         for a, b in zip(state.wrist, state.wrist[1:], strict=False):
             assert abs(angles[a] - angles[b]) < 180  # a leg is interpolated the short way
+
+
+def test_the_shipped_arcs_put_the_wrists_axis_4_mm_off_the_screws_on_the_fingers_side():
+    """As the 24 waypoints written out by hand before the arcs did (to 0.01 mm)."""
+    waypoints = task("wing_screw").machine().waypoints
+    for kind, height in (("up", 0.0525), ("down", 0.0175)):
+        for angle in (-40, 60, 180):
+            a = math.radians(angle)
+            expected = (-0.004 * math.cos(a), 0.004 * math.sin(a), height)
+            assert waypoints[f"{kind}_{angle}"].position == pytest.approx(expected, abs=1e-9)
+    assert waypoints["down_80"].position == pytest.approx((-0.00069, 0.00394, 0.0175), abs=1e-5)

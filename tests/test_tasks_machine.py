@@ -5,10 +5,12 @@ from __future__ import annotations
 
 import re
 
+import numpy as np
 import pytest
 
 from handloom.tasks.machine import (
     TaskFileError,
+    hand_turn,
     machine_needs,
     parse_machine,
     shipped_machine_text,
@@ -132,3 +134,33 @@ def test_task_list_shows_each_tasks_ranges():
     listed = {t["task"]: t for t in json.loads(result.stdout)}
     assert listed["egg"]["scene_ranges"]["egg_mass_kg"] == [0.044, 0.078]
     assert listed["water_bottle"]["scene_ranges"]["friction"] == [0.35, 0.65]
+
+
+ARC = """
+[arcs.round]
+position = [0.0, 0.0, 0.1]
+pivot_m = [0.004, 0.0, 0.0]
+turn_deg = [-90, 0, 0]
+wrist_deg = [-40, 0, 90]
+"""
+
+
+def test_an_arc_is_a_waypoint_a_wrist_angle_turned_about_its_pivot():
+    machine = parse_machine(GOOD + ARC, "t.toml")
+    assert {"home", "round_-40", "round_0", "round_90"} <= set(machine.waypoints)
+    for angle in (-40, 0, 90):
+        waypoint = machine.waypoints[f"round_{angle}"]
+        assert waypoint.wrist_deg == angle and waypoint.turn_deg == (-90, 0, 0)
+        # The pivot, turned with the hand, is where the arc says, whatever the angle.
+        pivot = hand_turn(waypoint.turn_deg, angle).apply([0.004, 0.0, 0.0])
+        assert np.add(waypoint.position, pivot) == pytest.approx([0.0, 0.0, 0.1])
+    # Pointing down, a positive wrist angle turns the hand clockwise seen from above.
+    assert machine.waypoints["round_0"].position == pytest.approx((-0.004, 0.0, 0.1))
+    assert machine.waypoints["round_90"].position == pytest.approx((0.0, 0.004, 0.1))
+
+
+def test_an_arcs_waypoint_named_twice_is_refused_in_one_line():
+    text = (GOOD + ARC).replace("home = {", "round_0 = {").replace('"home"', '"round_0"')
+    with pytest.raises(TaskFileError, match=r"^t.toml: arcs.round: its waypoint 'round_0' is "
+                       r"already a waypoint$"):  # fmt: skip
+        parse_machine(text, "t.toml")

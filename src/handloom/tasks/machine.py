@@ -18,7 +18,9 @@ from importlib import resources
 from pathlib import Path
 from typing import Literal
 
+import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from scipy.spatial.transform import Rotation
 
 from handloom.errors import HandloomError
 from handloom.files import read_text
@@ -66,6 +68,37 @@ class Waypoint(_Strict):
     wrist_deg: float = 0.0
 
 
+def hand_turn(turn_deg: tuple[float, float, float], wrist_deg: float) -> Rotation:
+    """The hand's turn in the scene's frame for a waypoint's ``turn_deg`` and ``wrist_deg``."""
+    return Rotation.from_euler("xyz", turn_deg, degrees=True) * Rotation.from_euler(
+        "y", wrist_deg, degrees=True
+    )
+
+
+class Arc(_Strict):
+    """Waypoints that turn the hand about one point: for each angle W of ``wrist_deg``, the
+    waypoint ``NAME_W`` (``down_-40``, ``down_180``) turns the hand by ``turn_deg`` and then W
+    about its wrist axis (as a waypoint does), placed so that the point ``pivot_m`` (m, in the
+    hand's frame, from its grasp point: it turns with the hand) is at ``position``."""
+
+    position: tuple[float, float, float]
+    pivot_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    turn_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    wrist_deg: tuple[float, ...] = Field(min_length=1)
+
+    def waypoints(self, name: str) -> dict[str, Waypoint]:
+        out = {}
+        for angle in self.wrist_deg:
+            x, y, z = np.subtract(
+                self.position, hand_turn(self.turn_deg, angle).apply(self.pivot_m)
+            )
+            at = (float(x), float(y), float(z))
+            out[f"{name}_{angle:g}"] = Waypoint(
+                position=at, turn_deg=self.turn_deg, wrist_deg=angle
+            )
+        return out
+
+
 class State(_Strict):
     # Waypoints visited in turn, or (CONTINUE,): the ones the last state that moved the wrist
     # had not reached when it was left; none: the wrist holds where it is (and a path left
@@ -95,7 +128,8 @@ class Machine(_Strict):
     baseline_frames: int = Field(default=15, ge=1)
     time_limit_s: float = Field(default=60.0, gt=0)  # a trial that runs longer fails
     thresholds: dict[str, float]
-    waypoints: dict[str, Waypoint]
+    waypoints: dict[str, Waypoint] = {}  # with those of the arcs, once parsed
+    arcs: dict[str, Arc] = {}
     states: dict[str, State]
     # The scene's randomised ranges: name → [low, high], drawn uniformly each trial (the task's
     # scene module names what each is; a machine file without one uses the task's shipped one).
@@ -200,6 +234,17 @@ def _problems(machine: Machine) -> list[str]:
     return out
 
 
+def _with_arcs(machine: Machine) -> tuple[Machine, list[str]]:
+    """``machine`` with its arcs' waypoints among its waypoints, and any name given twice."""
+    waypoints, out = dict(machine.waypoints), []
+    for arc_name, arc in machine.arcs.items():
+        for name, waypoint in arc.waypoints(arc_name).items():
+            if name in waypoints:
+                out.append(f"arcs.{arc_name}: its waypoint {name!r} is already a waypoint")
+            waypoints[name] = waypoint
+    return machine.model_copy(update={"waypoints": waypoints}), out
+
+
 def parse_machine(text: str, source: str) -> Machine:
     """The machine in TOML ``text``; ``source`` names it in errors."""
     try:
@@ -214,7 +259,8 @@ def parse_machine(text: str, source: str) -> Machine:
             where = ".".join(str(p) for p in e["loc"]) or "(top)"
             lines.append(f"{source}: {where}: {e['msg']}")
         raise TaskFileError("\n".join(lines)) from None
-    problems = _problems(machine)
+    machine, problems = _with_arcs(machine)
+    problems += _problems(machine)
     if problems:
         raise TaskFileError("\n".join(f"{source}: {p}" for p in problems))
     return machine

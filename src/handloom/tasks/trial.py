@@ -17,7 +17,6 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial.transform import Rotation
 
 from handloom.sim.hand import SimHand
 from handloom.sim.readout import NoiseModel, ResponseModel
@@ -26,7 +25,7 @@ from handloom.tasks.board_hand import BoardHand
 from handloom.tasks.controller import Controller, Pose, Tick, motors_of
 from handloom.tasks.hand_model import HandFiles
 from handloom.tasks.interface import Hand
-from handloom.tasks.machine import GROUPS, Machine, Waypoint
+from handloom.tasks.machine import GROUPS, Machine, Waypoint, hand_turn
 from handloom.tasks.pretension import PRETENSION, draw_pretension, set_pretension
 from handloom.tasks.registry import Task
 from handloom.tasks.scene import Scene, TrialRecord, Verdict, scene_ranges
@@ -95,11 +94,7 @@ def flange_for(scene: Scene, grasp_point: NDArray[np.float64]) -> Callable[[Wayp
     flange's pose."""
 
     def to_flange(waypoint: Waypoint) -> Pose:
-        turn = (
-            scene.turn
-            * Rotation.from_euler("xyz", waypoint.turn_deg, degrees=True)
-            * Rotation.from_euler("y", waypoint.wrist_deg, degrees=True)
-        )
+        turn = scene.turn * hand_turn(waypoint.turn_deg, waypoint.wrist_deg)
         target = scene.origin + scene.turn.apply(np.asarray(waypoint.position, dtype=np.float64))
         return target - turn.apply(grasp_point), turn
 
