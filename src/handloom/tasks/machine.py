@@ -1,9 +1,10 @@
 """A controller as data: the states, transitions, thresholds and wrist waypoints of one task,
 read from a TOML file and checked before anything runs.
 
-Each state may move the wrist along waypoints, set motor goals, and ramp motors at a speed;
-it leaves by the first of its transitions whose condition holds, or it is an end state
-(``end = "success"`` or ``"failure"``). Motors are named by their joint, or by group: ``all``,
+Each state may move the wrist along waypoints (or go on along the path an earlier state left
+unfinished: ``wrist = "continue"``), set motor goals, and ramp motors at a speed; it leaves by
+the first of its transitions whose condition holds, or it is an end state (``end = "success"``
+or ``"failure"``). Motors are named by their joint, or by group: ``all``,
 ``flex`` (curl a finger toward its sensors), ``spread`` (turn it in the palm's plane; a
 positive value turns every finger away from the palm's middle), and ``flex_distal`` /
 ``flex_proximal`` (the outermost flex motor of each finger / the flex motors before it), so one
@@ -17,11 +18,15 @@ from importlib import resources
 from pathlib import Path
 from typing import Literal
 
+import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from scipy.spatial.transform import Rotation
 
 from handloom.errors import HandloomError
 from handloom.files import read_text
 
+# A state's ``wrist = "continue"``: go on along the waypoints the last path left unreached.
+CONTINUE = "continue"
 # flex_distal: the outermost flex motor of each finger; flex_proximal: the flex motors before it
 GROUPS = ("all", "flex", "spread", "flex_distal", "flex_proximal")
 Condition = Literal[
@@ -63,8 +68,42 @@ class Waypoint(_Strict):
     wrist_deg: float = 0.0
 
 
+def hand_turn(turn_deg: tuple[float, float, float], wrist_deg: float) -> Rotation:
+    """The hand's turn in the scene's frame for a waypoint's ``turn_deg`` and ``wrist_deg``."""
+    return Rotation.from_euler("xyz", turn_deg, degrees=True) * Rotation.from_euler(
+        "y", wrist_deg, degrees=True
+    )
+
+
+class Arc(_Strict):
+    """Waypoints that turn the hand about one point: for each angle W of ``wrist_deg``, the
+    waypoint ``NAME_W`` (``down_-40``, ``down_180``) turns the hand by ``turn_deg`` and then W
+    about its wrist axis (as a waypoint does), placed so that the point ``pivot_m`` (m, in the
+    hand's frame, from its grasp point: it turns with the hand) is at ``position``."""
+
+    position: tuple[float, float, float]
+    pivot_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    turn_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    wrist_deg: tuple[float, ...] = Field(min_length=1)
+
+    def waypoints(self, name: str) -> dict[str, Waypoint]:
+        out = {}
+        for angle in self.wrist_deg:
+            x, y, z = np.subtract(
+                self.position, hand_turn(self.turn_deg, angle).apply(self.pivot_m)
+            )
+            at = (float(x), float(y), float(z))
+            out[f"{name}_{angle:g}"] = Waypoint(
+                position=at, turn_deg=self.turn_deg, wrist_deg=angle
+            )
+        return out
+
+
 class State(_Strict):
-    wrist: tuple[str, ...] = ()  # waypoints visited in turn
+    # Waypoints visited in turn, or (CONTINUE,): the ones the last state that moved the wrist
+    # had not reached when it was left; none: the wrist holds where it is (and a path left
+    # unfinished stays so, for a later state to continue).
+    wrist: tuple[str, ...] = ()
     wrist_seconds: float = Field(default=1.0, gt=0)  # per leg
     motors: dict[str, float] = {}  # motor or group → its joint's goal (rad), clipped to its range
     ramp: dict[str, float] = {}  # motor or group → joint speed (rad/s; + flexes), to its end
@@ -89,15 +128,58 @@ class Machine(_Strict):
     baseline_frames: int = Field(default=15, ge=1)
     time_limit_s: float = Field(default=60.0, gt=0)  # a trial that runs longer fails
     thresholds: dict[str, float]
-    waypoints: dict[str, Waypoint]
+    waypoints: dict[str, Waypoint] = {}  # with those of the arcs, once parsed
+    arcs: dict[str, Arc] = {}
     states: dict[str, State]
     # The scene's randomised ranges: name → [low, high], drawn uniformly each trial (the task's
     # scene module names what each is; a machine file without one uses the task's shipped one).
     scene: dict[str, tuple[float, float]] = {}
 
 
+def _finished_on_entry(machine: Machine, reached: set[str]) -> dict[str, bool]:
+    """Whether the wrist certainly has no unfinished path when each state is entered: every way
+    in from a ``reached`` state leaves a path at its end (``wrist_done``) or comes from a state
+    that holds the wrist and was itself entered so (the greatest such answer, so that a loop of
+    holding states keeps it)."""
+    finished = dict.fromkeys(machine.states, True)
+    changed = True
+    while changed:
+        changed = False
+        for name in reached:
+            state = machine.states[name]
+            for t in state.next:
+                done = t.when == "wrist_done" if state.wrist else finished[name]
+                if t.to in finished and finished[t.to] and not done:
+                    finished[t.to], changed = False, True
+    return finished
+
+
+def _continue_problems(machine: Machine, reached: set[str]) -> list[str]:
+    """Each way into a ``wrist = "continue"`` state that certainly has nothing to continue."""
+    finished, out = _finished_on_entry(machine, reached), []
+    for name in sorted(reached):
+        state = machine.states[name]
+        for k, t in enumerate(state.next):
+            target = machine.states.get(t.to)
+            if target is None or target.wrist != (CONTINUE,):
+                continue
+            if state.wrist and t.when == "wrist_done":
+                why = "its path is at its end"
+            elif not state.wrist and finished[name]:
+                why = "it holds the wrist, and every path before it ran to its end"
+            else:
+                continue
+            out.append(
+                f"states.{t.to}.wrist: 'continue' has no unfinished path to go on with when "
+                f"states.{name}.next[{k}] enters it ({why})"
+            )
+    return out
+
+
 def _problems(machine: Machine) -> list[str]:
     out = []
+    if CONTINUE in machine.waypoints:
+        out.append(f"waypoints.{CONTINUE}: the name is taken (wrist = {CONTINUE!r}); rename it")
     for name, (low, high) in machine.scene.items():
         if not low <= high:
             out.append(f"scene.{name}: its low end {low:g} is above its high end {high:g}")
@@ -105,10 +187,17 @@ def _problems(machine: Machine) -> list[str]:
         out.append(f"start: {machine.start!r} is not a state")
     elif not machine.states[machine.start].wrist:
         out.append(f"states.{machine.start}: the start state names the wrist's first waypoint")
+    elif CONTINUE in machine.states[machine.start].wrist:
+        out.append(
+            f"states.{machine.start}.wrist: the start state has no path to continue; it names "
+            f"the wrist's first waypoint"
+        )
     for name, state in machine.states.items():
         where = f"states.{name}"
+        if CONTINUE in state.wrist and len(state.wrist) > 1:
+            out.append(f"{where}.wrist: {CONTINUE!r} stands alone, not in a list of waypoints")
         for waypoint in state.wrist:
-            if waypoint not in machine.waypoints:
+            if waypoint != CONTINUE and waypoint not in machine.waypoints:
                 out.append(f"{where}.wrist: {waypoint!r} is not in [waypoints]")
         if state.end is not None and state.next:
             out.append(f"{where}: an end state has no transitions (next)")
@@ -141,7 +230,19 @@ def _problems(machine: Machine) -> list[str]:
                 out.append(f"states.{name}: cannot be reached from {machine.start!r}")
         if not any(machine.states[n].end == "success" for n in reached):
             out.append("states: no success end state can be reached")
+        out.extend(_continue_problems(machine, reached))
     return out
+
+
+def _with_arcs(machine: Machine) -> tuple[Machine, list[str]]:
+    """``machine`` with its arcs' waypoints among its waypoints, and any name given twice."""
+    waypoints, out = dict(machine.waypoints), []
+    for arc_name, arc in machine.arcs.items():
+        for name, waypoint in arc.waypoints(arc_name).items():
+            if name in waypoints:
+                out.append(f"arcs.{arc_name}: its waypoint {name!r} is already a waypoint")
+            waypoints[name] = waypoint
+    return machine.model_copy(update={"waypoints": waypoints}), out
 
 
 def parse_machine(text: str, source: str) -> Machine:
@@ -158,7 +259,8 @@ def parse_machine(text: str, source: str) -> Machine:
             where = ".".join(str(p) for p in e["loc"]) or "(top)"
             lines.append(f"{source}: {where}: {e['msg']}")
         raise TaskFileError("\n".join(lines)) from None
-    problems = _problems(machine)
+    machine, problems = _with_arcs(machine)
+    problems += _problems(machine)
     if problems:
         raise TaskFileError("\n".join(f"{source}: {p}" for p in problems))
     return machine
