@@ -158,3 +158,26 @@ def test_a_continue_that_finds_the_path_finished_only_in_the_trial_fails_it_with
         "states.on.wrist: 'continue' has no unfinished path to go on with (the path before it "
         "ran to its end)"
     )
+
+
+def test_the_trial_names_the_continue_state_that_failed_not_the_one_before_it():
+    from handloom.tasks.trial import failed_state
+
+    late = WALK.replace(
+        '{ to = "done", when = "wrist_done" },\n]\n[states.hold]',
+        '{ to = "hold", when = "after", seconds = 5.0 },\n]\n[states.hold]',
+    )
+    machine = parse_machine(late, "walk.toml")
+    controller, _ = _walk(late, touched_frames=set())
+    entered = [s for _, s in controller.transitions]
+    assert entered[-2:] == ["hold", "on"]
+    assert failed_state(machine, entered, controller.outcome) == "on"
+    # a failing end state: the state that led into it
+    failing = late.replace(
+        'next = [{ to = "on", when = "after", seconds = 0.5 }]',
+        'next = [{ to = "on", when = "after", seconds = 0.5 }, { to = "fail", when = "after", '
+        "seconds = 1.0 }]",
+    )
+    ended = parse_machine(failing + '[states.fail]\nend = "failure"\n', "walk.toml")
+    assert failed_state(ended, ["go", "walk", "fail"], "failure") == "walk"
+    assert failed_state(machine, ["go", "walk"], None) == "walk"  # out of time

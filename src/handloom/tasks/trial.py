@@ -171,6 +171,16 @@ def _has_body(model: mujoco.MjModel, name: str) -> bool:
     return int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)) >= 0
 
 
+def failed_state(machine: Machine, entered: list[str], outcome: str | None) -> str:
+    """The state a trial that did not succeed stopped in: the one that led into the failing
+    end state, or the one that failed where it stands (a ``continue`` with nothing left to go
+    on with), or the one the time ran out in."""
+    ended = machine.states[entered[-1]].end is not None
+    if outcome == "failure" and ended and len(entered) > 1:
+        return entered[-2]
+    return entered[-1]
+
+
 def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = None,
               watch: Watcher | None = None, follow: Follower | None = None,
               response: ResponseModel | None = None, controller: str = "machine"
@@ -245,8 +255,7 @@ def run_trial(task: Task, hand: HandFiles, seed: int, machine: Machine | None = 
     if runner.outcome == "success":
         verdict = scene.judge(record)
     else:
-        entered = [s for _, s in runner.transitions]
-        failed = entered[-2] if runner.outcome == "failure" and len(entered) > 1 else entered[-1]
+        failed = failed_state(machine, [s for _, s in runner.transitions], runner.outcome)
         why = runner.why if runner.outcome else f"out of time ({machine.time_limit_s} s)"
         judged = scene.judge(record)  # what else went wrong (the egg broke, say), if anything
         also = "" if judged.success else f"; {judged.why}"
