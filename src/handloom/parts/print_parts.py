@@ -31,7 +31,10 @@ class PrintPart:
     surface: trimesh.Trimesh | None = None
 
     def mesh(self) -> trimesh.Trimesh:
-        return self.surface.copy() if self.surface is not None else to_trimesh(self.solid)
+        """The surface as the part's STL file holds it: what is checked is what is written."""
+        if self.surface is not None:
+            return self.surface.copy()
+        return to_trimesh(solids.rounded_to_float32(self.solid))
 
 
 @dataclass(frozen=True)
