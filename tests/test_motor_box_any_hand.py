@@ -21,14 +21,25 @@ from handloom.grammar.random_derivation import random_design
 from handloom.knit.finger_covers import cover_every_finger
 from handloom.make.build import build, shaped_parts
 from handloom.make.motor_box import wrist_cables
+from handloom.parts import solids
 from handloom.parts.assembly import assemble
 from handloom.parts.box_layout import bend_radii, layout_box
 from handloom.parts.box_limits import MOST_SERVOS, BeyondTheMotorBox, too_many_servos
-from handloom.parts.box_mount import NECK_DROP, BoxMount, jog_path, min_depth, neck_blocked_by
-from handloom.parts.box_solids import spool_solid
-from handloom.parts.checks import as_written, edge_uses
+from handloom.parts.box_mount import (
+    NECK_DROP,
+    NECK_KEEP,
+    BoxMount,
+    jog_path,
+    min_depth,
+    neck_blocked_by,
+    neck_solid,
+)
+from handloom.parts.box_solids import box_solids, spool_solid, wrist_holes
+from handloom.parts.box_split import BoxSplitError, neck_cuts, neck_lugs, split_box
+from handloom.parts.checks import as_written, check_part, edge_uses, intersections, lay_flat
+from handloom.parts.dimensions import DEFAULT_PRINTER, PRINTERS
 from handloom.parts.fitting_steps import StepCollides, collision_of
-from handloom.parts.motor_specs import BOX
+from handloom.parts.motor_specs import BOX, DEFAULT_FLANGE, flange_named
 from handloom.parts.print_parts import to_trimesh
 from handloom.tasks.hand_model import design_hand
 from held_out_hands import GRAMMAR, HELD_OUT, five_fingers
@@ -191,3 +202,36 @@ def test_a_finger_that_would_swing_into_the_box_stops_short_of_it() -> None:
     model = design_sim_model(design)
     simulated = next(j for j in model.joints if j.name == "j13")
     assert np.degrees(simulated.range[1]) == pytest.approx(ranges["j13"][1], abs=0.01)
+
+
+def test_a_neck_longer_than_the_printer_is_cut_across_and_pinned() -> None:
+    """``random --size 40 --seed 21``: its box behind a tall palm stood on a 252 mm neck, 316 mm
+    deep in all, and no cut between its tracks made pieces that fit the Mark Two. Here a
+    two-servo box on a 340 mm neck (no cut between tracks is possible) must be cut across the
+    neck twice; every piece fits and is closed, the lugs stay in the wrist's column."""
+    printer = PRINTERS[DEFAULT_PRINTER]
+    flange = flange_named(DEFAULT_FLANGE)
+    layout = layout_box(["j0", "j1"], ())
+    mount = BoxMount(NECK_DROP, 340.0)
+    neck = neck_solid(mount, wrist_holes()).transform(np.linalg.inv(mount.matrix())[:3].tolist())
+    box = solids.union([box_solids(layout, flange).box, neck])
+    assert lay_flat(to_trimesh(box), printer) is None
+    with pytest.raises(BoxSplitError):  # the box's own cuts alone cannot make it fit
+        split_box(box, layout, flange, printer)
+    pieces, pins = split_box(box, layout, flange, printer, mount)
+    names = [name for name, _ in pieces]
+    assert names == ["left", "right", "left-neck", "left-neck-2", "right-neck", "right-neck-2"]
+    assert len(pins) == 4 + 2 * 2  # the halves' four, two lugs a cut across the neck
+    for name, piece in pieces:
+        report = check_part(name, piece, to_trimesh(solids.rounded_to_float32(piece)), printer)
+        assert report.problems == [], (name, report.problems)
+    lost = box - solids.union(p for _, p in pieces)  # only the pins' holes: the pins fill them
+    assert lost.volume() < sum(p.volume() for p in pins)
+    for a, b, volume in intersections(dict(pieces) | {f"pin {i}": p for i, p in enumerate(pins)}):
+        pytest.fail(f"{a} and {b} overlap by {volume:.3g} mm³")
+    (x0, y0), (x1, y1) = NECK_KEEP  # the wrist frame's: the box's is `drop` higher
+    for z in neck_cuts(mount, 2) or ():
+        for lug, _, _ in neck_lugs(mount, z):
+            lo, hi = np.asarray(lug.bounding_box()).reshape(2, 3)
+            assert x0 <= lo[0] and hi[0] <= x1
+            assert y0 + mount.drop <= lo[1] and hi[1] <= y1 + mount.drop

@@ -142,7 +142,7 @@ def motor_box(assembly: Assembly, parts: PartsResult, flange: Flange, printer: P
     named = [PrintPart(BOX_PART, _moved(made.box, to_hand), (BOX_PART,))]
     pins: list[Solid] = []
     if lay_flat(to_trimesh(made.box), printer) is None:
-        pieces, local_pins = split_box(made.box, layout, flange, printer)
+        pieces, local_pins = split_box(made.box, layout, flange, printer, mount)
         named = [
             PrintPart(f"{BOX_PART}-{name}", _moved(piece, to_hand), (BOX_PART,))
             for name, piece in pieces
@@ -332,13 +332,26 @@ def box_steps(box: MotorBox, picture: bool) -> list[str]:
             "in each hole holds them; the palm's and the flange's screws hold the halves)."
         )
     elif box.pins:
+        necks = [name for name in pieces if "-neck" in name]
+        outer = len(pieces) - len(necks) > 2
         steps.append(
             f"Join the motor box's {len(pieces)} pieces ({', '.join(pieces)}): the two middle "
-            "ones at their straight cut (4 dowel pins in the back and wrist plates), then each "
-            "outer piece to its neighbour through the feet under the floor (3 dowel pins a cut), "
-            "a drop of epoxy in every hole; press each pin halfway into one piece and push the "
-            "next on. The palm's and the flange's screws hold the middle pieces, the pins and "
-            "glue the outer ones."
+            "ones at their straight cut (4 dowel pins in the back and wrist plates)"
+            + (
+                ", then each outer piece to its neighbour through the feet under the floor "
+                "(3 dowel pins a cut)"
+                if outer
+                else ""
+            )
+            + (
+                ", then each piece of the neck onto the one below it through the two lugs "
+                "beside the neck (a dowel pin along the neck in each)"
+                if necks
+                else ""
+            )
+            + ", a drop of epoxy in every hole; press each pin halfway into one piece and push "
+            "the next on. The palm's and the flange's screws hold the middle pieces, the pins "
+            "and glue the others."
         )
     if box.layout.motors:
         steps.append(
