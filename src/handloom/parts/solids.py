@@ -63,14 +63,17 @@ def evaluated(solid: Solid) -> Solid:
 
 
 def rounded_to_float32(solid: Solid) -> Solid:
-    """``solid`` rebuilt from its float32 mesh, the precision an STL file holds. manifold3d
-    then sets its tolerance from that precision (the bounding box's size × float32's epsilon:
-    3e-5 mm for a part 250 mm long, far under a printer's 0.1 mm) and collapses every feature
-    smaller: a boolean keeps them at double precision, where two pieces' outlines that meet
-    within a few µm (``random --size 40 --seed 36``'s segment-j28: a flat end 5 µm off a rounded
-    edge's tangent line) leave zero-area triangles whose corners are apart as vertices but at
-    one position, and the written file touches itself there. Deterministic: the same solid
-    gives the same mesh."""
+    """``solid`` as an STL file can hold it. A solid whose mesh has two vertices at one float32
+    position touches itself there once written (``random --size 40 --seed 36``'s segment-j28:
+    two pieces' outlines meet within 5 µm, a flat end off a rounded edge's tangent line, and the
+    boolean kept zero-area triangles whose corners are three vertices at one position). Such a
+    solid is rebuilt from its float32 mesh: manifold3d then sets its tolerance from that
+    precision (the bounding box's size × float32's epsilon: 3e-5 mm for a part 250 mm long, far
+    under a printer's 0.1 mm) and collapses every feature smaller. Any other solid is returned
+    as it is, so its bytes do not change. Deterministic: the same solid gives the same mesh."""
+    positions = np.asarray(solid.to_mesh().vert_properties)[:, :3]
+    if len(np.unique(positions, axis=0)) == len(positions):
+        return solid
     rebuilt = Manifold(solid.to_mesh())
     if rebuilt.status() != manifold3d.Error.NoError:  # a solid's own mesh is always manifold
         raise ValueError(f"manifold3d could not rebuild a solid from its mesh: {rebuilt.status()}")
