@@ -86,6 +86,7 @@ def test_what_a_task_needs_is_read_from_its_machine_so_a_changed_machine_changes
     said = machine_needs(parse_machine(text, "egg.toml"))
     assert said == (
         "state close waits for both finger2 and finger3 over the grasp threshold; "
+        "state close waits for one of finger2, finger3 over the firm threshold; "
         "it moves the motors k3, k5, j10, j14"
     )
     three = text.replace(

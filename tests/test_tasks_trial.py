@@ -110,7 +110,9 @@ def test_a_hand_with_one_finger_is_turned_away_from_the_egg_with_the_reason():
 def test_a_changed_machine_file_is_the_one_that_runs(tmp_path):
     text = shipped_machine_text("egg")
     mine = tmp_path / "mine.toml"
-    mine.write_text(re.sub(r"(?m)^grasp = [\d.]+", "grasp = 1000.0", text), encoding="utf-8")
+    # both thresholds that end the close out of reach
+    never = re.sub(r"(?m)^(grasp|firm) = [\d.]+", r"\1 = 1000.0", text)
+    mine.write_text(never, encoding="utf-8")
     result = runner.invoke(app, ["task", "run", "egg", str(EXAMPLES / "egg.json"),
                                  "--machine", str(mine), "--json"])  # fmt: skip
     assert result.exit_code == 0, result.output
