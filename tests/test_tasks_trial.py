@@ -50,8 +50,9 @@ def test_the_paper_hand_picks_up_shakes_and_puts_back_the_egg_far_below_its_brea
     _, report = egg_run
     verdict = report["verdicts"][0]
     assert verdict["success"], verdict["why"]
-    assert verdict["states"] == ["zero", "approach", "close", "squeeze", "lift", "shake",
-                                 "lower", "set_down", "release", "retreat", "done"]  # fmt: skip
+    assert verdict["states"] == ["zero", "approach", "settle", "close", "squeeze", "lift",
+                                 "shake", "lower", "set_on_table", "set_down", "release",
+                                 "retreat", "done"]  # fmt: skip
     peak = float(re.search(r"peak force ([\d.]+) N", verdict["why"]).group(1))
     assert 1.0 < peak < egg.BREAKING_FORCE / 2  # pressed enough to hold it, nowhere near 25 N
 
@@ -82,12 +83,19 @@ def test_the_log_has_the_community_fields_and_agrees_with_the_processing(egg_run
         fingers = list(trial["p_max"].attrs["fingers"])
         logged = trial["p_max"][()]
         assert bool(trial.attrs["success"]) == report["verdicts"][0]["success"]
-    # The logged p_max is what the paper's processing makes of the logged frames.
+    # The logged p_max is what the paper's processing makes of the logged frames, the baseline
+    # taken again from the frame after the machine enters a state that asks for it.
     sensor_map = hand_files(EXAMPLES / "egg.json", out / "hand").sensor_map
     processor = TactileProcessor(patches(sensor_map))
     assert [p.name for p in processor.patches] == fingers
-    again = np.array([processor.process(frame) for frame in frames])
-    np.testing.assert_allclose(again, logged)
+    machine = task("egg").machine()
+    again = []
+    for i, frame in enumerate(frames):
+        again.append(processor.process(frame))
+        if i > 0 and states[i] != states[i - 1] and machine.states[states[i]].rezero:
+            processor.rezero()
+    assert any(machine.states[name].rezero for name in states)  # the replay checks one
+    np.testing.assert_allclose(np.array(again), logged)
     assert logged.max() > 0  # the fingers felt something
 
 
