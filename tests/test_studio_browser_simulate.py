@@ -88,7 +88,8 @@ def test_the_egg_task_runs_to_its_verdict_and_the_pressure_colours_change(browse
         recording = panel.recording
         assert recording is not None and panel.shown == recording.count() - 1
         states = [s for _, s in recording.transitions]
-        assert states[:4] == ["zero", "approach", "close", "squeeze"] and states[-1] == "done"
+        assert states[:5] == ["zero", "approach", "settle", "close", "squeeze"]
+        assert states[-1] == "done"
         assert "shake" in states
         page.locator(".uplot").first.scroll_into_view_if_needed()  # the plot and the verdict
         time.sleep(0.5)

@@ -49,6 +49,9 @@ class Recording:
     thresholds: dict[str, float]
     tactile: TactileProcessor
     state_names: list[str] = field(default_factory=list)  # the machine's, in its order
+    # the states that take the baseline again on entering: the frames after are zeroed afresh,
+    # as the controller zeroed them
+    rezero_states: frozenset[str] = frozenset()
     frames: list[Frame] = field(default_factory=list)
     transitions: list[tuple[float, str]] = field(default_factory=list)
     verdict: str | None = None
@@ -70,9 +73,12 @@ class Recording:
         frame = Frame(time, np.array(qpos, dtype=np.float64), np.array(mocap, dtype=np.float64),
                       pressure, np.asarray(p_max, dtype=np.float64), state)  # fmt: skip
         with self.lock:
-            if not self.transitions or self.transitions[-1][1] != state:
+            entered = bool(self.transitions) and self.transitions[-1][1] != state
+            if not self.transitions or entered:
                 self.transitions.append((time, state))
             self.frames.append(frame)
+        if entered and state in self.rezero_states:  # from the next frame, as the controller
+            self.tactile.rezero()
 
     def count(self) -> int:
         with self.lock:
@@ -94,6 +100,11 @@ class Recording:
         number = [float(names.index(f.state)) if f.state in names else np.nan for f in shown]
         return (np.array([f.time for f in shown]), np.stack([f.p_max for f in shown]),
                 np.array(number))  # fmt: skip
+
+
+def rezeroing(machine: Machine) -> frozenset[str]:
+    """The states of ``machine`` that take the tactile baseline again on entering."""
+    return frozenset(name for name, state in machine.states.items() if state.rezero)
 
 
 def mocap_rows(model: mujoco.MjModel, data: mujoco.MjData) -> NDArray[np.float64]:
@@ -153,7 +164,8 @@ def load_log(path: Path, trial: str, hand: HandFiles, machine: Machine | None = 
     )
     thresholds = {k: float(v) for k, v in json.loads(str(attrs.get("thresholds", "{}"))).items()}
     made = Recording(f"{path.name} {trial}", model, fingers or tactile.fingers, thresholds, tactile,
-                     names or list((machine or task.machine()).states))  # fmt: skip
+                     names or list((machine or task.machine()).states),
+                     rezero_states=rezeroing(machine or task.machine()))  # fmt: skip
     data = mujoco.MjData(model)
     mount = int(model.body("mount").mocapid[0])
     for k in range(len(ts)):

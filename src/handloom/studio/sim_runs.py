@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 
 from handloom.sim.hand import SimHand
 from handloom.sim.readout import LOGGED_FRAME_RATE_HZ, NoiseModel
-from handloom.studio.sim_recording import Recording, mocap_rows
+from handloom.studio.sim_recording import Recording, mocap_rows, rezeroing
 from handloom.tasks.controller import Tick
 from handloom.tasks.hand_model import HandFiles
 from handloom.tasks.registry import Task
@@ -60,6 +60,7 @@ def start_trial(task: Task, hand: HandFiles, seed: int, progress: Callable[[floa
     )
     recording.fingers = recording.tactile.fingers
     recording.state_names = list(machine.states)
+    recording.rezero_states = rezeroing(machine)
     stop = threading.Event()
 
     def follow(tick: Tick, data: mujoco.MjData) -> None:
