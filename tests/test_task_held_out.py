@@ -2,11 +2,11 @@
 scene ranges are tuned on seeds below 1000, never on these), whole trials, the scissors' too,
 on the widened scenes of each task's ``[scene]`` table.
 
-One trial a task: a trial is deterministic for its seed, so a second seed of the same task
-would guard the same code again at the cost of another 5-15 s of the suite; the bottle's one
-trial sorts a full and an empty bottle. The rates over 20 held-out seeds are measured by
-``handloom task run TASK examples/HAND.json --trials 20 --seed 1000 --json`` and written in
-docs/tasks.md; this test keeps the first of those seeds passing."""
+The first three of the seeds the rates are measured on, each a scene drawn afresh (the object's
+mass, friction and place, the noise, the pretension; the scissors' pair): the rates over 20
+held-out seeds are measured by ``handloom task run TASK examples/HAND.json --trials 20 --seed
+1000 --json`` and written in docs/tasks.md; this test keeps the first three passing. The
+bottle's trial sorts a full and an empty bottle."""
 
 from __future__ import annotations
 
@@ -20,13 +20,27 @@ from handloom.tasks.scene import scene_ranges
 from handloom.tasks.trial import run_trial
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
-HELD_OUT = 1000
+HELD_OUT = (1000, 1001, 1002)
+TASKS = ("egg", "wing_screw", "water_bottle", "scissors")
 
 
-@pytest.mark.parametrize("name", ["egg", "wing_screw", "water_bottle", "scissors"])
-def test_the_paper_hand_does_its_task_at_a_held_out_seed(name, tmp_path):
-    hand = hand_files(EXAMPLES / f"{name}.json", tmp_path)
-    result = run_trial(task(name), hand, HELD_OUT)
+@pytest.fixture(scope="module")
+def hands(tmp_path_factory):
+    """Each paper hand's simulation files, computed once for its three trials."""
+    made = {}
+
+    def hand(name: str):
+        if name not in made:
+            made[name] = hand_files(EXAMPLES / f"{name}.json", tmp_path_factory.mktemp(name))
+        return made[name]
+
+    return hand
+
+
+@pytest.mark.parametrize("seed", HELD_OUT)
+@pytest.mark.parametrize("name", TASKS)
+def test_the_paper_hand_does_its_task_at_a_held_out_seed(name, seed, hands):
+    result = run_trial(task(name), hands(name), seed)
     assert result.verdict.success, result.verdict.why
     assert all(result.verdict.parts.values())
     ranges = scene_ranges(name)
