@@ -96,21 +96,25 @@ def test_the_egg_task_runs_to_its_verdict_and_the_pressure_colours_change(browse
         # at the end, the browser has drawn the dots in the colours sent (seen through the
         # see-through parts, so not every dot matches)
         wanted_last, seen_last = _dots_drawn(page, view, tmp_path / "end.png")
-        # with the frame slider's keys: to the shake, the egg held between the pads, then back
-        # to where the pads began to close, when no point feels much yet
+        # with the frame slider's keys: back from the last frame (where the playing ended) to
+        # the shake, the egg held between the pads, then Home and on to where the pads began
+        # to close, when no point feels much yet (each key redraws the scene, a second or two
+        # in software WebGL: going from the nearer end spares most keys, both arrows pressed)
+        last = recording.count() - 1
         shaken = [k for k in range(recording.count()) if recording.frame(k).state == "shake"]
         closing = next(k for k in range(recording.count()) if recording.frame(k).state == "close")
-        thumb = page.locator(f'[role="slider"][aria-valuemax="{recording.count() - 1}"]').first
+        thumb = page.locator(f'[role="slider"][aria-valuemax="{last}"]').first
         thumb.focus()
-        page.keyboard.press("Home")
-        _wait(lambda: panel.shown == 0, "the slider to go to the first frame")
+        assert panel.shown == last
         held = shaken[len(shaken) // 2]
-        for _ in range(held):
-            page.keyboard.press("ArrowRight")
+        for _ in range(last - held):
+            page.keyboard.press("ArrowLeft")
         _wait(lambda: panel.shown == held, "the slider to reach the shake")
         wanted_end, seen_end = _dots_seen(page, view, tmp_path / "held.png")
-        for _ in range(held - closing):
-            page.keyboard.press("ArrowLeft")
+        page.keyboard.press("Home")
+        _wait(lambda: panel.shown == 0, "the slider to go to the first frame")
+        for _ in range(closing):
+            page.keyboard.press("ArrowRight")
         _wait(lambda: panel.shown == closing, "the slider to reach the closing start")
         assert panel.shown == closing and recording.frame(closing).state == "close"
         assert recording.frame(held).time > recording.frame(panel.shown).time + 2
