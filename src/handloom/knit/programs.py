@@ -3,6 +3,8 @@ machine programs (knitout and DAT) of both layers of each cover."""
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
 import os
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -154,32 +156,75 @@ def check_on_machine(
     return runs
 
 
+# What the machine made of each program run in this process, by the program's text: the
+# interpreter is deterministic, so a program knitted again (the same cover in another build, a
+# second export from the Studio) makes the same run; each takes seconds of pure Python.
+# Refusals are not kept (their message names the file). The oldest go first past the limit.
+_MACHINE_RUNS: dict[str, MachineRun] = {}
+MACHINE_RUNS_KEPT = 256  # a few bytes each: every cover of many builds
+
+
+def _program_key(program: str) -> str:
+    return hashlib.sha256(program.encode("utf-8")).hexdigest()
+
+
+def _copied(run: MachineRun) -> MachineRun:
+    """A run of its own: its counts by carrier are a dict, which a holder could change."""
+    return dataclasses.replace(run, loops_by_carrier=dict(run.loops_by_carrier))
+
+
+def _kept_run(program: str) -> MachineRun | None:
+    run = _MACHINE_RUNS.get(_program_key(program))
+    return None if run is None else _copied(run)
+
+
+def _keep_run(program: str, run: MachineRun) -> None:
+    _MACHINE_RUNS[_program_key(program)] = _copied(run)
+    while len(_MACHINE_RUNS) > MACHINE_RUNS_KEPT:
+        del _MACHINE_RUNS[next(iter(_MACHINE_RUNS))]
+
+
 def check_all_on_machine(
     covers: list[CoverKnit],
     workers: int | None = None,
     progress: Callable[[int, int], None] | None = None,
 ) -> dict[str, dict[Layer, MachineRun] | HandloomError]:
     """:func:`check_on_machine` for every cover, the programs run in parallel processes (the
-    interpreter is pure Python); a cover maps to its runs or to why it failed. ``progress``
-    hears (programs done, programs in all) as they finish."""
+    interpreter is pure Python) unless this process has run the same program before; a cover
+    maps to its runs or to why it failed. ``progress`` hears (programs done, programs in all)
+    as they finish."""
     jobs = [(k, layer) for k in covers for layer in LAYERS]
-    workers = workers or min(len(jobs), os.cpu_count() or 1)
     results: dict[str, dict[Layer, MachineRun] | HandloomError] = {}
     runs: dict[str, dict[Layer, MachineRun]] = {k.record.name: {} for k in covers}
     failed: dict[str, HandloomError] = {}
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = {
-            pool.submit(run_on_machine, k.programs[layer], f"{k.file_stem(layer)}.k"): (k, layer)
-            for k, layer in jobs
-        }
-        for done, future in enumerate(as_completed(futures), start=1):
-            knit, layer = futures[future]
-            if progress is not None:
-                progress(done, len(jobs))
-            try:
-                runs[knit.record.name][layer] = future.result()
-            except HandloomError as error:
-                failed.setdefault(knit.record.name, error)
+    to_run: list[tuple[CoverKnit, Layer]] = []
+    for knit, layer in jobs:
+        kept = _kept_run(knit.programs[layer])
+        if kept is None:
+            to_run.append((knit, layer))
+        else:
+            runs[knit.record.name][layer] = kept
+    known = len(jobs) - len(to_run)
+    if progress is not None and known:
+        progress(known, len(jobs))
+    if to_run:
+        workers = workers or min(len(to_run), os.cpu_count() or 1)
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = {
+                pool.submit(run_on_machine, k.programs[side], f"{k.file_stem(side)}.k"): (k, side)
+                for k, side in to_run
+            }
+            for done, future in enumerate(as_completed(futures), start=known + 1):
+                knit, layer = futures[future]
+                if progress is not None:
+                    progress(done, len(jobs))
+                try:
+                    run = future.result()
+                except HandloomError as error:
+                    failed.setdefault(knit.record.name, error)
+                else:
+                    runs[knit.record.name][layer] = run
+                    _keep_run(knit.programs[layer], run)
     for knit in covers:
         name = knit.record.name
         if name in failed:
