@@ -10,6 +10,8 @@ edge is shared by four faces once read back.
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
 import io
 from dataclasses import dataclass
 from itertools import combinations
@@ -99,7 +101,45 @@ def edge_uses(mesh: trimesh.Trimesh) -> tuple[int, int]:
     return int((uses > 2).sum()), int((uses == 1).sum())
 
 
+# Each part checked in this process, by its name, printer, solid and mesh (their bytes): a
+# part built again unchanged (another build of the hand, the Studio's next export) has the
+# same report, and its wall sampling casts thousands of rays (seconds a part).
+_REPORTS: dict[tuple[str, Printer, str], PartReport] = {}
+REPORTS_KEPT = 512  # a few hundred bytes each: every part of many builds
+
+
+def _digest(solid: manifold3d.Manifold, mesh: trimesh.Trimesh) -> str:
+    own = solid.to_mesh()
+    arrays = (np.asarray(own.vert_properties), np.asarray(own.tri_verts), mesh.vertices, mesh.faces)
+    digest = hashlib.sha256()
+    for array in arrays:
+        digest.update(str((array.dtype, array.shape)).encode())
+        digest.update(np.ascontiguousarray(array).tobytes())
+    return digest.hexdigest()
+
+
+def _own_copy(report: PartReport) -> PartReport:
+    """A report of its own: its orientation's transform is an array, which a holder could change."""
+    turned = report.orientation
+    if turned is None:
+        return report
+    return dataclasses.replace(
+        report, orientation=dataclasses.replace(turned, transform=turned.transform.copy())
+    )
+
+
 def check_part(
+    name: str, solid: manifold3d.Manifold, mesh: trimesh.Trimesh, printer: Printer
+) -> PartReport:
+    key = (name, printer, _digest(solid, mesh))
+    if key not in _REPORTS:
+        _REPORTS[key] = _checked_part(name, solid, mesh, printer)
+        while len(_REPORTS) > REPORTS_KEPT:
+            del _REPORTS[next(iter(_REPORTS))]
+    return _own_copy(_REPORTS[key])
+
+
+def _checked_part(
     name: str, solid: manifold3d.Manifold, mesh: trimesh.Trimesh, printer: Printer
 ) -> PartReport:
     shells = [float(b.volume()) for b in solid.decompose()]
