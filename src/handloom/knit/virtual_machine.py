@@ -11,7 +11,9 @@ pulled through two or more (decreases, bind-off), and which have nothing pulled 
 
 from __future__ import annotations
 
+import sys
 import tempfile
+import typing
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,8 +38,29 @@ class MachineRun:
     loops_by_carrier: dict[int, int]
 
 
+def _protocol_members_listed_once() -> None:
+    """Python 3.11 lists a runtime-checkable protocol's members anew at every ``isinstance``
+    against it (3.12 lists them once, when the class is made); the machine checks its needles
+    and carriers so tens of thousands of times a program, two thirds of its run. Here each
+    protocol's members are listed once, as 3.12 does: the checks' answers are the same."""
+    listed = getattr(typing, "_get_protocol_attrs", None)
+    if sys.version_info >= (3, 12) or listed is None or hasattr(listed, "members_by_class"):
+        return
+    members_by_class: dict[type, frozenset[str]] = {}
+
+    def listed_once(cls: type) -> frozenset[str]:
+        if cls not in members_by_class:
+            members_by_class[cls] = frozenset(listed(cls))
+        return members_by_class[cls]
+
+    listed_once.members_by_class = members_by_class  # type: ignore[attr-defined]
+    typing._get_protocol_attrs = listed_once  # type: ignore[attr-defined]
+
+
 def run_on_machine(program: str, name: str = "program.k") -> MachineRun:
     from knitout_interpreter.run_knitout import run_knitout
+
+    _protocol_members_listed_once()
 
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / Path(name).name
