@@ -104,6 +104,11 @@ class Grammar:
     source: str  # the file it came from, or "reference"
     rules: dict[str, RuleSpec] = field(init=False)
     rules_by_lhs: dict[str, tuple[RuleSpec, ...]] = field(init=False)
+    # each part's ports as asked for, kept: the engine asks millions of times when it
+    # enumerates designs, and the spec is frozen
+    _ports: dict[tuple[str, int | None], tuple[str, ...]] = field(
+        init=False, default_factory=dict, repr=False, compare=False
+    )
 
     def __post_init__(self) -> None:
         by_id = {rule.id: rule for rule in self.spec.rules}
@@ -129,10 +134,16 @@ class Grammar:
 
     def ports_of(self, symbol: str, branches: int | None) -> tuple[str, ...]:
         """The attachable port names of a part, in order (fork branches by index)."""
+        known = self._ports.get((symbol, branches))
+        if known is not None:
+            return known
         component = self.component_of(symbol)
         if component.branch_ports:
-            return tuple(f"{BRANCH_PREFIX}{i}" for i in range(branches or 0))
-        return tuple(p.name for p in component.ports if p.kind != "mount")
+            ports = tuple(f"{BRANCH_PREFIX}{i}" for i in range(branches or 0))
+        else:
+            ports = tuple(p.name for p in component.ports if p.kind != "mount")
+        self._ports[(symbol, branches)] = ports
+        return ports
 
     def port_spec(self, symbol: str, port: str) -> PortSpec | None:
         for spec in self.component_of(symbol).ports:
