@@ -11,6 +11,7 @@ from __future__ import annotations
 import itertools
 from collections.abc import Iterable
 from dataclasses import dataclass, replace
+from typing import Any
 
 from handloom.errors import RuleNotApplicable, UnknownNode
 from handloom.grammar.design import Design, Node, Step, empty_design, kept_clear, port_facing
@@ -166,16 +167,17 @@ class _Planner:
     def _plan_on_node(self, rule: RuleSpec, target: Node, options: dict[str, int | str]) -> _Plan:
         grammar = self.grammar
         head_symbol = rule.becomes or rule.lhs
-        head = replace(target, symbol=head_symbol)
+        changed: dict[str, Any] = {"symbol": head_symbol}  # one copy of the node (a hot path)
         if "turn" in options:
-            head = replace(head, turn=int(options["turn"]))
+            changed["turn"] = int(options["turn"])
         head_is_fork = grammar.component_of(head_symbol).branch_ports
         if not head_is_fork:
-            head = replace(head, branches=None)
+            changed["branches"] = None
         elif "branches" in options and not self._fork_in_chain(rule):
-            head = replace(head, branches=int(options["branches"]))
-        elif head.branches is None:
-            head = replace(head, branches=int(grammar.option_default("branches") or 0))
+            changed["branches"] = int(options["branches"])
+        elif target.branches is None:
+            changed["branches"] = int(grammar.option_default("branches") or 0)
+        head = replace(target, **changed)
         added: tuple[Node, ...] = ()
         if rule.attach:
             port = self._first_port(rule, head, options)
