@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -128,6 +129,23 @@ def test_a_thin_wall_fails_the_wall_check() -> None:
     assert wall_thickness(mesh) == pytest.approx(0.5, abs=1e-6)
     report = check_part("plate", plate, mesh, PRINTERS["markforged-mark-two"])
     assert any("thin" in p for p in report.problems)
+
+
+def test_a_part_checked_again_has_the_same_report_of_its_own() -> None:
+    """Reports are kept by the part's name, printer and bytes: the same part checks the same
+    (a copy, its transform an array of its own); another name or printer is checked anew."""
+    bar = solids.box((0, 0, 0), (40, 10, 5))
+    mesh = trimesh.Trimesh(*_arrays(bar))
+    mark_two, mini = PRINTERS["markforged-mark-two"], PRINTERS["prusa-mini"]
+    first = check_part("bar", bar, mesh, mark_two)
+    again = check_part("bar", bar, mesh, mark_two)
+    assert replace(again, orientation=None) == replace(first, orientation=None)
+    assert again.orientation is not None and first.orientation is not None
+    assert again.orientation.size == first.orientation.size
+    assert again.orientation.transform is not first.orientation.transform
+    assert np.array_equal(again.orientation.transform, first.orientation.transform)
+    assert check_part("other bar", bar, mesh, mark_two).name == "other bar"
+    assert check_part("bar", bar, mesh, mini).problems == []
 
 
 def test_a_surface_that_touches_itself_along_an_edge_is_not_a_closed_2_manifold() -> None:

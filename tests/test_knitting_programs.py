@@ -163,3 +163,21 @@ def test_damaged_dat_files_are_refused(egg_finger):
     broken[8] = 0
     with pytest.raises(DatFormatError, match="1000"):
         read_image(bytes(broken))
+
+
+def test_a_program_run_again_in_the_process_is_not_run_again(egg_finger, monkeypatch):
+    """The machine's runs are kept by the program's text: the second check of the same cover
+    starts no process and gives the same runs, each a copy of its own."""
+    from handloom.knit import programs
+
+    first = programs.check_all_on_machine([egg_finger])[egg_finger.record.name]
+
+    def no_pool(*args, **kwargs):
+        raise AssertionError("a kept program was run again")
+
+    monkeypatch.setattr(programs, "ProcessPoolExecutor", no_pool)
+    again = programs.check_all_on_machine([egg_finger])[egg_finger.record.name]
+    assert again == first
+    assert isinstance(again, dict) and isinstance(first, dict)
+    again["rows"].loops_by_carrier[1] = -1  # a holder changing its copy changes no other
+    assert programs.check_all_on_machine([egg_finger])[egg_finger.record.name] == first

@@ -181,7 +181,8 @@ def _kept_run(program: str) -> MachineRun | None:
 def _keep_run(program: str, run: MachineRun) -> None:
     _MACHINE_RUNS[_program_key(program)] = _copied(run)
     while len(_MACHINE_RUNS) > MACHINE_RUNS_KEPT:
-        del _MACHINE_RUNS[next(iter(_MACHINE_RUNS))]
+        oldest = next(iter(_MACHINE_RUNS))
+        _MACHINE_RUNS.pop(oldest, None)  # (gone already if another thread took it)
 
 
 def check_all_on_machine(

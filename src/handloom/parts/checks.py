@@ -135,7 +135,7 @@ def check_part(
     if key not in _REPORTS:
         _REPORTS[key] = _checked_part(name, solid, mesh, printer)
         while len(_REPORTS) > REPORTS_KEPT:
-            del _REPORTS[next(iter(_REPORTS))]
+            _REPORTS.pop(next(iter(_REPORTS)), None)  # (gone already if another thread took it)
     return _own_copy(_REPORTS[key])
 
 
