@@ -72,6 +72,19 @@ def test_the_machine_refuses_broken_programs(egg_finger):
         run_on_machine(on_empty + "\n", "on-empty.k")
 
 
+def test_a_machine_run_leaves_pythons_typing_as_it_found_it(egg_finger):
+    """The run lists each protocol's members once (Python 3.11 lists them at every isinstance)
+    only while it runs, a refused run too."""
+    import typing
+
+    own = typing._get_protocol_attrs  # type: ignore[attr-defined]
+    run_on_machine(egg_finger.programs["rows"], "rows.k")
+    assert typing._get_protocol_attrs is own  # type: ignore[attr-defined]
+    with pytest.raises(KnittingProgramError):
+        run_on_machine(egg_finger.programs["rows"].replace("releasehook 1\n", "", 1), "x.k")
+    assert typing._get_protocol_attrs is own  # type: ignore[attr-defined]
+
+
 def test_knitout_starts_with_its_headers_and_brings_every_carrier_out(egg_finger):
     for layer in LAYERS:
         text = egg_finger.programs[layer]

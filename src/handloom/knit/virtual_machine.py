@@ -13,8 +13,11 @@ from __future__ import annotations
 
 import sys
 import tempfile
+import threading
 import typing
 import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -38,14 +41,23 @@ class MachineRun:
     loops_by_carrier: dict[int, int]
 
 
-def _protocol_members_listed_once() -> None:
-    """Python 3.11 lists a runtime-checkable protocol's members anew at every ``isinstance``
-    against it (3.12 lists them once, when the class is made); the machine checks its needles
-    and carriers so tens of thousands of times a program, two thirds of its run. Here each
-    protocol's members are listed once, as 3.12 does: the checks' answers are the same."""
-    listed = getattr(typing, "_get_protocol_attrs", None)
-    if sys.version_info >= (3, 12) or listed is None or hasattr(listed, "members_by_class"):
+_LISTED = getattr(typing, "_get_protocol_attrs", None)  # typing's own, kept to put back
+_LISTED_LOCK = threading.Lock()
+_listed_runs = 0  # machine runs under way with the protocols' members listed once
+
+
+@contextmanager
+def _protocol_members_listed_once() -> Iterator[None]:
+    """While the machine runs: Python 3.11 lists a runtime-checkable protocol's members anew at
+    every ``isinstance`` against it (3.12 lists them once, when the class is made); the machine
+    checks its needles and carriers so tens of thousands of times a program, two thirds of its
+    run. Here each protocol's members are listed once, as 3.12 does (the checks' answers are the
+    same), and typing's own function is put back when the last run under way ends."""
+    global _listed_runs
+    if sys.version_info >= (3, 12) or _LISTED is None:
+        yield
         return
+    listed = _LISTED
     members_by_class: dict[type, frozenset[str]] = {}
 
     def listed_once(cls: type) -> frozenset[str]:
@@ -53,16 +65,23 @@ def _protocol_members_listed_once() -> None:
             members_by_class[cls] = frozenset(listed(cls))
         return members_by_class[cls]
 
-    listed_once.members_by_class = members_by_class  # type: ignore[attr-defined]
-    typing._get_protocol_attrs = listed_once  # type: ignore[attr-defined]
+    with _LISTED_LOCK:
+        if _listed_runs == 0:
+            typing._get_protocol_attrs = listed_once  # type: ignore[attr-defined]
+        _listed_runs += 1
+    try:
+        yield
+    finally:
+        with _LISTED_LOCK:
+            _listed_runs -= 1
+            if _listed_runs == 0:
+                typing._get_protocol_attrs = _LISTED  # type: ignore[attr-defined]
 
 
 def run_on_machine(program: str, name: str = "program.k") -> MachineRun:
     from knitout_interpreter.run_knitout import run_knitout
 
-    _protocol_members_listed_once()
-
-    with tempfile.TemporaryDirectory() as folder:
+    with _protocol_members_listed_once(), tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / Path(name).name
         path.write_text(_without_extensions(program), encoding="utf-8")
         try:
