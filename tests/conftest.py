@@ -32,18 +32,3 @@ def grammar() -> Grammar:
 def s(rule: str, at: str, **options: str | int) -> Step:
     """A step, briefly."""
     return Step(rule=rule, at=at, **options)  # type: ignore[arg-type]
-
-
-# The browser tests take one to five minutes each, the rest seconds: run first, longest first,
-# they share the two workers from the start instead of leaving one of them alone with the last.
-FIRST = (
-    "test_studio_browser_simulate.py",
-    "test_studio_browser.py",
-    "test_studio_browser_fixes.py",
-    "test_studio_browser_tabs.py",
-)
-
-
-def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    rank = {name: i for i, name in enumerate(FIRST)}
-    items.sort(key=lambda item: rank.get(item.path.name, len(FIRST)))  # a stable sort
